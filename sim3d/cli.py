@@ -1,0 +1,150 @@
+"""The command line shared by ``sim2d`` and ``sim3d``: list, describe and run scenes.
+
+Each package calls :func:`main` with its own name, dimension and folder of shipped scenes.
+Errors a user can cause (a bad scene, a bad option, a run that blows up) print one line on
+stderr and exit with status 2; no output file is written unless the run succeeds.
+"""
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from .describe import describe
+from .errors import SceneError, SimulationError
+from .integrators import INTEGRATORS
+from .scene import KEYS, Scene, load_scene, parse_value, scene_names
+
+__all__ = ["main"]
+
+OUTPUT_SUFFIXES = {"save": ".npz", "gif": ".gif", "png": ".png"}
+
+
+def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog=prog,
+        description=f"Mass-spring simulation of deformable surfaces in {dim}D "
+                    "(Nedel, 'Modelagem e Animacao de Superficies Deformaveis').",
+        epilog=f"SCENE is the name of a shipped scene (see '{prog} list') or a path to a .toml scene file.",
+    )
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    commands.add_parser("list", help="the shipped scenes, one line each")
+    describe_cmd = commands.add_parser("describe", help="what a scene models: points, springs, forces, constraints")
+    run = commands.add_parser("run", help="simulate a scene; optionally save it, render a GIF or a PNG")
+    for cmd in (describe_cmd, run):
+        cmd.add_argument("scene", metavar="SCENE")
+        cmd.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                         help="override a scene value, e.g. --set km=2 --set gravity=[0,-1] (repeatable)")
+        cmd.add_argument("--duration", type=float, metavar="S", help="simulated time [s]")
+        cmd.add_argument("--dt", type=float, metavar="S", help="time step [s]")
+        cmd.add_argument("--integrator", choices=list(INTEGRATORS), metavar="NAME",
+                         help="one of: " + ", ".join(INTEGRATORS))
+    run.add_argument("--save", metavar="OUT.npz", help="write times, positions, velocities, energies and the scene")
+    run.add_argument("--gif", metavar="OUT.gif", help="write an animated GIF of the run")
+    run.add_argument("--png", metavar="OUT.png", help="write the moments given by --at side by side")
+    run.add_argument("--at", metavar="T1,T2,...", help="times [s] of the --png panels (default: start, middle, end)")
+    run.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    return parser
+
+
+def _scene(args, dim: int, scene_dir: Path, prog: str) -> Scene:
+    scene = load_scene(args.scene, scene_dir)
+    changes = {}
+    for item in args.set:
+        key, sep, value = item.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise SceneError(f"--set {item!r}: expected KEY=VALUE, e.g. --set km=2")
+        if key not in KEYS:
+            raise SceneError(f"--set: unknown key '{key}' (known keys: {', '.join(KEYS)})")
+        changes[key] = parse_value(value.strip())
+    for key in ("duration", "dt", "integrator"):
+        if getattr(args, key) is not None:
+            changes[key] = getattr(args, key)
+    if changes:
+        scene = scene.replace(**changes)
+    if scene.dim != dim:
+        other = "sim3d" if scene.dim == 3 else "sim2d"
+        raise SceneError(f"{scene.source}: 'dim' is {scene.dim}: this is a {scene.dim}D scene, run it with {other}")
+    return scene
+
+
+def _outputs(args) -> dict[str, Path]:
+    """The requested output files, checked before the run so that a bad path fails fast."""
+    outputs = {}
+    for option, suffix in OUTPUT_SUFFIXES.items():
+        value = getattr(args, option)
+        if value is None:
+            continue
+        path = Path(value)
+        if path.suffix.lower() != suffix:
+            raise SimulationError(f"--{option} {value}: the file name must end in {suffix}")
+        if not path.parent.is_dir():
+            raise SimulationError(f"--{option} {value}: directory '{path.parent}' does not exist")
+        outputs[option] = path
+    if args.at is not None and "png" not in outputs:
+        raise SimulationError("--at gives the times of the --png panels: add --png OUT.png")
+    return outputs
+
+
+def _times(text: str | None, scene: Scene) -> list[float]:
+    end = scene.step_count * scene.dt
+    if text is None:
+        return [0.0, end / 2, end]
+    try:
+        times = [float(t) for t in text.split(",") if t.strip()]
+    except ValueError:
+        raise SimulationError(f"--at {text}: expected times in seconds separated by commas, e.g. --at 0,5,10") from None
+    if not times or any(not 0 <= t <= end for t in times):
+        raise SimulationError(f"--at {text}: every time must be between 0 and the duration, {end:g} s")
+    return times
+
+
+def _run(args, scene: Scene) -> None:
+    from .render import save_gif, save_png  # matplotlib only when a picture is asked for
+    from .simulate import simulate
+
+    outputs = _outputs(args)
+    times = _times(args.at, scene) if "png" in outputs else None
+    say = (lambda *a: None) if args.quiet else print
+    start = time.perf_counter()
+    trajectory = simulate(scene)
+    elapsed = time.perf_counter() - start
+    steps = scene.step_count
+    say(f"{scene.name}: {steps} steps of {scene.integrator} (dt = {scene.dt:g} s, "
+        f"{steps * scene.dt:g} s simulated) in {elapsed:.2f} s ({steps / elapsed:,.0f} steps/s)")
+    total = trajectory.energy["total"]
+    say(f"total energy: {total[0]:.6g} J at start, {total[-1]:.6g} J at end "
+        f"(range {total.min():.6g} .. {total.max():.6g} J)")
+    if "save" in outputs:
+        trajectory.save(outputs["save"])
+        say(f"wrote {outputs['save']} ({trajectory.t.size} samples)")
+    if "png" in outputs:
+        save_png(trajectory, outputs["png"], times)
+        say(f"wrote {outputs['png']} (t = {', '.join(f'{t:g}' for t in times)} s)")
+    if "gif" in outputs:
+        save_gif(trajectory, outputs["gif"])
+        say(f"wrote {outputs['gif']}")
+
+
+def main(argv=None, *, prog: str = "sim2d", dim: int = 2, scene_dir: Path | None = None) -> int:
+    """Run the command line; returns the exit status (0, or 2 for a user's error)."""
+    args = _parser(prog, dim).parse_args(argv)
+    try:
+        if args.command == "list":
+            for name in scene_names(scene_dir):
+                scene = load_scene(name, scene_dir)
+                print(f"{name:<16} {scene.rows}x{scene.cols}  {scene.description.splitlines()[0] if scene.description else ''}")
+            return 0
+        scene = _scene(args, dim, scene_dir, prog)
+        if args.command == "describe":
+            print(describe(scene))
+        else:
+            _run(args, scene)
+        return 0
+    except SimulationError as error:
+        print(f"{prog}: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted; no output written", file=sys.stderr)
+        return 130

@@ -1,0 +1,20 @@
+"""The force terms of the paper (section 3), one module each, written once for any dimension.
+
+Every term adds its force into one force array ``F`` shaped ``(rows, cols, dim)`` and, where it
+has one, gives its energy, so that each force is testable as minus the gradient of its energy.
+A term has:
+
+- ``name``: what ``describe`` prints;
+- ``energy_name``: the energy it stores ("gravitational", "elastic", "curvature") or None;
+- ``uses_springs``: whether it reads the measured :class:`~sim3d.springs.SpringGeometry`;
+- ``add_force(F, x, v, springs)`` and ``energy(x, v, springs)``.
+
+A scene builds only the terms whose coefficient is not zero (see :mod:`sim3d.model`).
+"""
+
+from .curvature import Curvature
+from .damping import Damping
+from .elasticity import Elasticity
+from .gravity import Gravity
+
+__all__ = ["Curvature", "Damping", "Elasticity", "Gravity"]

@@ -1,0 +1,97 @@
+"""Curvature and torsion (section 3.3): angular springs between opposite neighbours.
+
+At a point ``P`` with opposite neighbours ``A = P - offset`` and ``B = P + offset`` (two
+straight pairs and two diagonal pairs, where both exist), the angle ``theta`` at ``P``
+between the arms ``A - P`` and ``B - P`` is at rest at 180 degrees. The paper leaves the
+force ``f(i, j)`` open; we derive it from the energy ``E = kc / 2 * phi^2`` with the bend
+``phi = pi - theta``, so that the forces sum to zero and the exact dynamics conserves energy.
+
+With ``a = (P - A) / |P - A|`` and ``b = (B - P) / |B - P|`` (the unit springs of the grid,
+measured once for elasticity), ``cos(phi) = a . b`` and the gradient gives
+
+    F_A = -kc * s / |P - A| * (b - (a.b) a)
+    F_B = +kc * s / |B - P| * (a - (a.b) b)
+    F_P = -(F_A + F_B),           with s = phi / sin(phi).
+
+Robust where the naive formula is not: ``sin(phi) = |b - (a.b) a|`` is computed from the
+vector itself (no cancellation in ``1 - cos^2``), ``phi = atan2(sin, cos)`` is accurate near
+``phi = 0``, and ``s -> 1`` there, so a straight arm (the rest state, where the bending plane
+is undefined in 3D) gives exactly zero force and no 0/0. A fully folded arm (``phi = pi``)
+gives a bounded force (``|F_A| <= kc * pi / |P - A|``), and a squeezed arm's lever
+``1 / |P - A|`` is capped by :class:`~sim3d.springs.SpringGeometry`. No NaN for any finite input.
+"""
+
+import numpy as np
+
+from ..grid import planes
+from ..springs import norm
+from ..surface import Surface
+
+__all__ = ["Curvature"]
+
+_TINY_SINE = 1e-12
+
+
+class Curvature:
+    """All angular springs of a surface, one stiffness kc [N m / rad^2]."""
+
+    name = "curvature"
+    energy_name = "curvature"
+    uses_springs = True
+
+    def __init__(self, surface: Surface, kc: float):
+        self.surface = surface
+        self.kc = float(kc)
+        # per angular spring of each family: kc, and 0 where an arm is not a spring
+        self.stiffness = [kc * mask for mask in surface.angle_present]
+        self._work = []
+        for mask in surface.angle_present:
+            n = mask.size
+            self._work.append(([np.empty(n) for _ in range(4)], [np.empty((surface.dim, n)) for _ in range(2)]))
+
+    def add_force(self, F, x, v, springs):
+        F = planes(F)
+        for family, k, unit, inv, ((cos, sin, scale, lever), (pull_a, pull_b)) in zip(
+            self.surface.families, self.stiffness, springs.unit, springs.inv_length, self._work,
+        ):
+            if cos.size == 0:
+                continue
+            a, b = unit[:, family.arm_prev], unit[:, family.arm_next]
+            _dot(a, b, out=cos, scratch=lever)
+            np.multiply(a, cos, out=pull_a)                  # pull_a = b - (a.b) a
+            np.subtract(b, pull_a, out=pull_a)
+            norm(pull_a, out=sin, scratch=lever)
+            np.arctan2(sin, cos, out=scale)                  # phi
+            np.maximum(sin, _TINY_SINE, out=sin)
+            scale /= sin                                     # s = phi / sin(phi)
+            scale *= k
+            np.multiply(b, cos, out=pull_b)                  # pull_b = a - (a.b) b
+            np.subtract(a, pull_b, out=pull_b)
+            pull_a *= np.multiply(scale, inv[family.arm_prev], out=lever)   # pull_a = -F_A
+            pull_b *= np.multiply(scale, inv[family.arm_next], out=lever)   # pull_b = +F_B
+            F[:, family.angle_prev] -= pull_a
+            F[:, family.angle_next] += pull_b
+            pull_a -= pull_b                                 # F_P = -(F_A + F_B)
+            F[:, family.angle_center] += pull_a
+
+    def bend(self, springs) -> list[np.ndarray]:
+        """The bend ``phi = pi - theta`` [rad] of every angular spring, one array per family."""
+        bends = []
+        for family, unit in zip(self.surface.families, springs.unit):
+            a, b = unit[:, family.arm_prev], unit[:, family.arm_next]
+            cos = np.sum(a * b, axis=0)
+            sin = np.linalg.norm(b - cos * a, axis=0)
+            bends.append(np.arctan2(sin, cos))
+        return bends
+
+    def energy(self, x, v, springs) -> float:
+        """Curvature energy ``sum kc / 2 * phi^2`` [J]."""
+        return sum(0.5 * float(np.sum(k * phi**2)) for k, phi in zip(self.stiffness, self.bend(springs)))
+
+
+def _dot(a: np.ndarray, b: np.ndarray, out: np.ndarray, scratch: np.ndarray) -> np.ndarray:
+    """Dot product of ``(dim, n)`` vectors into ``out`` (n,), without temporaries."""
+    np.multiply(a[0], b[0], out=out)
+    for ak, bk in zip(a[1:], b[1:]):
+        out += np.multiply(ak, bk, out=scratch)
+    return out

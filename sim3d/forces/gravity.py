@@ -1,0 +1,31 @@
+"""Gravity (section 3.1): ``F = m * g`` on every point."""
+
+import numpy as np
+
+from ..grid import vector_field
+
+__all__ = ["Gravity"]
+
+
+class Gravity:
+    """Weight of every point.
+
+    mass: [kg], shape (rows, cols); g: acceleration of gravity [m/s^2], shape (dim,)
+    """
+
+    name = "gravity"
+    energy_name = "gravitational"
+    uses_springs = False
+
+    def __init__(self, mass: np.ndarray, g):
+        rows, cols = mass.shape
+        self.g = np.asarray(g, dtype=float)
+        self.weight = vector_field(rows, cols, self.g.size)
+        self.weight[...] = mass[..., None] * self.g
+
+    def add_force(self, F, x, v, springs):
+        F += self.weight
+
+    def energy(self, x, v, springs) -> float:
+        """Potential energy ``-sum(m * g . x)`` [J] (zero at the origin)."""
+        return -float(np.sum(self.weight * x))

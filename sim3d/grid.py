@@ -1,0 +1,99 @@
+"""The topology of the matrix ``M[i, j]``: which points are tied by springs, as array slices.
+
+Every spring joins a point ``p`` to ``p + offset`` for one of four offsets (the paper's 8
+neighbours, each spring counted once): along a row, along a column and the two diagonals.
+Each angular spring (section 3.3) sits at a point between its opposite neighbours
+``p - offset`` and ``p + offset``: its two arms are two consecutive springs of one family,
+which is why curvature reuses the springs' lengths and directions.
+
+How the kernels see the grid: a ``(rows, cols, dim)`` array made by :func:`vector_field` is
+stored one coordinate plane after another, so :func:`planes` views it as ``(dim, rows*cols)``
+with point ``(i, j)`` at flat index ``k = i*cols + j``. An offset ``(di, dj)`` is then one
+flat shift ``s = di*cols + dj``: spring ``k`` of a family joins ``k`` and ``k + s``, and the
+whole family is the pair of slices ``[:-s]`` and ``[s:]`` — contiguous memory, no loop over
+points or springs. The few shifts that would wrap around the end of a row are not springs;
+:attr:`SpringFamily.inside` marks them, and the kernels give them zero stiffness.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["SPRING_OFFSETS", "SpringFamily", "planes", "spring_families", "vector_field"]
+
+#: (di, dj) of the four spring families: along a row, along a column, the two diagonals.
+SPRING_OFFSETS = ((0, 1), (1, 0), (1, 1), (1, -1))
+
+
+@dataclass(frozen=True, eq=False)
+class SpringFamily:
+    """The springs ``k -- k + shift`` of one offset, in flat point indices.
+
+    inside: bool (n - shift,): spring k really joins the neighbours ``(i, j)`` and
+        ``(i + di, j + dj)`` of the grid (False where the shift wraps around a row)
+    """
+
+    offset: tuple[int, int]
+    shift: int
+    inside: np.ndarray
+
+    @property
+    def is_diagonal(self) -> bool:
+        return self.offset[0] != 0 and self.offset[1] != 0
+
+    # Springs, in point indices: spring k joins start[k] and end[k].
+    @property
+    def start(self) -> slice:
+        return slice(0, -self.shift)
+
+    @property
+    def end(self) -> slice:
+        return slice(self.shift, None)
+
+    # Angular springs, in point indices: the angle at centre[k] between prev[k] and next[k]...
+    @property
+    def angle_prev(self) -> slice:
+        return slice(0, -2 * self.shift)
+
+    @property
+    def angle_center(self) -> slice:
+        return slice(self.shift, -self.shift)
+
+    @property
+    def angle_next(self) -> slice:
+        return slice(2 * self.shift, None)
+
+    # ... and in spring indices: its arms are springs arm_prev[k] (ending at the centre)
+    # and arm_next[k] (starting there).
+    @property
+    def arm_prev(self) -> slice:
+        return slice(0, -self.shift)
+
+    @property
+    def arm_next(self) -> slice:
+        return slice(self.shift, None)
+
+
+def spring_families(rows: int, cols: int) -> list[SpringFamily]:
+    """The four spring families of a ``rows x cols`` grid (rows, cols >= 2)."""
+    families = []
+    i, j = np.divmod(np.arange(rows * cols), cols)
+    for di, dj in SPRING_OFFSETS:
+        shift = di * cols + dj
+        inside = (i + di < rows) & (0 <= j + dj) & (j + dj < cols)
+        families.append(SpringFamily((di, dj), shift, inside[:-shift]))
+    return families
+
+
+def vector_field(rows: int, cols: int, dim: int) -> np.ndarray:
+    """A zeroed ``(rows, cols, dim)`` array stored plane by plane, as :func:`planes` needs."""
+    return np.zeros((dim, rows, cols)).transpose(1, 2, 0)
+
+
+def planes(field: np.ndarray) -> np.ndarray:
+    """The ``(dim, rows*cols)`` view of a :func:`vector_field` array (writes go through)."""
+    rows, cols, dim = field.shape
+    flat = field.transpose(2, 0, 1)
+    if not flat.flags.c_contiguous:
+        raise ValueError("the force kernels need arrays made by sim3d.grid.vector_field")
+    return flat.reshape(dim, rows * cols)

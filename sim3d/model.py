@@ -1,0 +1,108 @@
+"""A simulated system: a surface, the force terms its scene uses, and its constraints.
+
+:class:`Model` is static (nothing in it changes during a run); :class:`State` holds the
+time-varying part. ``Model.acceleration`` is the paper's section 5 first two bullets: the
+resultant force on every point, then ``a = F / m`` — with fixed points held by their
+constraint force. Integrators (:mod:`sim3d.integrators`) call it and nothing else.
+
+Only what a scene needs is built: a term with a zero coefficient is not in ``terms`` at all
+and no obstacle means no contact pass, so an unused force costs nothing.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .constraints import Contacts, free_inverse_mass
+from .forces import Curvature, Damping, Elasticity, Gravity
+from .grid import vector_field
+from .springs import SpringGeometry
+from .surface import Surface
+
+__all__ = ["Model", "State"]
+
+
+@dataclass
+class State:
+    """Time [s], positions [m] and velocities [m/s], the latter two shaped (rows, cols, dim)."""
+
+    t: float
+    x: np.ndarray
+    v: np.ndarray
+
+    def copy(self) -> "State":
+        x, v = (vector_field(*a.shape) for a in (self.x, self.v))
+        x[...], v[...] = self.x, self.v
+        return State(self.t, x, v)
+
+
+class Model:
+    """The surface, its force terms (only those in use) and its constraints."""
+
+    def __init__(self, surface: Surface, *, km=0.0, kc=0.0, damping=0.0, gravity=None, obstacles=()):
+        self.surface = surface
+        dim = surface.dim
+        gravity = np.zeros(dim) if gravity is None else np.asarray(gravity, dtype=float)
+        self.terms = []
+        if np.any(gravity):
+            self.terms.append(Gravity(surface.mass, gravity))
+        if km:
+            self.terms.append(Elasticity(surface, km))
+        if kc:
+            self.terms.append(Curvature(surface, kc))
+        if damping:
+            self.terms.append(Damping(damping))
+        self.contacts = Contacts(surface, obstacles) if obstacles else None
+        self.springs = SpringGeometry(surface)
+        self._needs_springs = any(term.uses_springs for term in self.terms)
+        inverse_mass = free_inverse_mass(surface)
+        self.inverse_mass = vector_field(surface.rows, surface.cols, dim)
+        self.inverse_mass[...] = inverse_mass[..., None]
+        self._force = vector_field(surface.rows, surface.cols, dim)
+
+    def initial_state(self) -> State:
+        """The surface at rest in its initial configuration at ``t = 0``."""
+        s = self.surface
+        x = vector_field(s.rows, s.cols, s.dim)
+        x[...] = s.positions
+        return State(0.0, x, vector_field(s.rows, s.cols, s.dim))
+
+    def resultant(self, x: np.ndarray, v: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Sum of every force term at (x, v) into ``out`` [N], shape (rows, cols, dim)."""
+        out.fill(0.0)
+        springs = self.springs.measure(x) if self._needs_springs else None
+        for term in self.terms:
+            term.add_force(out, x, v, springs)
+        return out
+
+    def acceleration(self, x: np.ndarray, v: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """``a = F / m`` [m/s^2] into ``out``; zero at fixed points (their constraint force)."""
+        self.resultant(x, v, out)
+        out *= self.inverse_mass
+        return out
+
+    def constrain(self, state: State) -> None:
+        """Apply the position constraints (contact) at the end of a step."""
+        if self.contacts is not None:
+            self.contacts.apply(state.x, state.v)
+
+    def energies(self, x: np.ndarray, v: np.ndarray) -> dict[str, float]:
+        """Kinetic, gravitational, elastic and curvature energy [J] (zero for unused terms)."""
+        springs = self.springs.measure(x)
+        energies = {"kinetic": 0.5 * float(np.sum(self.surface.mass[..., None] * v * v)),
+                    "gravitational": 0.0, "elastic": 0.0, "curvature": 0.0}
+        for term in self.terms:
+            if term.energy_name:
+                energies[term.energy_name] = term.energy(x, v, springs)
+        return energies
+
+    def max_stretch(self, x: np.ndarray) -> float:
+        """Largest ratio of a spring's length to its rest length (1 at rest)."""
+        springs = self.springs.measure(x)
+        stretch = 1.0
+        for length, rest, present in zip(springs.length, self.surface.spring_rest_length,
+                                         self.surface.spring_present):
+            ratio = length[present] / rest[present]
+            if ratio.size:
+                stretch = max(stretch, float(np.max(ratio)))
+        return stretch

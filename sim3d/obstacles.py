@@ -1,0 +1,48 @@
+"""Rigid obstacles, through one small protocol shared by 2D and 3D (paper section 4.2).
+
+An obstacle answers, for many points at once, where they are with respect to it:
+
+    query(points) -> (distance, closest, normal)
+
+with ``points`` shaped ``(n, dim)``; ``distance`` (n,) is signed, negative inside;
+``closest`` (n, dim) is the nearest point of the obstacle's surface; ``normal`` (n, dim) is
+the outward unit normal there. This is what pymunk's ``Shape.point_query`` returns for one
+point, so 2D pymunk shapes and 3D analytic solids plug into the same constraint code.
+"""
+
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+__all__ = ["HalfPlane", "Obstacle"]
+
+
+class Obstacle(Protocol):
+    name: str
+
+    def query(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+
+@dataclass(frozen=True)
+class HalfPlane:
+    """The solid ``(p - point) . normal <= 0``: a floor line in 2D, a floor plane in 3D.
+
+    point: a point on its surface [m], shape (dim,); normal: outward normal, shape (dim,)
+    (normalised here).
+    """
+
+    point: np.ndarray
+    normal: np.ndarray
+    name: str = "half-plane"
+
+    def __post_init__(self):
+        normal = np.asarray(self.normal, dtype=float)
+        object.__setattr__(self, "point", np.asarray(self.point, dtype=float))
+        object.__setattr__(self, "normal", normal / np.linalg.norm(normal))
+
+    def query(self, points):
+        distance = (points - self.point) @ self.normal
+        closest = points - distance[:, None] * self.normal
+        normal = np.broadcast_to(self.normal, points.shape)
+        return distance, closest, normal

@@ -1,0 +1,324 @@
+"""Scene files: TOML in, a validated :class:`Scene` out, with one-line errors that name the key.
+
+A scene says everything a run needs as plain top-level keys (:data:`KEYS` lists them with
+their units and defaults) plus ``[[obstacles]]`` tables. Unknown keys, wrong types and
+impossible values are a :class:`~sim3d.errors.SceneError` naming the file and the key.
+"""
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import SceneError
+from .integrators import INTEGRATORS
+
+__all__ = ["KEYS", "Scene", "load_scene", "parse_scene", "parse_value", "scene_names"]
+
+#: key: (unit, default as documented, meaning). The scene-file contract; the README mirrors it.
+KEYS = {
+    "name": ("", "file name", "short name of the scene"),
+    "description": ("", '""', "one or two sentences: what the scene shows"),
+    "dim": ("", "2", "2 or 3: dimension of the space"),
+    "rows": ("", "required", "points per column of M[i, j] (i = 0 .. rows-1), at least 2"),
+    "cols": ("", "required", "points per row of M[i, j] (j = 0 .. cols-1), at least 2"),
+    "spacing": ("m", "1.0", "grid spacing r between neighbouring points"),
+    "mass": ("kg", "1.0", "mass of each point: a number, or a rows x cols array"),
+    "km": ("N/m", "1.0", "stiffness of every Hooke spring (8 neighbours)"),
+    "kc": ("N m/rad^2", "0.0", "stiffness of every angular (curvature and torsion) spring; 0 = off"),
+    "damping": ("kg/s", "0.0", "coefficient c of the damping force -c v on every point; 0 = off"),
+    "gravity": ("m/s^2", "[0, -9.81] (3D: [0, -9.81, 0])", "acceleration of gravity g; force m g"),
+    "fixed": ("", "[]", "points that never move, as [[i, j], ...]"),
+    "absent": ("", "[]", "points that do not exist (non-rectangular surfaces), as [[i, j], ...]"),
+    "dt": ("s", "0.01", "time step"),
+    "duration": ("s", "10.0", "simulated time (rounded to a whole number of steps)"),
+    "integrator": ("", '"semi-implicit-euler"', "time integrator: " + ", ".join(INTEGRATORS)),
+    "sample_every": ("s", "0.05", "time between saved samples (rounded to whole steps, at least dt)"),
+    "origin": ("m", "zeros", "position of M[0, 0]"),
+    "row_dir": ("", "[0, -1] (3D: [0, -1, 0])", "unit vector from M[i, j] to M[i+1, j]"),
+    "col_dir": ("", "[1, 0] (3D: [1, 0, 0])", "unit vector from M[i, j] to M[i, j+1]"),
+    "obstacles": ("", "none", "[[obstacles]] tables: rigid solids (see below)"),
+}
+
+#: Obstacle shape: its keys (besides ``shape``), each with its unit and meaning.
+OBSTACLE_KEYS = {
+    "half-plane": {
+        "point": ("m", "a point on its boundary"),
+        "normal": ("", "outward normal (pointing out of the solid; normalised)"),
+    },
+}
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """A validated scene. Build one with :func:`load_scene` or :func:`parse_scene`."""
+
+    name: str
+    description: str
+    dim: int
+    rows: int
+    cols: int
+    spacing: float
+    mass: float | np.ndarray
+    km: float
+    kc: float
+    damping: float
+    gravity: tuple[float, ...]
+    fixed: tuple[tuple[int, int], ...]
+    absent: tuple[tuple[int, int], ...]
+    dt: float
+    duration: float
+    integrator: str
+    sample_every: float
+    origin: tuple[float, ...]
+    row_dir: tuple[float, ...]
+    col_dir: tuple[float, ...]
+    obstacles: tuple[dict, ...]
+    source: str = "<scene>"
+
+    @property
+    def step_count(self) -> int:
+        """Number of time steps: ``duration / dt``, rounded."""
+        return max(1, round(self.duration / self.dt))
+
+    @property
+    def sample_stride(self) -> int:
+        """Steps between saved samples."""
+        return max(1, round(self.sample_every / self.dt))
+
+    def point_masks(self) -> tuple[np.ndarray, np.ndarray]:
+        """(present, fixed): boolean (rows, cols) arrays of the points that exist and are fixed."""
+        present = np.ones((self.rows, self.cols), bool)
+        fixed = np.zeros((self.rows, self.cols), bool)
+        present[tuple(np.array(self.absent, int).reshape(-1, 2).T)] = False
+        fixed[tuple(np.array(self.fixed, int).reshape(-1, 2).T)] = True
+        return present, fixed
+
+    def to_dict(self) -> dict:
+        """The scene as plain TOML-able values (what a scene file would say)."""
+        data = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "source"}
+        data["mass"] = self.mass.tolist() if isinstance(self.mass, np.ndarray) else self.mass
+        for key in ("gravity", "origin", "row_dir", "col_dir"):
+            data[key] = list(data[key])
+        for key in ("fixed", "absent"):
+            data[key] = [list(p) for p in data[key]]
+        data["obstacles"] = [dict(o) for o in self.obstacles]
+        return data
+
+    def to_toml(self) -> str:
+        """The scene as a TOML document that :func:`parse_scene` reads back to the same scene."""
+        data = self.to_dict()
+        obstacles = data.pop("obstacles")
+        lines = [f"{key} = {_toml_value(value)}" for key, value in data.items()]
+        for obstacle in obstacles:
+            lines += ["", "[[obstacles]]"] + [f"{k} = {_toml_value(v)}" for k, v in obstacle.items()]
+        return "\n".join(lines) + "\n"
+
+    def replace(self, **changes) -> "Scene":
+        """A copy with some values changed, validated like a scene file."""
+        return parse_scene({**self.to_dict(), **changes}, self.source)
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    if isinstance(value, float):
+        return repr(value) if math.isfinite(value) else ("nan" if math.isnan(value) else
+                                                         ("inf" if value > 0 else "-inf"))
+    return str(value)
+
+
+def parse_value(text: str):
+    """A ``--set`` value: any TOML value (``2``, ``[0, -1]``, ``"rk4"``), else a bare string."""
+    try:
+        return tomllib.loads(f"value = {text}")["value"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+class _Reader:
+    """Reads and checks one key at a time, naming the source and key in every error."""
+
+    def __init__(self, data: dict, source: str, where: str = ""):
+        self.data, self.source, self.where = data, source, where
+
+    def fail(self, key: str, problem: str):
+        raise SceneError(f"{self.source}: {self.where}'{key}' {problem}")
+
+    def get(self, key, default):
+        return self.data.get(key, default)
+
+    def text(self, key, default) -> str:
+        value = self.get(key, default)
+        if not isinstance(value, str):
+            self.fail(key, f"must be a string, got {value!r}")
+        return value
+
+    def integer(self, key, default, minimum) -> int:
+        value = self.get(key, default)
+        if value is None:
+            self.fail(key, "is required")
+        if isinstance(value, bool) or not isinstance(value, int):
+            self.fail(key, f"must be an integer, got {value!r}")
+        if value < minimum:
+            self.fail(key, f"must be at least {minimum}, got {value}")
+        return value
+
+    def number(self, key, default, *, positive=False) -> float:
+        return self._check_number(key, self.get(key, default), positive=positive)
+
+    def _check_number(self, key, value, *, positive, what="") -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            self.fail(key, f"{what}must be a number, got {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            self.fail(key, f"{what}must be finite, got {value}")
+        if positive and value <= 0:
+            self.fail(key, f"{what}must be positive, got {value:g}")
+        if not positive and value < 0:
+            self.fail(key, f"{what}must not be negative, got {value:g}")
+        return value
+
+    def vector(self, key, default, dim) -> tuple[float, ...]:
+        value = self.get(key, default)
+        if not isinstance(value, list) or len(value) != dim:
+            self.fail(key, f"must be a list of {dim} numbers (dim = {dim}), got {value!r}")
+        for v in value:
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                self.fail(key, f"must be a list of {dim} numbers, got {value!r}")
+            if not math.isfinite(v):
+                self.fail(key, f"must be finite, got {value!r}")
+        return tuple(float(v) for v in value)
+
+    def unit_vector(self, key, default, dim) -> tuple[float, ...]:
+        value = self.vector(key, default, dim)
+        if abs(math.hypot(*value) - 1.0) > 1e-9:
+            self.fail(key, f"must be a unit vector, got {list(value)} (length {math.hypot(*value):g})")
+        return value
+
+    def points(self, key, rows, cols) -> tuple[tuple[int, int], ...]:
+        value = self.get(key, [])
+        if not isinstance(value, list):
+            self.fail(key, f"must be a list of [i, j] pairs, got {value!r}")
+        points = []
+        for p in value:
+            if (not isinstance(p, list) or len(p) != 2
+                    or any(isinstance(k, bool) or not isinstance(k, int) for k in p)):
+                self.fail(key, f"must be a list of [i, j] integer pairs, got {p!r}")
+            i, j = p
+            if not (0 <= i < rows and 0 <= j < cols):
+                self.fail(key, f"point {p} is outside the {rows} x {cols} grid "
+                               f"(i in 0..{rows - 1}, j in 0..{cols - 1})")
+            points.append((i, j))
+        return tuple(points)
+
+    def mass(self, rows, cols) -> float | np.ndarray:
+        value = self.get("mass", 1.0)
+        if not isinstance(value, list):
+            return self.number("mass", 1.0, positive=True)
+        if len(value) != rows or any(not isinstance(r, list) or len(r) != cols for r in value):
+            self.fail("mass", f"must be a number or a {rows} x {cols} array of numbers")
+        return np.array([[self._check_number("mass", m, positive=True, what=f"[{i}][{j}] ")
+                          for j, m in enumerate(row)] for i, row in enumerate(value)])
+
+
+def parse_scene(data: dict, source: str = "<scene>") -> Scene:
+    """Validate a scene's values (as read from TOML) into a :class:`Scene`."""
+    if not isinstance(data, dict):
+        raise SceneError(f"{source}: a scene must be a table of keys")
+    for key in data:
+        if key not in KEYS:
+            raise SceneError(f"{source}: unknown key '{key}' (known keys: {', '.join(KEYS)})")
+    r = _Reader(data, source)
+    dim = r.integer("dim", 2, 2)
+    if dim not in (2, 3):
+        r.fail("dim", f"must be 2 or 3, got {dim}")
+    rows, cols = r.integer("rows", None, 2), r.integer("cols", None, 2)
+    down, right = [0.0] * dim, [0.0] * dim
+    down[1], right[0] = -1.0, 1.0
+    gravity_default = [0.0] * dim
+    gravity_default[1] = -9.81
+    scene = dict(
+        name=r.text("name", Path(source).stem), description=r.text("description", ""),
+        dim=dim, rows=rows, cols=cols,
+        spacing=r.number("spacing", 1.0, positive=True), mass=r.mass(rows, cols),
+        km=r.number("km", 1.0), kc=r.number("kc", 0.0), damping=r.number("damping", 0.0),
+        gravity=r.vector("gravity", gravity_default, dim),
+        fixed=r.points("fixed", rows, cols), absent=r.points("absent", rows, cols),
+        dt=r.number("dt", 0.01, positive=True), duration=r.number("duration", 10.0, positive=True),
+        integrator=r.text("integrator", "semi-implicit-euler"),
+        sample_every=r.number("sample_every", 0.05, positive=True),
+        origin=r.vector("origin", [0.0] * dim, dim),
+        row_dir=r.unit_vector("row_dir", down, dim), col_dir=r.unit_vector("col_dir", right, dim),
+        obstacles=_obstacles(r, dim), source=source,
+    )
+    if scene["integrator"] not in INTEGRATORS:
+        r.fail("integrator", f"must be one of {', '.join(INTEGRATORS)}, got {scene['integrator']!r}")
+    if scene["duration"] < scene["dt"]:
+        r.fail("duration", f"must be at least dt = {scene['dt']:g}, got {scene['duration']:g}")
+    if scene["sample_every"] < scene["dt"] * (1 - 1e-9):
+        r.fail("sample_every", f"must be at least dt = {scene['dt']:g}, got {scene['sample_every']:g}")
+    if abs(np.dot(scene["row_dir"], scene["col_dir"])) > 1 - 1e-9:
+        r.fail("col_dir", f"must not be parallel to row_dir {list(scene['row_dir'])}")
+    both = set(scene["fixed"]) & set(scene["absent"])
+    if both:
+        r.fail("absent", f"point {list(min(both))} is also fixed: a point cannot be both")
+    return Scene(**scene)
+
+
+def _obstacles(r: _Reader, dim: int) -> tuple[dict, ...]:
+    tables = r.get("obstacles", [])
+    if not isinstance(tables, list) or any(not isinstance(t, dict) for t in tables):
+        r.fail("obstacles", "must be [[obstacles]] tables")
+    obstacles = []
+    for n, table in enumerate(tables):
+        where = f"obstacle {n + 1}: "
+        o = _Reader(table, r.source, where)
+        shape = o.text("shape", None) if "shape" in table else o.fail("shape", "is required")
+        if shape not in OBSTACLE_KEYS:
+            o.fail("shape", f"must be one of {', '.join(OBSTACLE_KEYS)}, got {shape!r}")
+        for key in table:
+            if key != "shape" and key not in OBSTACLE_KEYS[shape]:
+                o.fail(key, f"is not a key of a {shape} (known: {', '.join(OBSTACLE_KEYS[shape])})")
+        spec = {"shape": shape}
+        if shape == "half-plane":
+            spec["point"] = list(o.vector("point", None, dim))
+            spec["normal"] = list(o.vector("normal", None, dim))
+            if not any(spec["normal"]):
+                o.fail("normal", "must not be zero")
+        obstacles.append(spec)
+    return tuple(obstacles)
+
+
+def scene_names(scene_dir: Path) -> list[str]:
+    """Names of the scenes shipped in ``scene_dir``, sorted."""
+    return sorted(p.stem for p in Path(scene_dir).glob("*.toml"))
+
+
+def load_scene(scene: str | Path, scene_dir: Path | None = None) -> Scene:
+    """A scene from a file path, or by name from ``scene_dir`` (the shipped scenes)."""
+    path = Path(scene)
+    if not path.is_file() and scene_dir is not None and path.suffix != ".toml":
+        shipped = Path(scene_dir) / f"{scene}.toml"
+        if not shipped.is_file():
+            names = ", ".join(scene_names(scene_dir)) or "none"
+            raise SceneError(f"{scene}: no such scene file or shipped scene (shipped: {names})")
+        path = shipped
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as e:
+        raise SceneError(f"{path}: cannot read scene file: {e.strerror}") from None
+    except UnicodeDecodeError:
+        raise SceneError(f"{path}: not a text (UTF-8) file") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise SceneError(f"{path}: malformed TOML: {e}") from None
+    return parse_scene(data, str(path))

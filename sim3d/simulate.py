@@ -1,0 +1,91 @@
+"""Running a scene: build its model, step it, sample it, and stop cleanly if it blows up.
+
+The loop is the paper's section 5: for t = 0, dt, 2 dt, ...: forces, accelerations, velocities,
+positions (inside the integrator), then the constraints. Every ``sample_every`` seconds the
+state and its energies are saved; every :data:`CHECK_EVERY` steps the run is checked for
+divergence, since an explicit method can run away for many steps before anything is
+non-finite.
+"""
+
+import numpy as np
+
+from .errors import BlowUpError
+from .integrators import make_integrator
+from .model import Model, State
+from .obstacles import HalfPlane
+from .scene import Scene
+from .surface import Surface, grid_positions
+from .trajectory import ENERGY_KINDS, Trajectory
+
+__all__ = ["MAX_STRETCH", "build_model", "build_obstacle", "simulate"]
+
+#: A spring longer than this many rest lengths means the run has diverged.
+MAX_STRETCH = 1000.0
+#: Steps between divergence checks (and at every sample).
+CHECK_EVERY = 25
+
+
+def build_obstacle(spec: dict):
+    """The obstacle described by one validated ``[[obstacles]]`` table."""
+    if spec["shape"] == "half-plane":
+        return HalfPlane(spec["point"], spec["normal"])
+    raise ValueError(f"no obstacle shape {spec['shape']!r}")
+
+
+def build_model(scene: Scene) -> Model:
+    """The model of a scene: its surface, the force terms it uses, its constraints."""
+    x0 = grid_positions(scene.rows, scene.cols, scene.spacing, scene.origin, scene.row_dir, scene.col_dir)
+    present, fixed = scene.point_masks()
+    surface = Surface(x0, scene.mass, fixed, present)
+    return Model(surface, km=scene.km, kc=scene.kc, damping=scene.damping, gravity=scene.gravity,
+                 obstacles=[build_obstacle(o) for o in scene.obstacles])
+
+
+def simulate(scene: Scene, model: Model | None = None, progress=None) -> Trajectory:
+    """Run ``scene`` from rest for its duration; returns the sampled :class:`Trajectory`.
+
+    progress: optional callable ``progress(step, step_count)`` called at every sample.
+    Raises :class:`BlowUpError` (naming the step, the time and a smaller dt) if it diverges.
+    """
+    model = model or build_model(scene)
+    integrator = make_integrator(scene.integrator, model)
+    state = model.initial_state()
+    steps, stride, dt = scene.step_count, scene.sample_stride, scene.dt
+    samples = []
+    with np.errstate(over="ignore", invalid="ignore"):
+        for step in range(steps + 1):
+            if step % stride == 0 or step == steps:
+                _check(model, state, step, scene)
+                samples.append(_sample(model, state))
+                if progress:
+                    progress(step, steps)
+            elif step % CHECK_EVERY == 0:
+                _check(model, state, step, scene)
+            if step < steps:
+                integrator.step(state, dt)
+                state.t = (step + 1) * dt   # no round-off drift in the clock
+    t = np.array([s[0] for s in samples])
+    x = np.stack([s[1] for s in samples])
+    v = np.stack([s[2] for s in samples])
+    energy = {kind: np.array([s[3][kind] for s in samples]) for kind in ENERGY_KINDS}
+    energy["total"] = sum(energy[kind] for kind in ENERGY_KINDS)
+    return Trajectory(scene, t, x, v, energy)
+
+
+def _sample(model: Model, state: State):
+    return state.t, np.ascontiguousarray(state.x), np.ascontiguousarray(state.v), model.energies(state.x, state.v)
+
+
+def _check(model: Model, state: State, step: int, scene: Scene) -> None:
+    if not (np.isfinite(state.x).all() and np.isfinite(state.v).all()):
+        problem = "positions or velocities are no longer finite"
+    else:
+        stretch = model.max_stretch(state.x)
+        if stretch <= MAX_STRETCH:
+            return
+        problem = f"a spring is {stretch:.3g} times its rest length"
+    raise BlowUpError(
+        f"{scene.name}: the run blew up at step {step} (t = {state.t:.6g} s): {problem}; "
+        f"dt = {scene.dt:g} s is too large for {scene.integrator}, try a smaller dt "
+        f"(e.g. --dt {scene.dt / 4:g})"
+    )

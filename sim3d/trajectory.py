@@ -1,0 +1,50 @@
+"""A simulated run: sampled times, positions, velocities and energies, and its scene.
+
+Saved as ``.npz`` (atomically) with the arrays ``t`` (T,), ``x`` and ``v`` (T, rows, cols, dim),
+``energy_<kind>`` (T,) for kinetic, gravitational, elastic, curvature and total, and ``scene``,
+the scene as TOML text, so that a saved run says what produced it.
+"""
+
+import tomllib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .atomic import atomic_path
+from .scene import Scene, parse_scene
+
+__all__ = ["ENERGY_KINDS", "Trajectory", "load_trajectory"]
+
+ENERGY_KINDS = ("kinetic", "gravitational", "elastic", "curvature")
+
+
+@dataclass(eq=False)
+class Trajectory:
+    """t: times [s] (T,); x: positions [m] and v: velocities [m/s], (T, rows, cols, dim);
+    energy: kind -> (T,) [J] for each of :data:`ENERGY_KINDS` and "total"."""
+
+    scene: Scene
+    t: np.ndarray
+    x: np.ndarray
+    v: np.ndarray
+    energy: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def sample_at(self, time: float) -> int:
+        """Index of the saved sample nearest to ``time`` [s]."""
+        return int(np.argmin(np.abs(self.t - time)))
+
+    def save(self, path) -> None:
+        """Write the run to ``path`` (``.npz``), atomically."""
+        arrays = {"t": self.t, "x": self.x, "v": self.v, "scene": np.array(self.scene.to_toml())}
+        arrays.update({f"energy_{kind}": values for kind, values in self.energy.items()})
+        with atomic_path(path) as tmp:
+            with open(tmp, "wb") as f:
+                np.savez_compressed(f, **arrays)
+
+
+def load_trajectory(path) -> Trajectory:
+    """Read a run written by :meth:`Trajectory.save`."""
+    with np.load(path) as data:
+        scene = parse_scene(tomllib.loads(str(data["scene"])), str(path))
+        energy = {k.removeprefix("energy_"): data[k] for k in data.files if k.startswith("energy_")}
+        return Trajectory(scene, data["t"], data["x"], data["v"], energy)
