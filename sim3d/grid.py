@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SPRING_OFFSETS", "SpringFamily", "planes", "spring_families", "vector_field"]
+__all__ = ["SPRING_OFFSETS", "SpringFamily", "as_vector_field", "planes", "spring_families", "vector_field"]
 
 #: (di, dj) of the four spring families: along a row, along a column, the two diagonals.
 SPRING_OFFSETS = ((0, 1), (1, 0), (1, 1), (1, -1))
@@ -75,19 +75,31 @@ class SpringFamily:
 
 
 def spring_families(rows: int, cols: int) -> list[SpringFamily]:
-    """The four spring families of a ``rows x cols`` grid (rows, cols >= 2)."""
+    """The spring families of a ``rows x cols`` grid: four, less those with no spring at all
+    (a single row has no column springs)."""
     families = []
     i, j = np.divmod(np.arange(rows * cols), cols)
     for di, dj in SPRING_OFFSETS:
         shift = di * cols + dj
         inside = (i + di < rows) & (0 <= j + dj) & (j + dj < cols)
-        families.append(SpringFamily((di, dj), shift, inside[:-shift]))
+        if shift > 0 and inside.any():
+            families.append(SpringFamily((di, dj), shift, inside[:-shift]))
     return families
 
 
 def vector_field(rows: int, cols: int, dim: int) -> np.ndarray:
     """A zeroed ``(rows, cols, dim)`` array stored plane by plane, as :func:`planes` needs."""
     return np.zeros((dim, rows, cols)).transpose(1, 2, 0)
+
+
+def as_vector_field(a) -> np.ndarray:
+    """``a`` itself if it is stored as :func:`vector_field` makes it, else such a copy of it."""
+    a = np.asarray(a, dtype=float)
+    if a.transpose(2, 0, 1).flags.c_contiguous:
+        return a
+    field = vector_field(*a.shape)
+    field[...] = a
+    return field
 
 
 def planes(field: np.ndarray) -> np.ndarray:

@@ -15,7 +15,7 @@ import numpy as np
 
 from .constraints import Contacts, free_inverse_mass
 from .forces import Curvature, Damping, Elasticity, Gravity
-from .grid import vector_field
+from .grid import as_vector_field, vector_field
 from .springs import SpringGeometry
 from .surface import Surface
 
@@ -75,6 +75,13 @@ class Model:
             term.add_force(out, x, v, springs)
         return out
 
+    def force(self, x: np.ndarray, v: np.ndarray | None = None) -> np.ndarray:
+        """The resultant force [N] at any (rows, cols, dim) positions and velocities, as a new
+        array: a convenience for tests and notebooks (the time step uses :meth:`resultant`)."""
+        v = np.zeros_like(x) if v is None else v
+        out = vector_field(*np.shape(x))
+        return np.array(self.resultant(as_vector_field(x), as_vector_field(v), out))
+
     def acceleration(self, x: np.ndarray, v: np.ndarray, out: np.ndarray) -> np.ndarray:
         """``a = F / m`` [m/s^2] into ``out``; zero at fixed points (their constraint force)."""
         self.resultant(x, v, out)
@@ -88,6 +95,7 @@ class Model:
 
     def energies(self, x: np.ndarray, v: np.ndarray) -> dict[str, float]:
         """Kinetic, gravitational, elastic and curvature energy [J] (zero for unused terms)."""
+        x, v = as_vector_field(x), as_vector_field(v)
         springs = self.springs.measure(x)
         energies = {"kinetic": 0.5 * float(np.sum(self.surface.mass[..., None] * v * v)),
                     "gravitational": 0.0, "elastic": 0.0, "curvature": 0.0}
@@ -98,7 +106,7 @@ class Model:
 
     def max_stretch(self, x: np.ndarray) -> float:
         """Largest ratio of a spring's length to its rest length (1 at rest)."""
-        springs = self.springs.measure(x)
+        springs = self.springs.measure(as_vector_field(x))
         stretch = 1.0
         for length, rest, present in zip(springs.length, self.surface.spring_rest_length,
                                          self.surface.spring_present):

@@ -36,7 +36,7 @@ KEYS = {
     "dt": ("s", "0.01", "time step"),
     "duration": ("s", "10.0", "simulated time (rounded to a whole number of steps)"),
     "integrator": ("", '"semi-implicit-euler"', "time integrator: " + ", ".join(INTEGRATORS)),
-    "sample_every": ("s", "0.05", "time between saved samples (rounded to whole steps, at least dt)"),
+    "sample_every": ("s", "0.05", "time between saved samples (rounded to a whole number of steps, at least one)"),
     "origin": ("m", "zeros", "position of M[0, 0]"),
     "row_dir": ("", "[0, -1] (3D: [0, -1, 0])", "unit vector from M[i, j] to M[i+1, j]"),
     "col_dir": ("", "[1, 0] (3D: [1, 0, 0])", "unit vector from M[i, j] to M[i, j+1]"),
@@ -263,8 +263,6 @@ def parse_scene(data: dict, source: str = "<scene>") -> Scene:
         r.fail("integrator", f"must be one of {', '.join(INTEGRATORS)}, got {scene['integrator']!r}")
     if scene["duration"] < scene["dt"]:
         r.fail("duration", f"must be at least dt = {scene['dt']:g}, got {scene['duration']:g}")
-    if scene["sample_every"] < scene["dt"] * (1 - 1e-9):
-        r.fail("sample_every", f"must be at least dt = {scene['dt']:g}, got {scene['sample_every']:g}")
     if abs(np.dot(scene["row_dir"], scene["col_dir"])) > 1 - 1e-9:
         r.fail("col_dir", f"must not be parallel to row_dir {list(scene['row_dir'])}")
     both = set(scene["fixed"]) & set(scene["absent"])

@@ -1,0 +1,40 @@
+"""Shared helpers: small surfaces in any dimension, and finite-difference gradients."""
+
+import numpy as np
+
+from sim3d.model import Model
+from sim3d.surface import Surface, grid_positions
+
+DIMS = [2, 3]
+
+
+def flat_grid(rows, cols, dim, spacing=1.0):
+    """A rows x cols grid in the x-y plane, row 0 on top (z = 0 in 3D)."""
+    down, right = np.zeros(dim), np.zeros(dim)
+    down[1], right[0] = -1.0, 1.0
+    return grid_positions(rows, cols, spacing, np.zeros(dim), down, right)
+
+
+def perturbed(x, amount, seed=0):
+    """``x`` moved by random offsets of size ``amount`` (and, in 3D, out of the plane too)."""
+    return x + amount * np.random.default_rng(seed).standard_normal(x.shape)
+
+
+def model(rows=4, cols=5, dim=2, present=None, fixed=None, mass=1.0, **coefficients) -> Model:
+    return Model(Surface(flat_grid(rows, cols, dim), mass, fixed, present), **coefficients)
+
+
+def potential(m: Model, x) -> float:
+    """Total stored energy (all but kinetic) at positions x."""
+    e = m.energies(x, np.zeros_like(x))
+    return e["gravitational"] + e["elastic"] + e["curvature"]
+
+
+def numerical_gradient(f, x, h=1e-6):
+    g = np.zeros_like(x)
+    for index in np.ndindex(x.shape):
+        xp, xm = x.copy(), x.copy()
+        xp[index] += h
+        xm[index] -= h
+        g[index] = (f(xp) - f(xm)) / (2 * h)
+    return g

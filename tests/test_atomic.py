@@ -1,0 +1,48 @@
+"""Outputs are written atomically: a failure part-way leaves neither a file nor a temporary."""
+
+import numpy as np
+import pytest
+
+import sim2d
+import sim3d.render
+from sim3d.atomic import atomic_path
+
+
+def test_a_failed_write_leaves_nothing(tmp_path):
+    target = tmp_path / "out.npz"
+    with pytest.raises(RuntimeError):
+        with atomic_path(target) as tmp:
+            tmp.write_bytes(b"half a file")
+            raise RuntimeError("interrupted")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_failed_write_keeps_the_previous_good_file(tmp_path):
+    target = tmp_path / "out.png"
+    target.write_bytes(b"good")
+    with pytest.raises(KeyboardInterrupt):
+        with atomic_path(target) as tmp:
+            tmp.write_bytes(b"bad")
+            raise KeyboardInterrupt
+    assert target.read_bytes() == b"good" and list(tmp_path.iterdir()) == [target]
+
+
+def test_an_interrupted_gif_leaves_no_file(tmp_path, monkeypatch):
+    run = sim2d.simulate(sim2d.load_scene("paper-5x5").replace(duration=1.0))
+
+    def write_half_then_fail(path, *args, **kwargs):
+        with open(path, "wb") as f:
+            f.write(b"GIF89a")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sim3d.render.iio, "imwrite", write_half_then_fail)
+    with pytest.raises(KeyboardInterrupt):
+        sim2d.save_gif(run, tmp_path / "run.gif")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_written_file_has_normal_permissions(tmp_path):
+    run = sim2d.simulate(sim2d.load_scene("paper-5x5").replace(duration=1.0))
+    run.save(tmp_path / "run.npz")
+    assert (tmp_path / "run.npz").stat().st_mode & 0o044 == 0o044   # readable by others
+    assert np.load(tmp_path / "run.npz")["x"].shape == (11, 5, 5, 2)

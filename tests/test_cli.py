@@ -1,0 +1,123 @@
+"""The command line, end to end: list, describe, run with every output; errors are one line."""
+
+import subprocess
+import sys
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+
+import sim2d.__main__
+import sim3d.__main__
+from sim3d.trajectory import load_trajectory
+
+
+def run2d(*argv):
+    return sim2d.__main__.main([str(a) for a in argv])
+
+
+def test_list_shows_each_shipped_scene_on_one_line(capsys):
+    assert run2d("list") == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.split()[0] for line in lines] == sorted(p.stem for p in sim2d.SCENE_DIR.glob("*.toml"))
+    assert any(line.startswith("paper-5x5 ") for line in lines)
+
+
+def test_describe_shows_what_is_modelled_and_what_is_not_evaluated(capsys):
+    assert run2d("describe", "paper-5x5") == 0
+    out = capsys.readouterr().out
+    assert "5 x 5 points in 2D" in out and "72 Hooke springs (40 along rows and columns, 32 diagonal)" in out
+    assert "48 curvature and torsion springs" in out
+    assert "curvature    off (coefficient 0: not evaluated)" in out
+    assert "damping      off (coefficient 0: not evaluated)" in out
+    assert "fixed points 1: [0, 0]" in out and "obstacles    none" in out
+    assert "semi-implicit-euler" in out and "dt = 0.01 s, 3000 steps" in out
+
+
+def test_describe_follows_set_overrides(capsys):
+    assert run2d("describe", "paper-5x5", "--set", "kc=0.5", "--set", "gravity=[0, -1]", "--integrator", "explicit-euler") == 0
+    out = capsys.readouterr().out
+    assert "kc = 0.5 N m/rad^2" in out and "g = [0, -1] m/s^2" in out and "explicit-euler" in out
+
+
+def test_run_writes_npz_png_and_gif(tmp_path, capsys):
+    npz, png, gif = tmp_path / "run.npz", tmp_path / "run.png", tmp_path / "run.gif"
+    status = run2d("run", "paper-5x5", "--duration", "4", "--set", "km=2", "--save", npz,
+                   "--png", png, "--at", "0,2,4", "--gif", gif)
+    assert status == 0
+    out = capsys.readouterr().out
+    assert "400 steps of semi-implicit-euler" in out and f"wrote {npz}" in out
+    run = load_trajectory(npz)
+    assert run.t.shape == (41,) and run.t[0] == 0.0 and run.t[-1] == pytest.approx(4.0)
+    assert run.x.shape == run.v.shape == (41, 5, 5, 2)
+    assert run.scene.km == 2.0 and run.scene.duration == 4.0
+    assert set(run.energy) == {"kinetic", "gravitational", "elastic", "curvature", "total"}
+    with np.load(npz) as data:
+        assert "scene" in data.files and 'name = "paper-5x5"' in str(data["scene"])
+    picture = iio.imread(png)
+    assert picture.ndim == 3 and picture.shape[1] > 2 * picture.shape[0], "three panels side by side"
+    frames = iio.imread(gif, index=None)
+    assert frames.shape[0] > 10 and frames.ndim == 4
+
+
+def test_final_time_is_sampled_even_off_the_sampling_grid(tmp_path):
+    npz = tmp_path / "run.npz"
+    assert run2d("run", "paper-5x5", "--duration", "1.05", "--save", npz, "--quiet") == 0
+    t = load_trajectory(npz).t
+    assert t[-1] == pytest.approx(1.05) and t[-2] == pytest.approx(1.0)
+
+
+def test_sim3d_runs_a_3d_scene_file_through_the_same_code(tmp_path, capsys):
+    npz = tmp_path / "run.npz"
+    assert sim3d.__main__.main(["run", "paper-5x5-3d", "--duration", "2", "--save", str(npz)]) == 0
+    assert load_trajectory(npz).x.shape == (21, 5, 5, 3)
+
+
+def test_a_3d_scene_given_to_sim2d_is_refused_with_a_hint(capsys):
+    scene = sim3d.SCENE_DIR / "paper-5x5-3d.toml"
+    assert run2d("run", scene) == 2
+    assert "run it with sim3d" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["run", "no-such-scene"], "no such scene file or shipped scene"),
+    (["run", "paper-5x5", "--set", "colour=red"], "--set: unknown key 'colour'"),
+    (["run", "paper-5x5", "--set", "km"], "expected KEY=VALUE"),
+    (["run", "paper-5x5", "--save", "out.txt"], "must end in .npz"),
+    (["run", "paper-5x5", "--png", "nowhere/out.png"], "directory 'nowhere' does not exist"),
+    (["run", "paper-5x5", "--at", "0,1"], "add --png"),
+    (["run", "paper-5x5", "--png", "OUT/a.png", "--at", "0,99"], "between 0 and the duration"),
+    (["run", "paper-5x5", "--png", "OUT/a.png", "--at", "zero"], "expected times in seconds"),
+    (["run", "paper-5x5", "--dt", "-1"], "'dt' must be positive"),
+])
+def test_bad_options_give_one_line_and_exit_2(argv, message, tmp_path, capsys):
+    argv = [a.replace("OUT", str(tmp_path)) for a in argv]
+    assert run2d(*argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_run_that_blows_up_stops_with_step_time_and_advice_and_writes_nothing(tmp_path, capsys):
+    npz, gif = tmp_path / "run.npz", tmp_path / "run.gif"
+    status = run2d("run", "paper-5x5", "--integrator", "explicit-euler", "--dt", "0.5",
+                   "--save", npz, "--gif", gif)
+    err = capsys.readouterr().err
+    assert status == 2 and err.count("\n") == 1
+    assert "blew up at step" in err and "(t = " in err and "try a smaller dt (e.g. --dt 0.125)" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_explicit_run_away_is_caught_before_anything_is_non_finite(capsys):
+    """Forward Euler grows exponentially: the stretch check fires while all is still finite."""
+    assert run2d("run", "paper-5x5", "--integrator", "explicit-euler", "--dt", "0.3") == 2
+    assert "times its rest length" in capsys.readouterr().err
+
+
+def test_python_dash_m_and_help_work_from_a_fresh_process():
+    for package in ("sim2d", "sim3d"):
+        result = subprocess.run([sys.executable, "-m", package, "--help"], capture_output=True, text=True)
+        assert result.returncode == 0 and "list" in result.stdout and "describe" in result.stdout
+    result = subprocess.run([sys.executable, "-m", "sim2d", "run", "paper-5x5", "--duration", "1"],
+                            capture_output=True, text=True)
+    assert result.returncode == 0 and "100 steps" in result.stdout

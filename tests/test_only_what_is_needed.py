@@ -1,0 +1,32 @@
+"""A force or constraint that a scene does not use is not evaluated at all."""
+
+import pytest
+
+import sim2d
+from sim3d.constraints import Contacts
+from sim3d.forces import Curvature, Damping
+
+
+def _forbid(monkeypatch, cls, method):
+    def called(*args, **kwargs):
+        raise AssertionError(f"{cls.__name__}.{method} ran in a scene that does not use it")
+    monkeypatch.setattr(cls, method, called)
+
+
+def test_the_paper_scene_never_runs_curvature_damping_or_contact_code(monkeypatch):
+    for cls, method in ((Curvature, "add_force"), (Curvature, "energy"), (Curvature, "__init__"),
+                        (Damping, "add_force"), (Damping, "__init__"), (Contacts, "apply"), (Contacts, "__init__")):
+        _forbid(monkeypatch, cls, method)
+    run = sim2d.simulate(sim2d.load_scene("paper-5x5").replace(duration=2.0))
+    assert run.t.size == 21
+
+
+@pytest.mark.parametrize("key, value, cls, method", [
+    ("kc", 0.1, Curvature, "add_force"), ("damping", 0.1, Damping, "add_force"),
+])
+def test_the_term_runs_once_its_coefficient_is_set(key, value, cls, method, monkeypatch):
+    calls = []
+    original = getattr(cls, method)
+    monkeypatch.setattr(cls, method, lambda self, *a: calls.append(1) or original(self, *a))
+    sim2d.simulate(sim2d.load_scene("paper-5x5").replace(duration=0.1, **{key: value}))
+    assert len(calls) == 10

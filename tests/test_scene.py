@@ -1,0 +1,117 @@
+"""Scene files: defaults, round trips, and a clear error naming the key for every bad value."""
+
+import numpy as np
+import pytest
+
+import sim2d
+import sim2d.__main__
+from sim3d.errors import SceneError
+from sim3d.scene import KEYS, load_scene, parse_scene, parse_value
+
+
+def test_defaults_of_a_minimal_scene():
+    scene = parse_scene({"rows": 3, "cols": 4}, "minimal.toml")
+    assert (scene.name, scene.dim, scene.spacing, scene.km, scene.kc, scene.damping) == ("minimal", 2, 1.0, 1.0, 0.0, 0.0)
+    assert scene.gravity == (0.0, -9.81) and scene.row_dir == (0.0, -1.0) and scene.col_dir == (1.0, 0.0)
+    assert scene.integrator == "semi-implicit-euler" and scene.fixed == () and scene.obstacles == ()
+    three = parse_scene({"rows": 3, "cols": 4, "dim": 3}, "minimal.toml")
+    assert three.gravity == (0.0, -9.81, 0.0) and three.origin == (0.0, 0.0, 0.0)
+
+
+def test_to_toml_reads_back_to_the_same_scene(tmp_path):
+    scene = sim2d.load_scene("floor-drop").replace(mass=np.full((10, 10), 0.05).tolist(), absent=[[9, 9]])
+    path = tmp_path / "copy.toml"
+    path.write_text(scene.to_toml())
+    again = load_scene(path)
+    assert again.to_dict() == scene.to_dict()
+
+
+def test_replace_validates_like_a_file():
+    scene = sim2d.load_scene("paper-5x5")
+    assert scene.replace(km=2).km == 2.0
+    with pytest.raises(SceneError, match="'km' must not be negative"):
+        scene.replace(km=-1)
+
+
+def test_set_values_are_toml_or_bare_strings():
+    assert parse_value("2") == 2 and parse_value("[0, -1]") == [0, -1]
+    assert parse_value("rk4") == "rk4" and parse_value('"semi-implicit-euler"') == "semi-implicit-euler"
+
+
+def test_every_shipped_scene_loads_and_says_what_it_is():
+    for package in (sim2d, __import__("sim3d")):
+        for path in package.SCENE_DIR.glob("*.toml"):
+            scene = package.load_scene(path.stem)
+            assert scene.name == path.stem and scene.description
+
+
+def test_a_per_point_mass_array():
+    mass = [[1.0, 2.0], [3.0, 4.0]]
+    assert np.array_equal(parse_scene({"rows": 2, "cols": 2, "mass": mass}).mass, mass)
+
+
+BAD = {
+    # what the file says                          what the error must say
+    "rows = five":                                "malformed TOML",
+    "colour = 'red'":                             "unknown key 'colour'",
+    "rows = 'five'":                              "'rows' must be an integer",
+    "km = 'stiff'":                               "'km' must be a number",
+    "mass = nan":                                 "'mass' must be finite",
+    "mass = inf":                                 "'mass' must be finite",
+    "mass = -1.0":                                "'mass' must be positive",
+    "mass = 0":                                   "'mass' must be positive",
+    "mass = [[1, 1], [1]]":                       "'mass' must be a number or a 5 x 5 array",
+    "spacing = -0.5":                             "'spacing' must be positive",
+    "dt = 0":                                     "'dt' must be positive",
+    "dt = -0.01":                                 "'dt' must be positive",
+    "duration = -3":                              "'duration' must be positive",
+    "duration = inf":                             "'duration' must be finite",
+    "rows = 1":                                   "'rows' must be at least 2",
+    "cols = 0":                                   "'cols' must be at least 2",
+    "fixed = [[0, 0], [5, 2]]":                   "'fixed' point [5, 2] is outside the 5 x 5 grid",
+    "fixed = [[0, -1]]":                          "'fixed' point [0, -1] is outside the 5 x 5 grid",
+    "fixed = [[0, 0.5]]":                         "'fixed' must be a list of [i, j] integer pairs",
+    "dim = 4":                                    "'dim' must be 2 or 3",
+    "dim = 3":                                    "'gravity' must be a list of 3 numbers",
+    "gravity = [0, 'down']":                      "'gravity' must be a list of 2 numbers",
+    "row_dir = [0, -2]":                          "'row_dir' must be a unit vector",
+    "col_dir = [0, -1]":                          "'col_dir' must not be parallel to row_dir",
+    "integrator = 'leapfrog'":                    "'integrator' must be one of",
+    "absent = [[0, 0]]":                          "'absent' point [0, 0] is also fixed",
+    "[[obstacles]]\npoint = [0, 0]":              "obstacle 1: 'shape' is required",
+    "[[obstacles]]\nshape = 'blob'":              "obstacle 1: 'shape' must be one of",
+    "[[obstacles]]\nshape = 'half-plane'\npoint = [0, 0]\nnormal = [0, 0]": "obstacle 1: 'normal' must not be zero",
+    "[[obstacles]]\nshape = 'half-plane'\npoint = [0, 0]\nnormal = [0, 1]\nsize = 2": "obstacle 1: 'size' is not a key",
+}
+
+BASE = 'rows = 5\ncols = 5\nfixed = [[0, 0]]\ngravity = [0.0, -0.1]\n'
+
+
+def _scene_file(tmp_path, text):
+    lines = text.splitlines()
+    overrides = {line.split("=")[0].strip() for line in lines if "=" in line and not text.startswith("[[")}
+    base = "".join(line + "\n" for line in BASE.splitlines() if line.split("=")[0].strip() not in overrides)
+    path = tmp_path / "bad.toml"
+    path.write_text(base + text + "\n")
+    return path
+
+
+@pytest.mark.parametrize("text", BAD, ids=list(BAD))
+def test_bad_scene_gives_one_line_naming_file_and_key_exit_2_and_no_output(text, tmp_path, capsys):
+    path = _scene_file(tmp_path, text)
+    out = tmp_path / "out"
+    out.mkdir()
+    status = sim2d.__main__.main(["run", str(path), "--save", str(out / "a.npz"),
+                                  "--gif", str(out / "a.gif"), "--png", str(out / "a.png")])
+    err = capsys.readouterr().err
+    assert status == 2
+    assert err.count("\n") == 1 and err.startswith("sim2d: error: ")
+    assert str(path) in err and BAD[text] in err
+    assert list(out.iterdir()) == []
+
+
+def test_the_readme_documents_every_scene_key():
+    from pathlib import Path
+    readme = (Path(__file__).parents[1] / "README.md").read_text()
+    for key in KEYS:
+        assert f"| `{key}` |" in readme, key
