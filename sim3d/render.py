@@ -129,13 +129,14 @@ def _(obstacle: HalfPlane, ax, limits):
 
 def _figure(trajectory: Trajectory, panels: int, size: float, dpi: int):
     projection = "3d" if trajectory.scene.dim == 3 else None
-    fig, axes = plt.subplots(1, panels, figsize=(size * panels, size), dpi=dpi,
+    fig, axes = plt.subplots(1, panels, figsize=(size * panels, size), dpi=dpi, layout="constrained",
                              subplot_kw={"projection": projection}, squeeze=False)
     return fig, list(axes[0])
 
 
-def save_png(trajectory: Trajectory, path, times, *, size=4.0, dpi=100) -> None:
-    """Panels side by side, one per time in ``times`` [s] (nearest sample), each titled with it."""
+def save_png(trajectory: Trajectory, path, times, *, size=4.0, dpi=100, title=None) -> None:
+    """Panels side by side, one per time in ``times`` [s] (nearest sample), each titled with it;
+    ``title`` (default: the scene's name) above them."""
     fig, axes = _figure(trajectory, len(times), size, dpi)
     limits = _limits(trajectory)
     try:
@@ -143,31 +144,35 @@ def save_png(trajectory: Trajectory, path, times, *, size=4.0, dpi=100) -> None:
             k = trajectory.sample_at(time)
             _Frame(ax, trajectory, limits).show(k)
             ax.set_title(f"t = {trajectory.t[k]:g} s")
-        fig.suptitle(trajectory.scene.name)
-        fig.tight_layout()
+        fig.suptitle(title or trajectory.scene.name)
         with atomic_path(path) as tmp:
             fig.savefig(tmp, format="png")
     finally:
         plt.close(fig)
 
 
-def save_gif(trajectory: Trajectory, path, *, fps=25.0, max_frames=300, size=4.0, dpi=80) -> None:
-    """An animated GIF of the run, in real time where ``fps`` allows (fewer frames otherwise)."""
+def save_gif(trajectory: Trajectory, path, *, fps=20.0, speed=1.0, max_frames=300, size=4.0, dpi=80,
+             colors=256) -> None:
+    """An animated GIF of the run, played ``speed`` times faster than real time.
+
+    Frames are samples of the run, at most ``fps`` per second of playback (fewer when the run
+    is sampled more coarsely) and at most ``max_frames`` in all; ``colors`` (a power of 2,
+    at most 256) makes the file smaller.
+    """
     period = trajectory.t[1] - trajectory.t[0] if trajectory.t.size > 1 else 1.0
-    every = max(1, int(np.ceil(1.0 / (fps * period))), int(np.ceil(trajectory.t.size / max_frames)))
-    indices = range(0, trajectory.t.size, every)
+    every = max(1, round(speed / (fps * period)), int(np.ceil(trajectory.t.size / max_frames)))
     fig, (ax,) = _figure(trajectory, 1, size, dpi)
     try:
         frame = _Frame(ax, trajectory, _limits(trajectory))
         title = ax.set_title("")
-        fig.tight_layout()
         images = []
-        for k in indices:
+        for k in range(0, trajectory.t.size, every):
             frame.show(k)
-            title.set_text(f"{trajectory.scene.name}   t = {trajectory.t[k]:.2f} s")
+            title.set_text(f"{trajectory.scene.name}   t = {trajectory.t[k]:.1f} s")
             fig.canvas.draw()
             images.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
         with atomic_path(path) as tmp:
-            iio.imwrite(tmp, np.stack(images), extension=".gif", duration=1000 * every * period, loop=0)
+            iio.imwrite(tmp, np.stack(images), extension=".gif", duration=1000 * every * period / speed, loop=0,
+                        bits=int(np.log2(colors)))
     finally:
         plt.close(fig)

@@ -1,0 +1,46 @@
+"""The README's Python example, the figure script and the benchmark run as a user runs them."""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import imageio.v3 as iio
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_the_readme_python_example_runs(tmp_path, monkeypatch):
+    readme = (ROOT / "README.md").read_text()
+    section = readme.split("## Python API", 1)[1]
+    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
+    monkeypatch.chdir(tmp_path)
+    exec(compile(code, "README.md", "exec"), {})
+    assert {p.name for p in tmp_path.iterdir()} == {"paper.npz", "paper.png", "paper.gif"}
+
+
+def test_figure3_script_writes_three_panels_and_an_animation(tmp_path):
+    result = subprocess.run([sys.executable, str(ROOT / "figures" / "figure3.py"), "--outdir", str(tmp_path),
+                             "--dpi", "40", "--frames", "8"], capture_output=True, text=True, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    png = iio.imread(tmp_path / "figure3.png")
+    assert png.ndim == 3 and png.shape[1] > 2.5 * png.shape[0], "three panels side by side"
+    assert png.std() > 10, "not a blank picture"
+    frames = iio.imread(tmp_path / "figure3.gif", index=None)
+    assert 2 <= frames.shape[0] <= 9 and frames.std() > 10
+    assert abs(frames[0].astype(float) - frames[-1]).mean() > 1, "the net moves between frames"
+
+
+def test_figure3_script_refuses_a_missing_folder(tmp_path):
+    result = subprocess.run([sys.executable, str(ROOT / "figures" / "figure3.py"), "--outdir", str(tmp_path / "no")],
+                            capture_output=True, text=True)
+    assert result.returncode == 2 and result.stderr.count("\n") == 1
+
+
+def test_scaling_script_reports_every_case():
+    result = subprocess.run([sys.executable, str(ROOT / "figures" / "scaling.py"), "--sizes", "4", "8",
+                             "--repeat", "1", "--budget", "0.01"], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    rows = [line for line in result.stdout.splitlines() if re.match(r"\| \d+x\d+ ", line)]
+    assert len(rows) == 2 * 2 * 2
+    assert all(float(row.split("|")[5]) > 0 for row in rows)
