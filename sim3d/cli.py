@@ -146,5 +146,5 @@ def main(argv=None, *, prog: str = "sim2d", dim: int = 2, scene_dir: Path | None
         print(f"{prog}: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"{prog}: interrupted; no output written", file=sys.stderr)
+        print(f"{prog}: interrupted; files not yet complete were not written", file=sys.stderr)
         return 130

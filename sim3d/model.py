@@ -1,7 +1,8 @@
 """A simulated system: a surface, the force terms its scene uses, and its constraints.
 
-:class:`Model` is static (nothing in it changes during a run); :class:`State` holds the
-time-varying part. ``Model.acceleration`` is the paper's section 5 first two bullets: the
+:class:`Model` describes the system (nothing in that description changes during a run; it
+also owns the scratch buffers of the force evaluation); :class:`State` holds the time-varying
+part. ``Model.acceleration`` is the paper's section 5 first two bullets: the
 resultant force on every point, then ``a = F / m`` — with fixed points held by their
 constraint force. Integrators (:mod:`sim3d.integrators`) call it and nothing else.
 
@@ -30,11 +31,6 @@ class State:
     x: np.ndarray
     v: np.ndarray
 
-    def copy(self) -> "State":
-        x, v = (vector_field(*a.shape) for a in (self.x, self.v))
-        x[...], v[...] = self.x, self.v
-        return State(self.t, x, v)
-
 
 class Model:
     """The surface, its force terms (only those in use) and its constraints."""
@@ -58,7 +54,6 @@ class Model:
         inverse_mass = free_inverse_mass(surface)
         self.inverse_mass = vector_field(surface.rows, surface.cols, dim)
         self.inverse_mass[...] = inverse_mass[..., None]
-        self._force = vector_field(surface.rows, surface.cols, dim)
 
     def initial_state(self) -> State:
         """The surface at rest in its initial configuration at ``t = 0``."""

@@ -41,10 +41,10 @@ def build_model(scene: Scene) -> Model:
                  obstacles=[build_obstacle(o) for o in scene.obstacles])
 
 
-def simulate(scene: Scene, model: Model | None = None, progress=None) -> Trajectory:
+def simulate(scene: Scene, model: Model | None = None) -> Trajectory:
     """Run ``scene`` from rest for its duration; returns the sampled :class:`Trajectory`.
 
-    progress: optional callable ``progress(step, step_count)`` called at every sample.
+    model: the scene's model, if already built (see :func:`build_model`).
     Raises :class:`BlowUpError` (naming the step, the time and a smaller dt) if it diverges.
     """
     model = model or build_model(scene)
@@ -57,8 +57,6 @@ def simulate(scene: Scene, model: Model | None = None, progress=None) -> Traject
             if step % stride == 0 or step == steps:
                 _check(model, state, step, scene)
                 samples.append(_sample(model, state))
-                if progress:
-                    progress(step, steps)
             elif step % CHECK_EVERY == 0:
                 _check(model, state, step, scene)
             if step < steps:
