@@ -4,9 +4,11 @@
   other forces, so its acceleration is exactly zero and it never moves. Applied by
   multiplying the resultant by :func:`free_inverse_mass`, which is zero there.
 - Contact (4.2): a point found inside a solid at the end of a step is brought back to the
-  solid's surface and its velocity into the solid is removed: the impulse of the force that
-  stops it there within the step. Tangential velocity is kept (no friction yet); the normal
-  velocity is only ever removed, so contact never injects kinetic energy.
+  solid's surface and its velocity into the solid, ``-v_n``, is removed: the impulse of the
+  force that stops it there within the step. Coulomb friction with coefficient ``mu`` then
+  takes up to ``mu * v_n`` off the tangential velocity (a friction impulse at most ``mu`` times
+  the normal one): a point sticks when that is enough, else it slides, slowed. Velocity is only
+  ever removed, so contact never injects kinetic energy.
 
 Any obstacle that speaks the :class:`~sim3d.obstacles.Obstacle` protocol works here,
 in any dimension.
@@ -52,9 +54,17 @@ class Contacts:
                 continue
             touched += inside.size
             points[inside] = closest[inside]
-            n = normal[inside]
-            inward = np.minimum(np.einsum("ij,ij->i", velocities[inside], n), 0.0)
-            velocities[inside] -= inward[:, None] * n
+            n, v = normal[inside], velocities[inside]
+            normal_speed = np.einsum("ij,ij->i", v, n)
+            stopped = -np.minimum(normal_speed, 0.0)          # inward speed removed, >= 0
+            v += stopped[:, None] * n
+            if obstacle.friction > 0:
+                v_n = np.maximum(normal_speed, 0.0)[:, None] * n
+                tangential = v - v_n
+                speed = np.linalg.norm(tangential, axis=1)
+                keep = np.clip(1.0 - obstacle.friction * stopped / np.maximum(speed, 1e-300), 0.0, 1.0)
+                v = v_n + keep[:, None] * tangential
+            velocities[inside] = v
         if touched and not np.shares_memory(points, x):
             x[...] = points.reshape(x.shape)
             v[...] = velocities.reshape(v.shape)

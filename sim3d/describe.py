@@ -18,6 +18,17 @@ def _vector(values) -> str:
     return "[" + ", ".join(f"{v:g}" for v in values) + "]"
 
 
+def _wind(scene: Scene) -> str:
+    text = f"w = {_vector(scene.wind)} m/s, drag k = {scene.wind_drag:g} kg/m^3"
+    if scene.wind_gust:
+        text += f", gusts of {scene.wind_gust:g} x every {scene.wind_period:g} s"
+    return text
+
+
+def _obstacle(spec: dict) -> str:
+    return spec["shape"] + (f" (friction {spec['friction']:g})" if spec["friction"] else "")
+
+
 def describe(scene: Scene) -> str:
     """Several lines: surface, springs, forces, constraints, time stepping."""
     model = build_model(scene)
@@ -46,10 +57,11 @@ def describe(scene: Scene) -> str:
         f"    elasticity   {state('elasticity', f'km = {scene.km:g} N/m')}",
         f"    curvature    {state('curvature', f'kc = {scene.kc:g} N m/rad^2')}",
         f"    damping      {state('damping', f'-c v, c = {scene.damping:g} kg/s')}",
+        f"    wind         {state('wind', _wind(scene))}",
         "  constraints:",
         f"    fixed points {len(scene.fixed)}" + (f": {', '.join(f'[{i}, {j}]' for i, j in scene.fixed)}"
                                                   if 0 < len(scene.fixed) <= 8 else ""),
-        f"    obstacles    {', '.join(o['shape'] for o in scene.obstacles) or 'none (no contact pass)'}",
+        f"    obstacles    {', '.join(_obstacle(o) for o in scene.obstacles) or 'none (no contact pass)'}",
         f"  time:        dt = {scene.dt:g} s, {scene.step_count} steps ({scene.step_count * scene.dt:g} s), "
         f"a sample every {scene.sample_stride * scene.dt:g} s",
         f"  integrator:  {scene.integrator}: {INTEGRATORS[scene.integrator].summary}",

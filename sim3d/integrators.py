@@ -38,7 +38,7 @@ class SemiImplicitEuler(_Buffered):
     summary = "v += a dt; x += v dt (the paper's method; symplectic, 1st order)"
 
     def step(self, state: State, dt: float) -> None:
-        a = self.model.acceleration(state.x, state.v, out=self._a)
+        a = self.model.acceleration(state.x, state.v, self._a, state.t)
         a *= dt
         state.v += a              # v1 = v0 + a dt
         np.multiply(state.v, dt, out=a)
@@ -54,7 +54,7 @@ class ExplicitEuler(_Buffered):
     summary = "x += v dt; v += a dt (forward Euler; gains energy, 1st order)"
 
     def step(self, state: State, dt: float) -> None:
-        a = self.model.acceleration(state.x, state.v, out=self._a)
+        a = self.model.acceleration(state.x, state.v, self._a, state.t)
         state.x += state.v * dt   # x1 = x0 + v0 dt
         a *= dt
         state.v += a              # v1 = v0 + a(x0, v0) dt

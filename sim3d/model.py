@@ -35,7 +35,9 @@ class State:
 class Model:
     """The surface, its force terms (only those in use) and its constraints."""
 
-    def __init__(self, surface: Surface, *, km=0.0, kc=0.0, damping=0.0, gravity=None, obstacles=()):
+    def __init__(self, surface: Surface, *, km=0.0, kc=0.0, damping=0.0, gravity=None, wind=None,
+                 obstacles=()):
+        """Coefficients as in a scene file; ``wind``: a :class:`~sim3d.forces.Wind` or None."""
         self.surface = surface
         dim = surface.dim
         gravity = np.zeros(dim) if gravity is None else np.asarray(gravity, dtype=float)
@@ -48,6 +50,8 @@ class Model:
             self.terms.append(Curvature(surface, kc))
         if damping:
             self.terms.append(Damping(damping))
+        if wind is not None:
+            self.terms.append(wind)
         self.contacts = Contacts(surface, obstacles) if obstacles else None
         self.springs = SpringGeometry(surface)
         self._needs_springs = any(term.uses_springs for term in self.terms)
@@ -62,24 +66,24 @@ class Model:
         x[...] = s.positions
         return State(0.0, x, vector_field(s.rows, s.cols, s.dim))
 
-    def resultant(self, x: np.ndarray, v: np.ndarray, out: np.ndarray) -> np.ndarray:
-        """Sum of every force term at (x, v) into ``out`` [N], shape (rows, cols, dim)."""
+    def resultant(self, x: np.ndarray, v: np.ndarray, out: np.ndarray, t: float = 0.0) -> np.ndarray:
+        """Sum of every force term at (x, v) and time t into ``out`` [N], shape (rows, cols, dim)."""
         out.fill(0.0)
         springs = self.springs.measure(x) if self._needs_springs else None
         for term in self.terms:
-            term.add_force(out, x, v, springs)
+            term.add_force(out, x, v, t, springs)
         return out
 
-    def force(self, x: np.ndarray, v: np.ndarray | None = None) -> np.ndarray:
+    def force(self, x: np.ndarray, v: np.ndarray | None = None, t: float = 0.0) -> np.ndarray:
         """The resultant force [N] at any (rows, cols, dim) positions and velocities, as a new
         array: a convenience for tests and notebooks (the time step uses :meth:`resultant`)."""
         v = np.zeros_like(x) if v is None else v
         out = vector_field(*np.shape(x))
-        return np.array(self.resultant(as_vector_field(x), as_vector_field(v), out))
+        return np.array(self.resultant(as_vector_field(x), as_vector_field(v), out, t))
 
-    def acceleration(self, x: np.ndarray, v: np.ndarray, out: np.ndarray) -> np.ndarray:
+    def acceleration(self, x: np.ndarray, v: np.ndarray, out: np.ndarray, t: float = 0.0) -> np.ndarray:
         """``a = F / m`` [m/s^2] into ``out``; zero at fixed points (their constraint force)."""
-        self.resultant(x, v, out)
+        self.resultant(x, v, out, t)
         out *= self.inverse_mass
         return out
 

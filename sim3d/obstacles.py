@@ -7,7 +7,8 @@ An obstacle answers, for many points at once, where they are with respect to it:
 with ``points`` shaped ``(n, dim)``; ``distance`` (n,) is signed, negative inside;
 ``closest`` (n, dim) is the nearest point of the obstacle's surface; ``normal`` (n, dim) is
 the outward unit normal there. This is what pymunk's ``Shape.point_query`` returns for one
-point, so 2D pymunk shapes and 3D analytic solids plug into the same constraint code.
+point, so 2D pymunk shapes and 3D analytic solids (:mod:`sim3d.solids`) plug into the same
+constraint code. An obstacle also has a Coulomb ``friction`` coefficient (0: frictionless).
 """
 
 from dataclasses import dataclass
@@ -20,6 +21,7 @@ __all__ = ["HalfPlane", "Obstacle"]
 
 class Obstacle(Protocol):
     name: str
+    friction: float
 
     def query(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
 
@@ -34,6 +36,7 @@ class HalfPlane:
 
     point: np.ndarray
     normal: np.ndarray
+    friction: float = 0.0
     name: str = "half-plane"
 
     def __post_init__(self):

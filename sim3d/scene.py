@@ -40,16 +40,45 @@ KEYS = {
     "origin": ("m", "zeros", "position of M[0, 0]"),
     "row_dir": ("", "[0, -1] (3D: [0, -1, 0])", "unit vector from M[i, j] to M[i+1, j]"),
     "col_dir": ("", "[1, 0] (3D: [1, 0, 0])", "unit vector from M[i, j] to M[i, j+1]"),
+    "wind": ("m/s", "zeros (off)", "wind velocity w; 3D only (a 2D surface has no normal to catch it)"),
+    "wind_gust": ("", "0.0", "gusts: w(t) = wind * (1 + wind_gust * sin(2 pi t / wind_period))"),
+    "wind_period": ("s", "2.0", "period of the gusts"),
+    "wind_drag": ("kg/m^3", "0.6", "k = rho C_d / 2 of the drag k u_n |u_n| A n (air, C_d = 1)"),
+    "view": ("deg", "[20, -60]", "camera of 3D pictures: [elevation, azimuth]"),
     "obstacles": ("", "none", "[[obstacles]] tables: rigid solids (see below)"),
 }
 
-#: Obstacle shape: its keys (besides ``shape``), each with its unit and meaning.
-OBSTACLE_KEYS = {
-    "half-plane": {
-        "point": ("m", "a point on its boundary"),
-        "normal": ("", "outward normal (pointing out of the solid; normalised)"),
-    },
+REQUIRED = None
+
+#: Obstacle shape: (dimensions it exists in, {key: (kind, unit, default, meaning)}).
+OBSTACLE_SHAPES = {
+    "half-plane": ((2, 3), {
+        "point": ("vector", "m", REQUIRED, "a point on its boundary (line in 2D, plane in 3D)"),
+        "normal": ("direction", "", REQUIRED, "outward normal, pointing out of the solid (normalised)"),
+    }),
+    "sphere": ((3,), {
+        "center": ("vector", "m", REQUIRED, "centre"),
+        "radius": ("positive", "m", REQUIRED, "radius"),
+    }),
+    "box": ((3,), {
+        "center": ("vector", "m", REQUIRED, "centre"),
+        "size": ("positive vector", "m", REQUIRED, "edge lengths along the box's own axes"),
+        "angles": ("vector", "deg", [0.0, 0.0, 0.0], "rotation about x, then y, then z"),
+    }),
+    "cylinder": ((3,), {
+        "center": ("vector", "m", REQUIRED, "centre"),
+        "radius": ("positive", "m", REQUIRED, "radius"),
+        "height": ("positive", "m", REQUIRED, "length along the axis, centred on center"),
+        "axis": ("direction", "", [0.0, 1.0, 0.0], "direction of the axis (normalised)"),
+    }),
+    "capsule": ((3,), {
+        "start": ("vector", "m", REQUIRED, "one end of its axis segment"),
+        "end": ("vector", "m", REQUIRED, "the other end"),
+        "radius": ("positive", "m", REQUIRED, "radius about the segment"),
+    }),
 }
+#: Keys every obstacle may have.
+OBSTACLE_COMMON_KEYS = {"friction": ("nonnegative", "", 0.0, "Coulomb friction coefficient (0: none)")}
 
 
 @dataclass(frozen=True, eq=False)
@@ -76,6 +105,11 @@ class Scene:
     origin: tuple[float, ...]
     row_dir: tuple[float, ...]
     col_dir: tuple[float, ...]
+    wind: tuple[float, ...]
+    wind_gust: float
+    wind_period: float
+    wind_drag: float
+    view: tuple[float, float]
     obstacles: tuple[dict, ...]
     source: str = "<scene>"
 
@@ -101,7 +135,7 @@ class Scene:
         """The scene as plain TOML-able values (what a scene file would say)."""
         data = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "source"}
         data["mass"] = self.mass.tolist() if isinstance(self.mass, np.ndarray) else self.mass
-        for key in ("gravity", "origin", "row_dir", "col_dir"):
+        for key in ("gravity", "origin", "row_dir", "col_dir", "wind", "view"):
             data[key] = list(data[key])
         for key in ("fixed", "absent"):
             data[key] = [list(p) for p in data[key]]
@@ -197,6 +231,17 @@ class _Reader:
                 self.fail(key, f"must be finite, got {value!r}")
         return tuple(float(v) for v in value)
 
+    def typed(self, key, kind, default, dim):
+        """A value of one of the kinds used in :data:`OBSTACLE_SHAPES`, as plain TOML-able data."""
+        if kind in ("positive", "nonnegative"):
+            return self.number(key, default, positive=kind == "positive")
+        value = list(self.vector(key, default, 3 if key == "angles" else dim))
+        if kind == "direction" and not any(value):
+            self.fail(key, "must not be zero")
+        if kind == "positive vector" and min(value) <= 0:
+            self.fail(key, f"must be positive, got {value}")
+        return value
+
     def unit_vector(self, key, default, dim) -> tuple[float, ...]:
         value = self.vector(key, default, dim)
         if abs(math.hypot(*value) - 1.0) > 1e-9:
@@ -257,8 +302,13 @@ def parse_scene(data: dict, source: str = "<scene>") -> Scene:
         sample_every=r.number("sample_every", 0.05, positive=True),
         origin=r.vector("origin", [0.0] * dim, dim),
         row_dir=r.unit_vector("row_dir", down, dim), col_dir=r.unit_vector("col_dir", right, dim),
+        wind=r.vector("wind", [0.0] * dim, dim), wind_gust=r.number("wind_gust", 0.0),
+        wind_period=r.number("wind_period", 2.0, positive=True), wind_drag=r.number("wind_drag", 0.6),
+        view=r.vector("view", [20.0, -60.0], 2),
         obstacles=_obstacles(r, dim), source=source,
     )
+    if dim == 2 and any(scene["wind"]):
+        r.fail("wind", "needs dim = 3: a 2D surface has no normal for the wind to push on")
     if scene["integrator"] not in INTEGRATORS:
         r.fail("integrator", f"must be one of {', '.join(INTEGRATORS)}, got {scene['integrator']!r}")
     if scene["duration"] < scene["dt"]:
@@ -277,20 +327,24 @@ def _obstacles(r: _Reader, dim: int) -> tuple[dict, ...]:
         r.fail("obstacles", "must be [[obstacles]] tables")
     obstacles = []
     for n, table in enumerate(tables):
-        where = f"obstacle {n + 1}: "
-        o = _Reader(table, r.source, where)
-        shape = o.text("shape", None) if "shape" in table else o.fail("shape", "is required")
-        if shape not in OBSTACLE_KEYS:
-            o.fail("shape", f"must be one of {', '.join(OBSTACLE_KEYS)}, got {shape!r}")
+        o = _Reader(table, r.source, f"obstacle {n + 1}: ")
+        if "shape" not in table:
+            o.fail("shape", "is required")
+        shape = o.text("shape", None)
+        if shape not in OBSTACLE_SHAPES:
+            o.fail("shape", f"must be one of {', '.join(OBSTACLE_SHAPES)}, got {shape!r}")
+        dims, keys = OBSTACLE_SHAPES[shape]
+        if dim not in dims:
+            o.fail("shape", f"{shape!r} is not a {dim}D obstacle")
+        keys = {**keys, **OBSTACLE_COMMON_KEYS}
         for key in table:
-            if key != "shape" and key not in OBSTACLE_KEYS[shape]:
-                o.fail(key, f"is not a key of a {shape} (known: {', '.join(OBSTACLE_KEYS[shape])})")
+            if key != "shape" and key not in keys:
+                o.fail(key, f"is not a key of a {shape} (known: {', '.join(keys)})")
         spec = {"shape": shape}
-        if shape == "half-plane":
-            spec["point"] = list(o.vector("point", None, dim))
-            spec["normal"] = list(o.vector("normal", None, dim))
-            if not any(spec["normal"]):
-                o.fail("normal", "must not be zero")
+        for key, (kind, _, default, _) in keys.items():
+            if default is REQUIRED and key not in table:
+                o.fail(key, "is required")
+            spec[key] = o.typed(key, kind, default, dim)
         obstacles.append(spec)
     return tuple(obstacles)
 

@@ -12,12 +12,14 @@ import numpy as np
 from .errors import BlowUpError
 from .integrators import make_integrator
 from .model import Model, State
+from .forces import Wind
 from .obstacles import HalfPlane
 from .scene import Scene
+from .solids import Box, Capsule, Cylinder, Sphere
 from .surface import Surface, grid_positions
 from .trajectory import ENERGY_KINDS, Trajectory
 
-__all__ = ["MAX_STRETCH", "build_model", "build_obstacle", "simulate"]
+__all__ = ["MAX_STRETCH", "OBSTACLE_CLASSES", "build_model", "build_obstacle", "simulate"]
 
 #: A spring longer than this many rest lengths means the run has diverged.
 MAX_STRETCH = 1000.0
@@ -25,11 +27,14 @@ MAX_STRETCH = 1000.0
 CHECK_EVERY = 25
 
 
+#: The class of each obstacle shape of a scene file; its fields are the table's keys.
+OBSTACLE_CLASSES = {"half-plane": HalfPlane, "sphere": Sphere, "box": Box, "cylinder": Cylinder, "capsule": Capsule}
+
+
 def build_obstacle(spec: dict):
     """The obstacle described by one validated ``[[obstacles]]`` table."""
-    if spec["shape"] == "half-plane":
-        return HalfPlane(spec["point"], spec["normal"])
-    raise ValueError(f"no obstacle shape {spec['shape']!r}")
+    keys = {key: value for key, value in spec.items() if key != "shape"}
+    return OBSTACLE_CLASSES[spec["shape"]](**keys)
 
 
 def build_model(scene: Scene) -> Model:
@@ -37,7 +42,10 @@ def build_model(scene: Scene) -> Model:
     x0 = grid_positions(scene.rows, scene.cols, scene.spacing, scene.origin, scene.row_dir, scene.col_dir)
     present, fixed = scene.point_masks()
     surface = Surface(x0, scene.mass, fixed, present)
-    return Model(surface, km=scene.km, kc=scene.kc, damping=scene.damping, gravity=scene.gravity,
+    wind = None
+    if any(scene.wind) and scene.wind_drag > 0:
+        wind = Wind(scene.wind, present, gust=scene.wind_gust, period=scene.wind_period, drag=scene.wind_drag)
+    return Model(surface, km=scene.km, kc=scene.kc, damping=scene.damping, gravity=scene.gravity, wind=wind,
                  obstacles=[build_obstacle(o) for o in scene.obstacles])
 
 

@@ -11,7 +11,7 @@ from sim3d.scene import parse_scene
 def _in_3d(scene):
     """The same scene in the z = 0 plane of 3D space."""
     data = scene.to_dict()
-    for key in ("gravity", "origin", "row_dir", "col_dir"):
+    for key in ("gravity", "origin", "row_dir", "col_dir", "wind"):
         data[key] = list(data[key]) + [0.0]
     for obstacle in data["obstacles"]:
         obstacle["point"], obstacle["normal"] = obstacle["point"] + [0.0], obstacle["normal"] + [0.0]

@@ -49,7 +49,7 @@ class Curvature:
             n = mask.size
             self._work.append(([np.empty(n) for _ in range(4)], [np.empty((surface.dim, n)) for _ in range(2)]))
 
-    def add_force(self, F, x, v, springs):
+    def add_force(self, F, x, v, t, springs):
         F = planes(F)
         for family, k, unit, inv, ((cos, sin, scale, lever), (pull_a, pull_b)) in zip(
             self.surface.families, self.stiffness, springs.unit, springs.inv_length, self._work,

@@ -13,7 +13,7 @@ class Damping:
     def __init__(self, c: float):
         self.c = float(c)
 
-    def add_force(self, F, x, v, springs):
+    def add_force(self, F, x, v, t, springs):
         F -= self.c * v
 
     def energy(self, x, v, springs) -> float:

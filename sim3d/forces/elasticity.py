@@ -28,7 +28,7 @@ class Elasticity:
         self._tension = [np.empty(rest.size) for rest in surface.spring_rest_length]
         self._pull = [np.empty((surface.dim, rest.size)) for rest in surface.spring_rest_length]
 
-    def add_force(self, F, x, v, springs):
+    def add_force(self, F, x, v, t, springs):
         F = planes(F)
         for family, rest, k, length, unit, tension, pull in zip(
             self.surface.families, self.surface.spring_rest_length, self.stiffness,

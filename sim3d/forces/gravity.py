@@ -23,7 +23,7 @@ class Gravity:
         self.weight = vector_field(rows, cols, self.g.size)
         self.weight[...] = mass[..., None] * self.g
 
-    def add_force(self, F, x, v, springs):
+    def add_force(self, F, x, v, t, springs):
         F += self.weight
 
     def energy(self, x, v, springs) -> float:

@@ -1,0 +1,120 @@
+"""3D solids answer the obstacle protocol exactly: checked against sampled surfaces and membership."""
+
+import numpy as np
+import pytest
+
+from sim3d.solids import Box, Capsule, Cylinder, Sphere, rotation
+
+
+def _fibonacci(n):
+    k = np.arange(n) + 0.5
+    polar, azimuth = np.arccos(1 - 2 * k / n), np.pi * (1 + 5**0.5) * k
+    return np.stack([np.sin(polar) * np.cos(azimuth), np.cos(polar), np.sin(polar) * np.sin(azimuth)], axis=1)
+
+
+def _grid(a, b, n):
+    u, v = np.meshgrid(np.linspace(0, 1, n), np.linspace(0, 1, n))
+    return u.ravel(), v.ravel()
+
+
+def _sphere_surface(s):
+    return s.center + s.radius * _fibonacci(16000)
+
+
+def _capsule_surface(s):
+    axis = s.end - s.start
+    unit = axis / np.linalg.norm(axis)
+    e1 = np.cross(unit, [1.0, 0, 0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(unit, e1)
+    u, v = _grid(0, 1, 140)
+    ring = np.cos(2 * np.pi * u)[:, None] * e1 + np.sin(2 * np.pi * u)[:, None] * e2
+    side = s.start + v[:, None] * axis + s.radius * ring
+    ball = s.radius * _fibonacci(16000)
+    caps = [s.start + ball[ball @ unit <= 0], s.end + ball[ball @ unit >= 0]]
+    return np.concatenate([side] + caps)
+
+
+def _box_surface(s):
+    half, faces = s.size / 2, []
+    u, v = _grid(0, 1, 90)
+    for k in range(3):
+        i, j = [a for a in range(3) if a != k]
+        for side in (-1, 1):
+            p = np.zeros((u.size, 3))
+            p[:, k] = side * half[k]
+            p[:, i], p[:, j] = (2 * u - 1) * half[i], (2 * v - 1) * half[j]
+            faces.append(p)
+    return s.center + np.concatenate(faces) @ s.axes.T
+
+
+def _cylinder_surface(s):
+    e1 = np.cross(s.axis, [1.0, 0, 0] if abs(s.axis[0]) < 0.9 else [0, 1.0, 0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(s.axis, e1)
+    u, v = _grid(0, 1, 200)
+    angle = 2 * np.pi * u
+    ring = np.cos(angle)[:, None] * e1 + np.sin(angle)[:, None] * e2
+    side = s.radius * ring + ((v - 0.5) * s.height)[:, None] * s.axis
+    caps = [v[:, None] * s.radius * ring + sign * s.height / 2 * s.axis for sign in (-1, 1)]
+    return s.center + np.concatenate([side] + caps)
+
+
+def _inside(s, p):
+    if isinstance(s, Sphere):
+        return np.linalg.norm(p - s.center, axis=1) < s.radius
+    if isinstance(s, Capsule):
+        axis = s.end - s.start
+        q = np.clip((p - s.start) @ axis / (axis @ axis), 0, 1)
+        return np.linalg.norm(p - (s.start + q[:, None] * axis), axis=1) < s.radius
+    if isinstance(s, Box):
+        return np.all(np.abs((p - s.center) @ s.axes) < s.size / 2, axis=1)
+    z = (p - s.center) @ s.axis
+    r = np.linalg.norm(p - s.center - z[:, None] * s.axis, axis=1)
+    return (r < s.radius) & (np.abs(z) < s.height / 2)
+
+
+SOLIDS = {
+    "sphere": (Sphere([0.1, 0.2, -0.3], 0.9), _sphere_surface),
+    "capsule": (Capsule([-0.6, 0.0, 0.1], [0.5, 0.4, -0.2], 0.5), _capsule_surface),
+    "box": (Box([0.1, -0.1, 0.2], [1.2, 0.5, 0.9], [20, 35, -50]), _box_surface),
+    "cylinder": (Cylinder([0.0, 0.1, 0.0], 0.8, 0.3, [0.3, 1.0, 0.2]), _cylinder_surface),
+}
+
+
+@pytest.mark.parametrize("name", SOLIDS)
+def test_solid_query_is_the_exact_signed_distance(name):
+    solid, surface_of = SOLIDS[name]
+    rng = np.random.default_rng(1)
+    surface = surface_of(solid)
+    near = surface[rng.choice(len(surface), 250)] + rng.normal(0, 0.15, (250, 3))
+    points = np.concatenate([rng.uniform(-1.6, 1.6, (250, 3)), near])
+    distance, closest, normal = solid.query(points)
+    assert np.all(np.isfinite(distance)) and np.all(np.isfinite(closest)) and np.all(np.isfinite(normal))
+    np.testing.assert_allclose(np.linalg.norm(normal, axis=1), 1.0, atol=1e-12)
+    np.testing.assert_allclose(closest + distance[:, None] * normal, points, atol=1e-12)
+    # the sign says inside or outside, as an independent membership test does
+    assert np.array_equal(distance < 0, _inside(solid, points))
+    assert 0.1 < np.mean(distance < 0) < 0.5, "the sample covers both sides"
+    # |distance| is the distance to the nearest point of a densely sampled surface (samples are
+    # about 0.02-0.04 apart: that, not the solid, sets the tolerance below)
+    nearest = np.min(np.linalg.norm(points[:, None] - surface[None], axis=2), axis=1)
+    assert np.all(np.abs(distance) <= nearest + 1e-9)
+    assert np.all(np.abs(distance) >= nearest - 0.025)
+    # and the closest point lies on that surface
+    assert np.min(np.linalg.norm(closest[:, None] - surface[None], axis=2), axis=1).max() < 0.025
+
+
+@pytest.mark.parametrize("name", SOLIDS)
+def test_degenerate_points_get_finite_answers(name):
+    solid, _ = SOLIDS[name]
+    centre = getattr(solid, "center", getattr(solid, "start", None))
+    points = np.array([centre, centre + 1e-300, centre + [1e3, -1e3, 1e3]])
+    assert all(np.all(np.isfinite(a)) for a in solid.query(points))
+
+
+def test_rotation_is_orthonormal_and_composes_x_then_y_then_z():
+    r = rotation([30, 40, 50])
+    np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-15)
+    np.testing.assert_allclose(rotation([0, 0, 90]) @ [1, 0, 0], [0, 1, 0], atol=1e-15)
+    np.testing.assert_allclose(rotation([90, 0, 90]) @ [0, 1, 0], rotation([0, 0, 90]) @ [0, 0, 1], atol=1e-15)
