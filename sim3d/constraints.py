@@ -7,8 +7,9 @@
   solid's surface and its velocity into the solid, ``-v_n``, is removed: the impulse of the
   force that stops it there within the step. Coulomb friction with coefficient ``mu`` then
   takes up to ``mu * v_n`` off the tangential velocity (a friction impulse at most ``mu`` times
-  the normal one): a point sticks when that is enough, else it slides, slowed. Velocity is only
-  ever removed, so contact never injects kinetic energy.
+  the normal one): a point sticks when that is enough, else it slides, slowed. The position
+  moves with the velocity the impulse leaves, ``x += (v_t' - v_t) dt``, so a sticking point does
+  not creep. Velocity is only ever removed, so contact never injects kinetic energy.
 
 Any obstacle that speaks the :class:`~sim3d.obstacles.Obstacle` protocol works here,
 in any dimension.
@@ -38,10 +39,10 @@ class Contacts:
         self.obstacles = list(obstacles)
         self.free = ~surface.held.reshape(-1)
 
-    def apply(self, x: np.ndarray, v: np.ndarray) -> int:
+    def apply(self, x: np.ndarray, v: np.ndarray, dt: float) -> int:
         """Project points inside an obstacle onto its surface and stop their inward motion.
 
-        x, v: positions and velocities, (rows, cols, dim), changed in place.
+        x, v: positions and velocities, (rows, cols, dim), changed in place; dt: the step [s].
         Returns how many point contacts were resolved.
         """
         dim = x.shape[-1]
@@ -64,6 +65,7 @@ class Contacts:
                 speed = np.linalg.norm(tangential, axis=1)
                 keep = np.clip(1.0 - obstacle.friction * stopped / np.maximum(speed, 1e-300), 0.0, 1.0)
                 v = v_n + keep[:, None] * tangential
+                points[inside] += ((keep - 1.0)[:, None] * tangential) * dt
             velocities[inside] = v
         if touched and not np.shares_memory(points, x):
             x[...] = points.reshape(x.shape)

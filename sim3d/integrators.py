@@ -44,7 +44,7 @@ class SemiImplicitEuler(_Buffered):
         np.multiply(state.v, dt, out=a)
         state.x += a              # x1 = x0 + v1 dt
         state.t += dt
-        self.model.constrain(state)
+        self.model.constrain(state, dt)
 
 
 class ExplicitEuler(_Buffered):
@@ -59,7 +59,7 @@ class ExplicitEuler(_Buffered):
         a *= dt
         state.v += a              # v1 = v0 + a(x0, v0) dt
         state.t += dt
-        self.model.constrain(state)
+        self.model.constrain(state, dt)
 
 
 INTEGRATORS = {cls.name: cls for cls in (SemiImplicitEuler, ExplicitEuler)}

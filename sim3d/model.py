@@ -87,10 +87,10 @@ class Model:
         out *= self.inverse_mass
         return out
 
-    def constrain(self, state: State) -> None:
-        """Apply the position constraints (contact) at the end of a step."""
+    def constrain(self, state: State, dt: float) -> None:
+        """Apply the position constraints (contact) at the end of a step of ``dt`` [s]."""
         if self.contacts is not None:
-            self.contacts.apply(state.x, state.v)
+            self.contacts.apply(state.x, state.v, dt)
 
     def energies(self, x: np.ndarray, v: np.ndarray) -> dict[str, float]:
         """Kinetic, gravitational, elastic and curvature energy [J] (zero for unused terms)."""
