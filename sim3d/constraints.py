@@ -17,6 +17,7 @@ in any dimension.
 
 import numpy as np
 
+from .grid import planes
 from .surface import Surface
 
 __all__ = ["Contacts", "free_inverse_mass"]
@@ -31,7 +32,11 @@ def free_inverse_mass(surface: Surface) -> np.ndarray:
 
 
 class Contacts:
-    """Keeps every free point of a surface outside every obstacle."""
+    """Keeps every free point of a surface outside every obstacle.
+
+    An obstacle with a ``contains(points)`` test is queried only about the points inside it:
+    a solid that the cloth barely touches costs little.
+    """
 
     name = "contact"
 
@@ -42,32 +47,42 @@ class Contacts:
     def apply(self, x: np.ndarray, v: np.ndarray, dt: float) -> int:
         """Project points inside an obstacle onto its surface and stop their inward motion.
 
-        x, v: positions and velocities, (rows, cols, dim), changed in place; dt: the step [s].
-        Returns how many point contacts were resolved.
+        x, v: positions and velocities (vector fields, (rows, cols, dim)), changed in place;
+        dt: the step [s]. Returns how many point contacts were resolved.
         """
-        dim = x.shape[-1]
-        points, velocities = x.reshape(-1, dim), v.reshape(-1, dim)
+        points, velocities = planes(x).T, planes(v).T      # (n, dim) views: writes go through
         touched = 0
         for obstacle in self.obstacles:
-            distance, closest, normal = obstacle.query(points)
-            inside = np.flatnonzero((distance < 0) & self.free)
-            if inside.size == 0:
+            candidates = self._candidates(obstacle, points)
+            distance, closest, normal = obstacle.query(points[candidates])
+            inside = distance < 0
+            if not inside.any():
                 continue
-            touched += inside.size
-            points[inside] = closest[inside]
-            n, v = normal[inside], velocities[inside]
-            normal_speed = np.einsum("ij,ij->i", v, n)
-            stopped = -np.minimum(normal_speed, 0.0)          # inward speed removed, >= 0
-            v += stopped[:, None] * n
-            if obstacle.friction > 0:
-                v_n = np.maximum(normal_speed, 0.0)[:, None] * n
-                tangential = v - v_n
-                speed = np.linalg.norm(tangential, axis=1)
-                keep = np.clip(1.0 - obstacle.friction * stopped / np.maximum(speed, 1e-300), 0.0, 1.0)
-                v = v_n + keep[:, None] * tangential
-                points[inside] += ((keep - 1.0)[:, None] * tangential) * dt
-            velocities[inside] = v
-        if touched and not np.shares_memory(points, x):
-            x[...] = points.reshape(x.shape)
-            v[...] = velocities.reshape(v.shape)
+            index = candidates[inside]
+            touched += index.size
+            points[index] = closest[inside]
+            velocities[index], shift = _contact_velocity(velocities[index], normal[inside], obstacle.friction)
+            points[index] += shift * dt
         return touched
+
+    def _candidates(self, obstacle, points) -> np.ndarray:
+        """Indices of the free points that may be inside ``obstacle``."""
+        if hasattr(obstacle, "contains"):
+            return np.flatnonzero(self.free & obstacle.contains(points))
+        return np.flatnonzero(self.free)
+
+
+def _contact_velocity(v: np.ndarray, n: np.ndarray, friction: float):
+    """Velocities (k, dim) after the contact impulse on unit normals n (k, dim), and the change
+    of tangential velocity that friction made (for the position, which moves with it)."""
+    normal_speed = np.einsum("ij,ij->i", v, n)
+    stopped = -np.minimum(normal_speed, 0.0)              # inward speed removed, >= 0
+    v = v + stopped[:, None] * n
+    if friction <= 0:
+        return v, 0.0
+    v_n = np.maximum(normal_speed, 0.0)[:, None] * n
+    tangential = v - v_n
+    speed = np.linalg.norm(tangential, axis=1)
+    keep = np.clip(1.0 - friction * stopped / np.maximum(speed, 1e-300), 0.0, 1.0)
+    change = (keep - 1.0)[:, None] * tangential
+    return v + change, change

@@ -8,7 +8,9 @@ with ``points`` shaped ``(n, dim)``; ``distance`` (n,) is signed, negative insid
 ``closest`` (n, dim) is the nearest point of the obstacle's surface; ``normal`` (n, dim) is
 the outward unit normal there. This is what pymunk's ``Shape.point_query`` returns for one
 point, so 2D pymunk shapes and 3D analytic solids (:mod:`sim3d.solids`) plug into the same
-constraint code. An obstacle also has a Coulomb ``friction`` coefficient (0: frictionless).
+constraint code. An obstacle also has a Coulomb ``friction`` coefficient (0: frictionless) and
+may have a cheap ``contains(points) -> bool (n,)`` (strictly inside): the contact constraint
+then queries only the points inside.
 """
 
 from dataclasses import dataclass
@@ -43,6 +45,9 @@ class HalfPlane:
         normal = np.asarray(self.normal, dtype=float)
         object.__setattr__(self, "point", np.asarray(self.point, dtype=float))
         object.__setattr__(self, "normal", normal / np.linalg.norm(normal))
+
+    def contains(self, points):
+        return (points - self.point) @ self.normal < 0
 
     def query(self, points):
         distance = (points - self.point) @ self.normal

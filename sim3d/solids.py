@@ -4,7 +4,9 @@ Each solid answers ``query(points) -> (distance, closest, normal)`` for ``points
 signed distance (negative inside), nearest point of its surface, outward unit normal there —
 exactly, in closed form (no sampling, no iteration). Where the normal is undefined (the centre
 of a sphere, the axis of a capsule) a fixed direction is chosen, so every answer is finite.
-Each solid has a Coulomb ``friction`` coefficient, used by :class:`~sim3d.constraints.Contacts`.
+Each solid has a Coulomb ``friction`` coefficient, and a cheap ``contains(points)`` test that
+:class:`~sim3d.constraints.Contacts` runs first, so that the full query is made only for the
+few points that are inside.
 """
 
 from dataclasses import dataclass, field
@@ -54,6 +56,11 @@ class Sphere:
     def __post_init__(self):
         _array(self, "center")
 
+
+    def contains(self, points):
+        offset = points - self.center
+        return np.einsum("ij,ij->i", offset, offset) < self.radius**2
+
     def query(self, points):
         return _around_points(points, np.broadcast_to(self.center, points.shape), self.radius)
 
@@ -71,11 +78,19 @@ class Capsule:
     def __post_init__(self):
         _array(self, "start", "end")
 
-    def query(self, points):
+
+    def _nearest_on_axis(self, points):
         axis = self.end - self.start
         length2 = float(axis @ axis)
         s = np.clip((points - self.start) @ axis / length2, 0.0, 1.0) if length2 > 0 else np.zeros(len(points))
-        return _around_points(points, self.start + s[:, None] * axis, self.radius)
+        return self.start + s[:, None] * axis
+
+    def contains(self, points):
+        offset = points - self._nearest_on_axis(points)
+        return np.einsum("ij,ij->i", offset, offset) < self.radius**2
+
+    def query(self, points):
+        return _around_points(points, self._nearest_on_axis(points), self.radius)
 
 
 def _around_points(points, centres, radius):
@@ -100,6 +115,10 @@ class Box:
     def __post_init__(self):
         _array(self, "center", "size", "angles")
         object.__setattr__(self, "axes", rotation(self.angles))   # columns: the box's axes
+
+
+    def contains(self, points):
+        return np.all(np.abs((points - self.center) @ self.axes) < self.size / 2, axis=1)
 
     def query(self, points):
         local = (points - self.center) @ self.axes
@@ -139,6 +158,12 @@ class Cylinder:
     def __post_init__(self):
         _array(self, "center", "axis")
         object.__setattr__(self, "axis", self.axis / np.linalg.norm(self.axis))
+
+
+    def contains(self, points):
+        offset = points - self.center
+        z = offset @ self.axis
+        return (np.abs(z) < self.height / 2) & (np.einsum("ij,ij->i", offset, offset) - z * z < self.radius**2)
 
     def query(self, points):
         offset = points - self.center

@@ -5,8 +5,9 @@ import pytest
 
 import sim2d
 import sim2d.__main__
+import sim3d.__main__
 from sim3d.errors import SceneError
-from sim3d.scene import KEYS, load_scene, parse_scene, parse_value
+from sim3d.scene import KEYS, OBSTACLE_SHAPES, load_scene, parse_scene, parse_value
 
 
 def test_defaults_of_a_minimal_scene():
@@ -110,8 +111,57 @@ def test_bad_scene_gives_one_line_naming_file_and_key_exit_2_and_no_output(text,
     assert list(out.iterdir()) == []
 
 
+BASE_3D = 'dim = 3\nrows = 5\ncols = 5\ngravity = [0.0, -9.81, 0.0]\n'
+
+BAD_3D = {
+    "[[obstacles]]\nshape = 'sphere'\ncenter = [0, 0, 0]\nradius = 0":           "obstacle 1: 'radius' must be positive",
+    "[[obstacles]]\nshape = 'sphere'\ncenter = [0, 0, 0]\nradius = -1":          "obstacle 1: 'radius' must be positive",
+    "[[obstacles]]\nshape = 'sphere'\ncenter = [0, 0]\nradius = 1":              "obstacle 1: 'center' must be a list of 3 numbers",
+    "[[obstacles]]\nshape = 'sphere'\nradius = 1":                                "obstacle 1: 'center' is required",
+    "[[obstacles]]\nshape = 'box'\ncenter = [0, 0, 0]\nsize = [1, 0, 1]":       "obstacle 1: 'size' must be positive",
+    "[[obstacles]]\nshape = 'cylinder'\ncenter = [0, 0, 0]\nradius = 1\nheight = -0.1": "obstacle 1: 'height' must be positive",
+    "[[obstacles]]\nshape = 'cylinder'\ncenter = [0, 0, 0]\nradius = 1\nheight = 1\naxis = [0, 0, 0]": "obstacle 1: 'axis' must not be zero",
+    "[[obstacles]]\nshape = 'capsule'\nstart = [0, 0, 0]\nend = [1, 0, 0]\nradius = nan": "obstacle 1: 'radius' must be finite",
+    "[[obstacles]]\nshape = 'half-plane'\npoint = [0, 0, 0]\nnormal = [0, 0, 0]": "obstacle 1: 'normal' must not be zero",
+    "[[obstacles]]\nshape = 'sphere'\ncenter = [0, 0, 0]\nradius = 1\nfriction = -0.2": "obstacle 1: 'friction' must not be negative",
+    "wind = [1.0, nan, 0.0]":                   "'wind' must be finite",
+    "wind = [1.0, inf, 0.0]":                   "'wind' must be finite",
+    "wind_period = 0":                          "'wind_period' must be positive",
+    "row_dir = [0.0, -1.0, 0.1]":               "'row_dir' must be a unit vector",
+    "col_dir = [0.0, 1.0, 0.0]":                "'col_dir' must not be parallel to row_dir",
+    "view = [20]":                              "'view' must be a list of 2 numbers",
+}
+
+
+@pytest.mark.parametrize("text", BAD_3D, ids=list(BAD_3D))
+def test_bad_3d_scene_gives_one_line_exit_2_and_no_output(text, tmp_path, capsys):
+    path = tmp_path / "bad.toml"
+    path.write_text(BASE_3D + text + "\n")
+    out = tmp_path / "out"
+    out.mkdir()
+    status = sim3d.__main__.main(["run", str(path), "--save", str(out / "a.npz"), "--gif", str(out / "a.gif")])
+    err = capsys.readouterr().err
+    assert status == 2 and err.count("\n") == 1 and err.startswith("sim3d: error: ")
+    assert str(path) in err and BAD_3D[text] in err
+    assert list(out.iterdir()) == []
+
+
+def test_wind_in_a_2d_scene_is_refused():
+    with pytest.raises(SceneError, match="'wind' needs dim = 3"):
+        parse_scene({"rows": 3, "cols": 3, "wind": [1.0, 0.0]})
+
+
+def test_a_3d_solid_in_a_2d_scene_is_refused():
+    with pytest.raises(SceneError, match="'sphere' is not a 2D obstacle"):
+        parse_scene({"rows": 3, "cols": 3, "obstacles": [{"shape": "sphere", "center": [0, 0], "radius": 1}]})
+
+
 def test_the_readme_documents_every_scene_key():
     from pathlib import Path
     readme = (Path(__file__).parents[1] / "README.md").read_text()
     for key in KEYS:
         assert f"| `{key}` |" in readme, key
+    for shape, (_, keys) in OBSTACLE_SHAPES.items():
+        assert f"| `{shape}` |" in readme, shape
+        for key in keys:
+            assert f"`{key}`" in readme, (shape, key)

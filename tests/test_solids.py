@@ -118,3 +118,10 @@ def test_rotation_is_orthonormal_and_composes_x_then_y_then_z():
     np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-15)
     np.testing.assert_allclose(rotation([0, 0, 90]) @ [1, 0, 0], [0, 1, 0], atol=1e-15)
     np.testing.assert_allclose(rotation([90, 0, 90]) @ [0, 1, 0], rotation([0, 0, 90]) @ [0, 0, 1], atol=1e-15)
+
+
+@pytest.mark.parametrize("name", SOLIDS)
+def test_contains_agrees_with_the_sign_of_the_distance(name):
+    solid, _ = SOLIDS[name]
+    points = np.random.default_rng(7).uniform(-1.6, 1.6, (5000, 3))
+    assert np.array_equal(solid.contains(points), solid.query(points)[0] < 0)

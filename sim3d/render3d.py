@@ -1,0 +1,144 @@
+"""3D pictures: the surface as shaded quadrilaterals, solids as translucent meshes.
+
+Each cell of the grid is a quad shaded by how much it faces a fixed light (both sides lit
+alike, as cloth is); fixed points are red triangles. The world's ``y`` axis is drawn up:
+plot axes (x, z, y), with the z axis reversed so that the picture is not mirrored. The camera
+is the scene's ``view = [elevation, azimuth]``.
+"""
+
+import functools
+
+import numpy as np
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+from .obstacles import HalfPlane
+from .solids import Box, Capsule, Cylinder, Sphere, _perpendicular
+
+__all__ = ["Frame3D", "obstacle_meshes"]
+
+CLOTH = np.array([0.25, 0.45, 0.80])
+SOLID = (0.55, 0.55, 0.55, 0.35)
+LIGHT = np.array([0.4, 0.8, 0.45]) / np.linalg.norm([0.4, 0.8, 0.45])   # from above, in world axes
+FIXED = "#d62728"
+
+
+def _plot(points: np.ndarray) -> np.ndarray:
+    """World (x, y, z) to plot (x, z, y): y is drawn up."""
+    return points[..., [0, 2, 1]]
+
+
+class Frame3D:
+    """One 3D axes showing a surface; ``show(x)`` draws it at positions x (rows, cols, 3)."""
+
+    def __init__(self, ax, scene, obstacles, limits):
+        self.ax = ax
+        present, self.fixed = scene.point_masks()
+        self.cells = present[:-1, :-1] & present[1:, :-1] & present[:-1, 1:] & present[1:, 1:]
+        for obstacle in obstacles:
+            for mesh in obstacle_meshes(obstacle, limits):
+                ax.add_collection3d(Poly3DCollection(_plot(mesh), facecolor=SOLID, edgecolor=(0.3, 0.3, 0.3, 0.25),
+                                                     linewidths=0.3))
+        self.cloth = Poly3DCollection([np.zeros((4, 3))], edgecolor=(0.1, 0.15, 0.3, 0.5), linewidths=0.3)
+        ax.add_collection3d(self.cloth)
+        self.pins = ax.plot([], [], [], "^", color=FIXED, ms=7, zorder=5)[0]
+        low, high = limits
+        ax.set_xlim(low[0], high[0])
+        ax.set_ylim(high[2], low[2])          # reversed: (x, z, y) would otherwise be a mirror image
+        ax.set_zlim(low[1], high[1])
+        ax.set_box_aspect((high[0] - low[0], high[2] - low[2], high[1] - low[1]))
+        ax.set_xlabel("x")
+        ax.set_ylabel("z")
+        ax.set_zlabel("y")
+        ax.view_init(elev=scene.view[0], azim=scene.view[1])
+
+    def show(self, x: np.ndarray) -> None:
+        corners = np.stack([x[:-1, :-1], x[:-1, 1:], x[1:, 1:], x[1:, :-1]], axis=2)[self.cells]   # (cells, 4, 3)
+        normal = np.cross(corners[:, 2] - corners[:, 0], corners[:, 3] - corners[:, 1])
+        normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
+        shade = 0.35 + 0.65 * np.abs(normal @ LIGHT)
+        self.cloth.set_verts(_plot(corners))
+        self.cloth.set_facecolor(np.clip(shade[:, None] * CLOTH, 0, 1))
+        pins = _plot(x[self.fixed])
+        self.pins.set_data(pins[:, 0], pins[:, 1])
+        self.pins.set_3d_properties(pins[:, 2])
+
+
+def _quads(grid: np.ndarray) -> np.ndarray:
+    """The quads of a (n, m, 3) grid of points, as (cells, 4, 3)."""
+    return np.stack([grid[:-1, :-1], grid[:-1, 1:], grid[1:, 1:], grid[1:, :-1]], axis=2).reshape(-1, 4, 3)
+
+
+def _revolution(center, axis, radius_of, heights, n=24) -> np.ndarray:
+    """Quads of a surface of revolution about ``axis``: radius_of(h) at each height h."""
+    e1 = _perpendicular(axis)
+    e2 = np.cross(axis, e1)
+    angle = np.linspace(0, 2 * np.pi, n + 1)
+    ring = np.cos(angle)[None, :, None] * e1 + np.sin(angle)[None, :, None] * e2
+    h = np.asarray(heights)[:, None, None]
+    return _quads(center + h * axis + radius_of(h) * ring)
+
+
+@functools.singledispatch
+def obstacle_meshes(obstacle, limits) -> list[np.ndarray]:
+    """Polygons (k, corners, 3) in world coordinates that draw an obstacle; register one per type."""
+    raise TypeError(f"no 3D drawing for obstacle {type(obstacle).__name__}")
+
+
+@obstacle_meshes.register
+def _(obstacle: Sphere, limits):
+    h = obstacle.radius * np.cos(np.linspace(np.pi, 0, 13))
+    return [_revolution(obstacle.center, np.array([0.0, 1.0, 0.0]),
+                        lambda z: np.sqrt(np.maximum(obstacle.radius**2 - z**2, 0)), h)]
+
+
+@obstacle_meshes.register
+def _(obstacle: Capsule, limits):
+    axis = obstacle.end - obstacle.start
+    length = float(np.linalg.norm(axis))
+    unit = axis / length if length > 0 else np.array([0.0, 1.0, 0.0])
+    r, quarter = obstacle.radius, np.linspace(0, np.pi / 2, 7)
+    heights = np.unique(np.concatenate([-r * np.cos(quarter), length + r * np.sin(quarter)]))
+
+    def radius_of(z):
+        beyond = np.maximum(np.maximum(-z, z - length), 0.0)       # into a hemispherical end
+        return np.sqrt(np.maximum(r**2 - beyond**2, 0.0))
+
+    return [_revolution(obstacle.start, unit, radius_of, heights)]
+
+
+@obstacle_meshes.register
+def _(obstacle: Cylinder, limits):
+    half, axis = obstacle.height / 2, obstacle.axis
+    side = _revolution(obstacle.center, axis, lambda z: obstacle.radius + 0 * z, [-half, half], n=48)
+    e1 = _perpendicular(axis)
+    e2 = np.cross(axis, e1)
+    angle = np.linspace(0, 2 * np.pi, 49)[:-1, None]
+    ring = obstacle.radius * (np.cos(angle) * e1 + np.sin(angle) * e2)
+    caps = [(obstacle.center + s * half * axis + ring)[None] for s in (-1, 1)]
+    return [side] + caps
+
+
+@obstacle_meshes.register
+def _(obstacle: Box, limits):
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
+    corners = obstacle.center + (signs * obstacle.size / 2) @ obstacle.axes.T
+    faces = [[0, 1, 3, 2], [4, 5, 7, 6], [0, 1, 5, 4], [2, 3, 7, 6], [0, 2, 6, 4], [1, 3, 7, 5]]
+    return [corners[faces]]
+
+
+@obstacle_meshes.register
+def _(obstacle: HalfPlane, limits):
+    """A square of the boundary plane, as wide as the picture, centred below its middle;
+    nothing if the plane is out of the picture."""
+    low, high = limits
+    middle = (low + high) / 2
+    n = obstacle.normal
+    height = (middle - obstacle.point) @ n
+    if abs(height) > 0.5 * np.linalg.norm(high - low):
+        return []
+    centre = middle - height * n
+    e1 = _perpendicular(n)
+    e2 = np.cross(n, e1)
+    reach = 0.5 * float(np.max(high - low))
+    square = [centre + reach * (a * e1 + b * e2) for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+    return [np.array(square)[None]]

@@ -1,0 +1,98 @@
+"""The paper's 3D scenes run with their shipped values and end in a physical check."""
+
+import imageio.v3 as iio
+import numpy as np
+import pytest
+
+import sim3d
+from sim3d.simulate import build_obstacle
+
+
+@pytest.fixture(scope="module")
+def runs():
+    """Each shipped 3D scene, run once for the whole module."""
+    cache = {}
+
+    def run(name):
+        if name not in cache:
+            cache[name] = sim3d.simulate(sim3d.load_scene(name))
+        return cache[name]
+    return run
+
+
+def _no_point_inside_any_obstacle(run):
+    for spec in run.scene.obstacles:
+        obstacle = build_obstacle(spec)
+        for x in run.x:
+            assert obstacle.query(x.reshape(-1, 3))[0].min() > -1e-9, spec["shape"]
+
+
+def test_towel_hangs_from_its_nail(runs):
+    run = runs("towel-nail")
+    nail = run.x[0, 0, 0]
+    assert np.array_equal(run.x[:, 0, 0], np.broadcast_to(nail, (run.t.size, 3)))
+    diagonal = np.linalg.norm(run.x[0, -1, -1] - nail)
+    final = run.x[-1]
+    assert nail[1] - final[..., 1].min() > 0.8 * diagonal, "it hangs, corner down, almost its full diagonal"
+    assert np.abs(final[..., [0, 2]] - nail[[0, 2]]).max() < 0.3 * diagonal, "under the nail"
+
+
+def test_curtain_swings_down_to_hang_from_its_rail(runs):
+    run = runs("curtain")
+    assert np.array_equal(run.x[:, 0], np.broadcast_to(run.x[0, 0], run.x[:, 0].shape))
+    start_offset = np.abs(run.x[0, -1, :, 2]).mean()
+    assert start_offset > 0.5
+    assert np.abs(run.x[-1, -1, :, 2]).mean() < 0.2 * start_offset, "the hem came back under the rail"
+
+
+def test_flag_streams_downwind_and_flaps(runs):
+    run = runs("flag")
+    later = run.t > 1.0
+    free_edge = run.x[:, :, -1]                      # the column farthest from the mast
+    assert free_edge[later, :, 0].mean() > 0.6 * 0.05 * 20, "it streams out along the wind"
+    assert free_edge[later, :, 2].mean() > 0.05, "pushed by the wind's cross component"
+    assert free_edge[later, :, 2].std() > 0.02, "and it flaps"
+
+
+def test_tablecloth_rests_on_the_table_and_drapes_over_its_edge(runs):
+    run = runs("tablecloth")
+    _no_point_inside_any_obstacle(run)
+    table = build_obstacle(run.scene.obstacles[0])
+    top = table.center[1] + table.height / 2
+    final = run.x[-1]
+    centre = final[11:13, 11:13].reshape(-1, 3).mean(axis=0)
+    assert centre[1] == pytest.approx(top, abs=0.01), "its middle lies on the table top"
+    assert np.hypot(centre[0], centre[2]) < 0.05, "friction kept it from sliding off"
+    corners = final[[0, 0, -1, -1], [0, -1, 0, -1]]
+    assert np.all(corners[:, 1] < top - 0.2), "its corners hang over the edge"
+
+
+def test_sheet_drapes_over_the_sphere(runs):
+    run = runs("sheet-on-sphere")
+    _no_point_inside_any_obstacle(run)
+    sphere = build_obstacle(run.scene.obstacles[0])
+    final = run.x[-1]
+    middle = final[11:13, 11:13].reshape(-1, 3).mean(axis=0)
+    assert middle[1] == pytest.approx(sphere.center[1] + sphere.radius, abs=0.02)
+    assert final[[0, -1], :, 1].mean() < sphere.center[1], "its edges hang below the equator"
+
+
+def test_a_3d_run_renders_a_shaded_gif_and_png(runs, tmp_path):
+    run = runs("tablecloth")
+    sim3d.save_gif(run, tmp_path / "t.gif", max_frames=3, dpi=40)
+    sim3d.save_png(run, tmp_path / "t.png", [0.0, 1.0, 2.5], dpi=40)
+    frames = iio.imread(tmp_path / "t.gif", index=None)
+    assert frames.shape[0] == 3 and frames.std() > 10
+    picture = iio.imread(tmp_path / "t.png")
+    assert picture.shape[1] > 2.5 * picture.shape[0]
+    blue = (picture[..., 2] > picture[..., 0] + 60)
+    assert blue.mean() > 0.02, "the shaded cloth is on the picture"
+
+
+def test_describe_shows_wind_and_obstacles(capsys):
+    import sim3d.__main__
+    assert sim3d.__main__.main(["describe", "flag"]) == 0
+    assert "wind         w = [6, 0, 1.5] m/s" in capsys.readouterr().out
+    assert sim3d.__main__.main(["describe", "tablecloth"]) == 0
+    out = capsys.readouterr().out
+    assert "cylinder (friction 0.6), half-plane (friction 0.5)" in out and "wind         off" in out
