@@ -43,7 +43,7 @@ KEYS = {
     "wind": ("m/s", "zeros (off)", "wind velocity w; 3D only (a 2D surface has no normal to catch it)"),
     "wind_gust": ("", "0.0", "gusts: w(t) = wind * (1 + wind_gust * sin(2 pi t / wind_period))"),
     "wind_period": ("s", "2.0", "period of the gusts"),
-    "wind_drag": ("kg/m^3", "0.6", "k = rho C_d / 2 of the drag k u_n |u_n| A n (air, C_d = 1)"),
+    "wind_drag": ("kg/m^3", "0.6", "k = rho C_d / 2 of the drag k u_n abs(u_n) A n (air, C_d = 1)"),
     "view": ("deg", "[20, -60]", "camera of 3D pictures: [elevation, azimuth]"),
     "obstacles": ("", "none", "[[obstacles]] tables: rigid solids (see below)"),
 }

@@ -44,3 +44,21 @@ def test_scaling_script_reports_every_case():
     rows = [line for line in result.stdout.splitlines() if re.match(r"\| \d+x\d+ ", line)]
     assert len(rows) == 2 * 2 * 2
     assert all(float(row.split("|")[5]) > 0 for row in rows)
+
+
+def test_scenes3d_script_writes_a_gif_and_a_png(tmp_path):
+    result = subprocess.run([sys.executable, str(ROOT / "figures" / "scenes3d.py"), "towel-nail",
+                             "--outdir", str(tmp_path), "--frames", "2"], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert iio.imread(tmp_path / "towel-nail.gif", index=None).shape[0] == 2
+    assert iio.imread(tmp_path / "towel-nail.png").std() > 10
+
+
+def test_scene_cost_script_reports_each_size():
+    result = subprocess.run([sys.executable, str(ROOT / "figures" / "scene_cost.py"), "--sizes", "8", "12",
+                             "--seconds", "0.005", "--frames", "2"], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    rows = [line for line in result.stdout.splitlines() if re.match(r"\| \d+x\d+ ", line)]
+    assert [row.split("|")[1].strip() for row in rows] == ["8x8", "12x12"]
+    shares = [float(cell.strip().rstrip("%")) for row in rows for cell in row.split("|")[5:8]]
+    assert all(0 <= share <= 100 for share in shares)
