@@ -9,7 +9,7 @@ import os
 import tempfile
 from pathlib import Path
 
-__all__ = ["atomic_path"]
+__all__ = ["atomic_path", "atomic_paths"]
 
 
 @contextlib.contextmanager
@@ -26,6 +26,14 @@ def atomic_path(path):
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+@contextlib.contextmanager
+def atomic_paths(paths):
+    """All or nothing for several files: yield a temporary path for each of ``paths`` (a dict);
+    rename them all to their targets only if the block succeeds, else remove them all."""
+    with contextlib.ExitStack() as stack:
+        yield {key: stack.enter_context(atomic_path(path)) for key, path in paths.items()}
 
 
 def _umask() -> int:

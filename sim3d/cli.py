@@ -6,22 +6,32 @@ stderr and exit with status 2; no output file is written unless the run succeeds
 """
 
 import argparse
+import os
 import sys
+import tempfile
 import time
 from pathlib import Path
 
+from .atomic import atomic_paths
 from .describe import describe
 from .errors import SceneError, SimulationError
 from .integrators import INTEGRATORS
-from .scene import KEYS, Scene, load_scene, parse_value, scene_names
+from .scene import KEYS, Scene, did_you_mean, load_scene, parse_value, scene_names
 
 __all__ = ["main"]
 
 OUTPUT_SUFFIXES = {"save": ".npz", "gif": ".gif", "png": ".png"}
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line, like every other error here."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
 def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog=prog,
         description=f"Mass-spring simulation of deformable surfaces in {dim}D "
                     "(Nedel, 'Modelagem e Animacao de Superficies Deformaveis').",
@@ -32,17 +42,19 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
     describe_cmd = commands.add_parser("describe", help="what a scene models: points, springs, forces, constraints")
     run = commands.add_parser("run", help="simulate a scene; optionally save it, render a GIF or a PNG")
     for cmd in (describe_cmd, run):
-        cmd.add_argument("scene", metavar="SCENE")
+        cmd.add_argument("scene", metavar="SCENE", help=f"a shipped scene's name (see '{prog} list') or a .toml file")
         cmd.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                         help="override a scene value, e.g. --set km=2 --set gravity=[0,-1] (repeatable)")
+                         help="override a scene value, written as in a scene file (TOML), e.g. --set km=2 "
+                              "--set gravity=[0,-1]; repeatable; the keys are the scene file's (README)")
         cmd.add_argument("--duration", type=float, metavar="S", help="simulated time [s]")
         cmd.add_argument("--dt", type=float, metavar="S", help="time step [s]")
         cmd.add_argument("--integrator", choices=list(INTEGRATORS), metavar="NAME",
                          help="one of: " + ", ".join(INTEGRATORS))
     run.add_argument("--save", metavar="OUT.npz", help="write times, positions, velocities, energies and the scene")
     run.add_argument("--gif", metavar="OUT.gif", help="write an animated GIF of the run")
-    run.add_argument("--png", metavar="OUT.png", help="write the moments given by --at side by side")
-    run.add_argument("--at", metavar="T1,T2,...", help="times [s] of the --png panels (default: start, middle, end)")
+    run.add_argument("--png", metavar="OUT.png", help="write moments of the run side by side (start, middle and "
+                                                       "end, or the times of --at)")
+    run.add_argument("--at", metavar="T1,T2,...", help="times [s] of the --png panels")
     run.add_argument("--quiet", action="store_true", help="print nothing but errors")
     return parser
 
@@ -56,7 +68,7 @@ def _scene(args, dim: int, scene_dir: Path, prog: str) -> Scene:
         if not sep or not key:
             raise SceneError(f"--set {item!r}: expected KEY=VALUE, e.g. --set km=2")
         if key not in KEYS:
-            raise SceneError(f"--set: unknown key '{key}' (known keys: {', '.join(KEYS)})")
+            raise SceneError(f"--set: unknown key '{key}'{did_you_mean(key, KEYS)}")
         changes[key] = parse_value(value.strip())
     for key in ("duration", "dt", "integrator"):
         if getattr(args, key) is not None:
@@ -81,10 +93,23 @@ def _outputs(args) -> dict[str, Path]:
             raise SimulationError(f"--{option} {value}: the file name must end in {suffix}")
         if not path.parent.is_dir():
             raise SimulationError(f"--{option} {value}: directory '{path.parent}' does not exist")
+        if path.is_dir():
+            raise SimulationError(f"--{option} {value}: is a directory")
+        _check_writable(option, path)
         outputs[option] = path
     if args.at is not None and "png" not in outputs:
         raise SimulationError("--at gives the times of the --png panels: add --png OUT.png")
     return outputs
+
+
+def _check_writable(option: str, path: Path) -> None:
+    """Fail now, not after the run, if a file cannot be made beside ``path``."""
+    try:
+        fd, probe = tempfile.mkstemp(prefix=f".{path.stem}-probe-", dir=path.parent)
+    except OSError as error:
+        raise SimulationError(f"--{option} {path}: cannot write in '{path.parent}': {error.strerror}") from None
+    os.close(fd)
+    os.unlink(probe)
 
 
 def _times(text: str | None, scene: Scene) -> list[float]:
@@ -95,7 +120,9 @@ def _times(text: str | None, scene: Scene) -> list[float]:
         times = [float(t) for t in text.split(",") if t.strip()]
     except ValueError:
         raise SimulationError(f"--at {text}: expected times in seconds separated by commas, e.g. --at 0,5,10") from None
-    if not times or any(not 0 <= t <= end for t in times):
+    if not times:
+        raise SimulationError(f"--at {text!r}: expected times in seconds separated by commas, e.g. --at 0,5,10")
+    if any(not 0 <= t <= end for t in times):
         raise SimulationError(f"--at {text}: every time must be between 0 and the duration, {end:g} s")
     return times
 
@@ -116,15 +143,20 @@ def _run(args, scene: Scene) -> None:
     total = trajectory.energy["total"]
     say(f"total energy: {total[0]:.6g} J at start, {total[-1]:.6g} J at end "
         f"(range {total.min():.6g} .. {total.max():.6g} J)")
-    if "save" in outputs:
-        trajectory.save(outputs["save"])
-        say(f"wrote {outputs['save']} ({trajectory.t.size} samples)")
-    if "png" in outputs:
-        save_png(trajectory, outputs["png"], times)
-        say(f"wrote {outputs['png']} (t = {', '.join(f'{t:g}' for t in times)} s)")
-    if "gif" in outputs:
-        save_gif(trajectory, outputs["gif"])
-        say(f"wrote {outputs['gif']}")
+    try:
+        with atomic_paths(outputs) as staged:    # all the outputs, or none
+            if "save" in staged:
+                trajectory.save(staged["save"])
+            if "png" in staged:
+                save_png(trajectory, staged["png"], times)
+            if "gif" in staged:
+                save_gif(trajectory, staged["gif"])
+    except OSError as error:
+        raise SimulationError(f"cannot write {error.filename or 'an output'}: {error.strerror}") from None
+    for option, path in outputs.items():
+        detail = {"save": f"{trajectory.t.size} samples", "png": f"t = {', '.join(f'{t:g}' for t in times or [])} s",
+                  "gif": f"{trajectory.t.size} samples"}[option]
+        say(f"wrote {path} ({detail})")
 
 
 def main(argv=None, *, prog: str = "sim2d", dim: int = 2, scene_dir: Path | None = None) -> int:
@@ -134,7 +166,7 @@ def main(argv=None, *, prog: str = "sim2d", dim: int = 2, scene_dir: Path | None
         if args.command == "list":
             for name in scene_names(scene_dir):
                 scene = load_scene(name, scene_dir)
-                print(f"{name:<16} {scene.rows}x{scene.cols}  {scene.description.splitlines()[0] if scene.description else ''}")
+                print(f"{name:<16} {f'{scene.rows}x{scene.cols}':>5}  {scene.description}")
             return 0
         scene = _scene(args, dim, scene_dir, prog)
         if args.command == "describe":
@@ -146,5 +178,5 @@ def main(argv=None, *, prog: str = "sim2d", dim: int = 2, scene_dir: Path | None
         print(f"{prog}: error: {error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"{prog}: interrupted; files not yet complete were not written", file=sys.stderr)
+        print(f"{prog}: interrupted; no output written", file=sys.stderr)
         return 130

@@ -48,28 +48,42 @@ class Contacts:
         """Project points inside an obstacle onto its surface and stop their inward motion.
 
         x, v: positions and velocities (vector fields, (rows, cols, dim)), changed in place;
-        dt: the step [s]. Returns how many point contacts were resolved.
+        dt: the step [s]. A point pushed out of one obstacle into another (a corner between two
+        solids) is handled by further passes over the points moved, up to :data:`MAX_PASSES`:
+        exact where the solids meet at right angles (a floor and a wall), while in a narrow
+        wedge each pass only shrinks what is left inside (by 0.66 a pass for a 33 degree wedge).
+        Returns how many point contacts were resolved.
         """
         points, velocities = planes(x).T, planes(v).T      # (n, dim) views: writes go through
-        touched = 0
-        for obstacle in self.obstacles:
-            candidates = self._candidates(obstacle, points)
-            distance, closest, normal = obstacle.query(points[candidates])
-            inside = distance < 0
-            if not inside.any():
-                continue
-            index = candidates[inside]
-            touched += index.size
-            points[index] = closest[inside]
-            velocities[index], shift = _contact_velocity(velocities[index], normal[inside], obstacle.friction)
-            points[index] += shift * dt
+        candidates, touched = None, 0                       # first pass: every free point
+        for _ in range(MAX_PASSES):
+            moved = []
+            for obstacle in self.obstacles:
+                index = self._inside(obstacle, points, candidates)
+                if index.size == 0:
+                    continue
+                distance, closest, normal = obstacle.query(points[index])
+                points[index] = closest
+                velocities[index], shift = _contact_velocity(velocities[index], normal, obstacle.friction)
+                points[index] += shift * dt
+                moved.append(index)
+            if not moved or len(self.obstacles) == 1:
+                break
+            candidates = np.unique(np.concatenate(moved))
+            touched += candidates.size
         return touched
 
-    def _candidates(self, obstacle, points) -> np.ndarray:
-        """Indices of the free points that may be inside ``obstacle``."""
-        if hasattr(obstacle, "contains"):
-            return np.flatnonzero(self.free & obstacle.contains(points))
-        return np.flatnonzero(self.free)
+
+    def _inside(self, obstacle, points, candidates) -> np.ndarray:
+        """Indices of the free points (or of ``candidates``) strictly inside ``obstacle``."""
+        test = obstacle.contains if hasattr(obstacle, "contains") else (lambda p: obstacle.query(p)[0] < 0)
+        if candidates is None:
+            return np.flatnonzero(test(points) & self.free)
+        return candidates[test(points[candidates])]
+
+
+#: Passes of the contact constraint over points that one obstacle pushed into another.
+MAX_PASSES = 16
 
 
 def _contact_velocity(v: np.ndarray, n: np.ndarray, friction: float):

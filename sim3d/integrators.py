@@ -50,14 +50,19 @@ class SemiImplicitEuler(_Buffered):
 class ExplicitEuler(_Buffered):
     """Forward Euler: first order, gains energy on every oscillation (kept for teaching)."""
 
+    def __init__(self, model: Model):
+        super().__init__(model)
+        s = model.surface
+        self._step = vector_field(s.rows, s.cols, s.dim)
+
     name = "explicit-euler"
     summary = "x += v dt; v += a dt (forward Euler; gains energy, 1st order)"
 
     def step(self, state: State, dt: float) -> None:
         a = self.model.acceleration(state.x, state.v, self._a, state.t)
-        state.x += state.v * dt   # x1 = x0 + v0 dt
         a *= dt
-        state.v += a              # v1 = v0 + a(x0, v0) dt
+        state.x += np.multiply(state.v, dt, out=self._step)   # x1 = x0 + v0 dt
+        state.v += a                                          # v1 = v0 + a(x0, v0) dt
         state.t += dt
         self.model.constrain(state, dt)
 

@@ -49,7 +49,7 @@ class Model:
         if kc:
             self.terms.append(Curvature(surface, kc))
         if damping:
-            self.terms.append(Damping(damping))
+            self.terms.append(Damping(surface, damping))
         if wind is not None:
             self.terms.append(wind)
         self.contacts = Contacts(surface, obstacles) if obstacles else None
@@ -58,6 +58,9 @@ class Model:
         inverse_mass = free_inverse_mass(surface)
         self.inverse_mass = vector_field(surface.rows, surface.cols, dim)
         self.inverse_mass[...] = inverse_mass[..., None]
+        # 1 / rest length of each spring, 0 where a family's shift is not a spring
+        self._inverse_rest_length = [present / rest for present, rest in
+                                     zip(surface.spring_present, surface.spring_rest_length)]
 
     def initial_state(self) -> State:
         """The surface at rest in its initial configuration at ``t = 0``."""
@@ -75,8 +78,9 @@ class Model:
         return out
 
     def force(self, x: np.ndarray, v: np.ndarray | None = None, t: float = 0.0) -> np.ndarray:
-        """The resultant force [N] at any (rows, cols, dim) positions and velocities, as a new
-        array: a convenience for tests and notebooks (the time step uses :meth:`resultant`)."""
+        """The sum of the force terms [N] at any (rows, cols, dim) positions and velocities, as a
+        new array — before the fixed points' constraint force, which cancels it there. A
+        convenience for tests and notebooks (the time step uses :meth:`resultant`)."""
         v = np.zeros_like(x) if v is None else v
         out = vector_field(*np.shape(x))
         return np.array(self.resultant(as_vector_field(x), as_vector_field(v), out, t))
@@ -106,10 +110,5 @@ class Model:
     def max_stretch(self, x: np.ndarray) -> float:
         """Largest ratio of a spring's length to its rest length (1 at rest)."""
         springs = self.springs.measure(as_vector_field(x))
-        stretch = 1.0
-        for length, rest, present in zip(springs.length, self.surface.spring_rest_length,
-                                         self.surface.spring_present):
-            ratio = length[present] / rest[present]
-            if ratio.size:
-                stretch = max(stretch, float(np.max(ratio)))
-        return stretch
+        return max([1.0] + [float(np.max(length * inverse)) for length, inverse in
+                            zip(springs.length, self._inverse_rest_length) if length.size])

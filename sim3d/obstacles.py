@@ -7,8 +7,8 @@ An obstacle answers, for many points at once, where they are with respect to it:
 with ``points`` shaped ``(n, dim)``; ``distance`` (n,) is signed, negative inside;
 ``closest`` (n, dim) is the nearest point of the obstacle's surface; ``normal`` (n, dim) is
 the outward unit normal there. This is what pymunk's ``Shape.point_query`` returns for one
-point, so 2D pymunk shapes and 3D analytic solids (:mod:`sim3d.solids`) plug into the same
-constraint code. An obstacle also has a Coulomb ``friction`` coefficient (0: frictionless) and
+point, so that 2D shapes (a half-plane now; pymunk shapes are meant to come through an
+adapter) and 3D analytic solids (:mod:`sim3d.solids`) plug into the same constraint code. An obstacle also has a Coulomb ``friction`` coefficient (0: frictionless) and
 may have a cheap ``contains(points) -> bool (n,)`` (strictly inside): the contact constraint
 then queries only the points inside.
 """

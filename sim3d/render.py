@@ -32,8 +32,10 @@ def _limits(trajectory: Trajectory, obstacles, margin=0.08):
                    for mesh in obstacle_meshes(o, None)]
     points = np.concatenate(points)
     low, high = points.min(axis=0), points.max(axis=0)
-    pad = margin * max(float(np.max(high - low)), trajectory.scene.spacing)
-    return low - pad, high + pad
+    size = max(float(np.max(high - low)), trajectory.scene.spacing)
+    # no axis thinner than a fifth of the largest, so a flat sheet's axis stays readable
+    middle, half = (low + high) / 2, np.maximum((high - low) / 2, 0.1 * size) + margin * size
+    return middle - half, middle + half
 
 
 def _frames(trajectory: Trajectory, axes):

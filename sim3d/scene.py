@@ -6,6 +6,7 @@ impossible values are a :class:`~sim3d.errors.SceneError` naming the file and th
 """
 
 import dataclasses
+import difflib
 import math
 import tomllib
 from dataclasses import dataclass
@@ -16,7 +17,7 @@ import numpy as np
 from .errors import SceneError
 from .integrators import INTEGRATORS
 
-__all__ = ["KEYS", "Scene", "load_scene", "parse_scene", "parse_value", "scene_names"]
+__all__ = ["KEYS", "Scene", "did_you_mean", "load_scene", "parse_scene", "parse_value", "scene_names"]
 
 #: key: (unit, default as documented, meaning). The scene-file contract; the README mirrors it.
 KEYS = {
@@ -152,8 +153,10 @@ class Scene:
         return "\n".join(lines) + "\n"
 
     def replace(self, **changes) -> "Scene":
-        """A copy with some values changed, validated like a scene file."""
-        return parse_scene({**self.to_dict(), **changes}, self.source)
+        """A copy with some values changed, validated like a scene file (errors say what changed)."""
+        source = f"{self.source} (changed: {', '.join(changes)})" if changes else self.source
+        scene = parse_scene({**self.to_dict(), **changes}, source)
+        return dataclasses.replace(scene, source=self.source)
 
 
 def _toml_value(value) -> str:
@@ -201,7 +204,7 @@ class _Reader:
             self.fail(key, "is required")
         if isinstance(value, bool) or not isinstance(value, int):
             self.fail(key, f"must be an integer, got {value!r}")
-        if value < minimum:
+        if minimum is not None and value < minimum:
             self.fail(key, f"must be at least {minimum}, got {value}")
         return value
 
@@ -280,9 +283,9 @@ def parse_scene(data: dict, source: str = "<scene>") -> Scene:
         raise SceneError(f"{source}: a scene must be a table of keys")
     for key in data:
         if key not in KEYS:
-            raise SceneError(f"{source}: unknown key '{key}' (known keys: {', '.join(KEYS)})")
+            raise SceneError(f"{source}: unknown key '{key}'{did_you_mean(key, KEYS)}")
     r = _Reader(data, source)
-    dim = r.integer("dim", 2, 2)
+    dim = r.integer("dim", 2, None)
     if dim not in (2, 3):
         r.fail("dim", f"must be 2 or 3, got {dim}")
     rows, cols = r.integer("rows", None, 2), r.integer("cols", None, 2)
@@ -311,14 +314,40 @@ def parse_scene(data: dict, source: str = "<scene>") -> Scene:
         r.fail("wind", "needs dim = 3: a 2D surface has no normal for the wind to push on")
     if scene["integrator"] not in INTEGRATORS:
         r.fail("integrator", f"must be one of {', '.join(INTEGRATORS)}, got {scene['integrator']!r}")
-    if scene["duration"] < scene["dt"]:
-        r.fail("duration", f"must be at least dt = {scene['dt']:g}, got {scene['duration']:g}")
+    if scene["dt"] > scene["duration"]:
+        r.fail("dt", f"must not be longer than the duration, {scene['duration']:g} s, got {scene['dt']:g}")
+    _check_size(r, scene)
     if abs(np.dot(scene["row_dir"], scene["col_dir"])) > 1 - 1e-9:
         r.fail("col_dir", f"must not be parallel to row_dir {list(scene['row_dir'])}")
     both = set(scene["fixed"]) & set(scene["absent"])
     if both:
         r.fail("absent", f"point {list(min(both))} is also fixed: a point cannot be both")
+    if len(set(scene["absent"])) == rows * cols:
+        r.fail("absent", "leaves no point of the surface")
     return Scene(**scene)
+
+
+#: Limits that keep a typo from asking for a run of hours or gigabytes.
+MAX_STEPS, MAX_POINTS, MAX_SAVED_BYTES = 10**8, 10**6, 4 * 2**30
+
+
+def _check_size(r: _Reader, scene: dict) -> None:
+    steps = round(scene["duration"] / scene["dt"])
+    if steps > MAX_STEPS:
+        r.fail("dt", f"gives {steps:.3g} steps for the duration {scene['duration']:g} s: more than {MAX_STEPS:.0e}")
+    points = scene["rows"] * scene["cols"]
+    if points > MAX_POINTS:
+        r.fail("rows", f"x cols = {points} points: more than {MAX_POINTS:.0e}")
+    samples = steps // max(1, round(scene["sample_every"] / scene["dt"])) + 2
+    saved = samples * points * scene["dim"] * 2 * 8
+    if saved > MAX_SAVED_BYTES:
+        r.fail("sample_every", f"keeps {samples} samples ({saved / 2**30:.1f} GiB of positions and velocities): "
+                               "sample less often")
+
+
+def did_you_mean(key: str, known) -> str:
+    close = difflib.get_close_matches(key, known, n=1, cutoff=0.7)
+    return f" (did you mean '{close[0]}'?)" if close else f" (known keys: {', '.join(known)})"
 
 
 def _obstacles(r: _Reader, dim: int) -> tuple[dict, ...]:
@@ -339,7 +368,7 @@ def _obstacles(r: _Reader, dim: int) -> tuple[dict, ...]:
         keys = {**keys, **OBSTACLE_COMMON_KEYS}
         for key in table:
             if key != "shape" and key not in keys:
-                o.fail(key, f"is not a key of a {shape} (known: {', '.join(keys)})")
+                o.fail(key, f"is not a key of a {shape}{did_you_mean(key, keys)}")
         spec = {"shape": shape}
         for key, (kind, _, default, _) in keys.items():
             if default is REQUIRED and key not in table:
@@ -357,6 +386,8 @@ def scene_names(scene_dir: Path) -> list[str]:
 def load_scene(scene: str | Path, scene_dir: Path | None = None) -> Scene:
     """A scene from a file path, or by name from ``scene_dir`` (the shipped scenes)."""
     path = Path(scene)
+    if path.is_dir():
+        raise SceneError(f"{path}: is a directory, not a scene file")
     if not path.is_file() and scene_dir is not None and path.suffix != ".toml":
         shipped = Path(scene_dir) / f"{scene}.toml"
         if not shipped.is_file():

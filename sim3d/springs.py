@@ -11,7 +11,7 @@ import numpy as np
 from .grid import planes
 from .surface import Surface
 
-__all__ = ["SpringGeometry", "norm"]
+__all__ = ["SpringGeometry", "dot", "norm"]
 
 _TINY_LENGTH = 1e-300  # below any real length: only a spring of length exactly 0 has no direction
 
@@ -48,9 +48,14 @@ class SpringGeometry:
         return self
 
 
+def dot(a: np.ndarray, b: np.ndarray, out: np.ndarray, scratch: np.ndarray) -> np.ndarray:
+    """Dot products of ``(dim, n)`` vectors into ``out`` (n,), without temporaries."""
+    np.multiply(a[0], b[0], out=out)
+    for ak, bk in zip(a[1:], b[1:]):
+        out += np.multiply(ak, bk, out=scratch)
+    return out
+
+
 def norm(vectors: np.ndarray, out: np.ndarray, scratch: np.ndarray) -> np.ndarray:
-    """Euclidean norm of ``(dim, n)`` vectors into ``out`` (n,), without temporaries."""
-    np.multiply(vectors[0], vectors[0], out=out)
-    for component in vectors[1:]:
-        out += np.multiply(component, component, out=scratch)
-    return np.sqrt(out, out=out)
+    """Euclidean norms of ``(dim, n)`` vectors into ``out`` (n,), without temporaries."""
+    return np.sqrt(dot(vectors, vectors, out, scratch), out=out)

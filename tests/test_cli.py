@@ -82,6 +82,12 @@ def test_a_3d_scene_given_to_sim2d_is_refused_with_a_hint(capsys):
 @pytest.mark.parametrize("argv, message", [
     (["run", "no-such-scene"], "no such scene file or shipped scene"),
     (["run", "paper-5x5", "--set", "colour=red"], "--set: unknown key 'colour'"),
+    (["run", "paper-5x5", "--set", "kc=0.1", "--set", "damp=1"], "--set: unknown key 'damp' (did you mean 'damping'?)"),
+    (["run", "paper-5x5", "--set", "km=-2"], "paper-5x5.toml (changed: km): 'km' must not be negative"),
+    (["run", "paper-5x5", "--dt", "100"], "'dt' must not be longer than the duration"),
+    (["run", "paper-5x5", "--save", "OUT"], "must end in .npz"),
+    (["run", "paper-5x5", "--save", "/proc/run.npz"], "cannot write in '/proc'"),
+    (["run", "paper-5x5", "--png", "OUT/a.png", "--at", ""], "expected times in seconds"),
     (["run", "paper-5x5", "--set", "km"], "expected KEY=VALUE"),
     (["run", "paper-5x5", "--save", "out.txt"], "must end in .npz"),
     (["run", "paper-5x5", "--png", "nowhere/out.png"], "directory 'nowhere' does not exist"),
@@ -95,6 +101,35 @@ def test_bad_options_give_one_line_and_exit_2(argv, message, tmp_path, capsys):
     assert run2d(*argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and message in err
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("argv", [["run", "paper-5x5", "--dt", "abc"], ["run"], ["run", "paper-5x5", "--integrator", "rk5"],
+                                  ["run", "paper-5x5", "--set", "km", "=", "2"], ["fly"]])
+def test_bad_arguments_give_one_line_and_exit_2(argv, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        run2d(*argv)
+    err = capsys.readouterr().err
+    assert exit_.value.code == 2 and err.count("\n") == 1 and "error:" in err and "--help" in err
+
+
+def test_an_output_path_that_is_a_directory_is_refused_before_the_run(tmp_path, capsys):
+    (tmp_path / "run.npz").mkdir()
+    assert run2d("run", "paper-5x5", "--save", tmp_path / "run.npz", "--png", tmp_path / "run.png") == 2
+    assert "is a directory" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.npz"]
+
+
+def test_outputs_are_all_written_or_none(tmp_path, monkeypatch, capsys):
+    """If the last picture fails, the run's .npz and .png are not left behind either."""
+    import sim3d.render
+
+    def fail(*args, **kwargs):
+        raise OSError(28, "No space left on device", str(tmp_path / "run.gif"))
+    monkeypatch.setattr(sim3d.render, "save_gif", fail)
+    status = run2d("run", "paper-5x5", "--duration", "1", "--save", tmp_path / "run.npz",
+                   "--png", tmp_path / "run.png", "--gif", tmp_path / "run.gif")
+    assert status == 2 and "No space left on device" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
 
 

@@ -106,3 +106,17 @@ def test_a_point_starting_inside_is_pushed_out_in_the_first_step(dim):
     state = next(_run(m, "semi-implicit-euler", 5e-4, 1, x=x))
     assert state.x[..., 1].min() >= 0.0
     assert np.all(np.isfinite(state.v)) and np.abs(state.v).max() < 1.0
+
+
+def test_a_point_in_a_corner_ends_outside_both_solids(dim):
+    """A floor and a wall: pushed out of the floor into the wall, a second pass frees it."""
+    up, right = np.zeros(dim), np.zeros(dim)
+    up[1], right[0] = 1.0, 1.0
+    x = np.stack([np.zeros(dim) - 0.1 * right - 0.05 * up, np.zeros(dim) + 0.5 * right + 0.5 * up])[None]
+    floor, wall = HalfPlane(np.zeros(dim), up), HalfPlane(np.zeros(dim), right)
+    m = Model(Surface(x), km=1.0, obstacles=[floor, wall])
+    state = m.initial_state()
+    m.constrain(state, 1e-3)
+    for solid in (floor, wall):
+        assert solid.query(state.x.reshape(-1, dim))[0].min() >= 0.0
+    np.testing.assert_allclose(state.x[0, 0], 0.0, atol=1e-15)

@@ -27,11 +27,22 @@ def test_to_toml_reads_back_to_the_same_scene(tmp_path):
     assert again.to_dict() == scene.to_dict()
 
 
-def test_replace_validates_like_a_file():
+def test_replace_validates_like_a_file_and_says_what_changed():
     scene = sim2d.load_scene("paper-5x5")
     assert scene.replace(km=2).km == 2.0
-    with pytest.raises(SceneError, match="'km' must not be negative"):
+    with pytest.raises(SceneError, match=r"paper-5x5.toml \(changed: km\): 'km' must not be negative"):
         scene.replace(km=-1)
+
+
+def test_a_surface_with_every_point_absent_is_refused():
+    every = [[i, j] for i in range(3) for j in range(3)]
+    with pytest.raises(SceneError, match="'absent' leaves no point of the surface"):
+        parse_scene({"rows": 3, "cols": 3, "absent": every})
+
+
+def test_a_directory_is_not_a_scene(tmp_path):
+    with pytest.raises(SceneError, match="is a directory, not a scene file"):
+        sim2d.load_scene(tmp_path)
 
 
 def test_set_values_are_toml_or_bare_strings():
@@ -54,7 +65,14 @@ def test_a_per_point_mass_array():
 BAD = {
     # what the file says                          what the error must say
     "rows = five":                                "malformed TOML",
-    "colour = 'red'":                             "unknown key 'colour'",
+    "colour = 'red'":                             "unknown key 'colour' (known keys: name,",
+    "mas = 2.0":                                  "unknown key 'mas' (did you mean 'mass'?)",
+    "dim = 1":                                    "'dim' must be 2 or 3, got 1",
+    "dt = 20.0":                                  "'dt' must not be longer than the duration, 10 s",
+    "dt = 1e-300":                                "'dt' gives 1e+301 steps",
+    "rows = 2000\ncols = 2000":                    "'rows' x cols = 4000000 points",
+    "sample_every = 1e-6\ndt = 1e-6\nrows = 500\ncols = 500": "'sample_every' keeps",
+    "absent = [[0, 1], [0, 2], [0, 3], [0, 4], [1, 0], [1, 1], [1, 2], [1, 3], [1, 4], [2, 0], [2, 1], [2, 2], [2, 3], [2, 4], [3, 0], [3, 1], [3, 2], [3, 3], [3, 4], [4, 0], [4, 1], [4, 2], [4, 3], [4, 4]]\nfixed = []\nrows = 5\ncols = 5\nabsent_all = 1": "unknown key 'absent_all'",
     "rows = 'five'":                              "'rows' must be an integer",
     "km = 'stiff'":                               "'km' must be a number",
     "mass = nan":                                 "'mass' must be finite",

@@ -24,7 +24,7 @@ gives a bounded force (``|F_A| <= kc * pi / |P - A|``), and a squeezed arm's lev
 import numpy as np
 
 from ..grid import planes
-from ..springs import norm
+from ..springs import dot, norm
 from ..surface import Surface
 
 __all__ = ["Curvature"]
@@ -57,7 +57,7 @@ class Curvature:
             if cos.size == 0:
                 continue
             a, b = unit[:, family.arm_prev], unit[:, family.arm_next]
-            _dot(a, b, out=cos, scratch=lever)
+            dot(a, b, out=cos, scratch=lever)
             np.multiply(a, cos, out=pull_a)                  # pull_a = b - (a.b) a
             np.subtract(b, pull_a, out=pull_a)
             norm(pull_a, out=sin, scratch=lever)
@@ -87,11 +87,3 @@ class Curvature:
     def energy(self, x, v, springs) -> float:
         """Curvature energy ``sum kc / 2 * phi^2`` [J]."""
         return sum(0.5 * float(np.sum(k * phi**2)) for k, phi in zip(self.stiffness, self.bend(springs)))
-
-
-def _dot(a: np.ndarray, b: np.ndarray, out: np.ndarray, scratch: np.ndarray) -> np.ndarray:
-    """Dot product of ``(dim, n)`` vectors into ``out`` (n,), without temporaries."""
-    np.multiply(a[0], b[0], out=out)
-    for ak, bk in zip(a[1:], b[1:]):
-        out += np.multiply(ak, bk, out=scratch)
-    return out
