@@ -12,7 +12,8 @@ import numpy as np
 from .grid import vector_field
 from .model import Model, State
 
-__all__ = ["INTEGRATORS", "ExplicitEuler", "Integrator", "SemiImplicitEuler", "make_integrator"]
+__all__ = ["INTEGRATORS", "RK4", "ExplicitEuler", "ImplicitEuler", "Integrator", "SemiImplicitEuler",
+           "VelocityVerlet", "make_integrator"]
 
 
 class Integrator(Protocol):
@@ -67,7 +68,145 @@ class ExplicitEuler(_Buffered):
         self.model.constrain(state, dt)
 
 
-INTEGRATORS = {cls.name: cls for cls in (SemiImplicitEuler, ExplicitEuler)}
+class VelocityVerlet(_Buffered):
+    """Velocity Verlet (leapfrog): second order, symplectic, one force evaluation a step.
+
+    The acceleration at the end of a step is reused at the start of the next (unless contact
+    changed the state in between). Velocity-dependent forces are evaluated at the half-step
+    velocity, which keeps second order for them too.
+    """
+
+    name = "velocity-verlet"
+    summary = "v += a dt/2; x += v dt; v += a(x) dt/2 (symplectic, 2nd order)"
+
+    def __init__(self, model: Model):
+        super().__init__(model)
+        self._valid_for = None       # (state, t) whose acceleration is in self._a
+
+    def step(self, state: State, dt: float) -> None:
+        a = self._a
+        if self._valid_for != (id(state), state.t):
+            self.model.acceleration(state.x, state.v, a, state.t)
+        state.v += 0.5 * dt * a                  # v(t + dt/2)
+        state.x += dt * state.v                  # x1 = x0 + v(t + dt/2) dt
+        state.t += dt
+        self.model.acceleration(state.x, state.v, a, state.t)
+        state.v += 0.5 * dt * a                  # v1 = v(t + dt/2) + a(x1) dt/2
+        self.model.constrain(state, dt)
+        self._valid_for = (id(state), state.t) if self.model.contacts is None else None
+
+
+class RK4(_Buffered):
+    """Classical Runge-Kutta: fourth order, four force evaluations a step; the accuracy
+    reference in practice. Not symplectic: over very long runs its energy drifts, slowly."""
+
+    name = "rk4"
+    summary = "classical Runge-Kutta (4 force evaluations a step, 4th order)"
+
+    def __init__(self, model: Model):
+        super().__init__(model)
+        s = model.surface
+        self._x, self._v, self._dx, self._dv = (vector_field(s.rows, s.cols, s.dim) for _ in range(4))
+
+    def step(self, state: State, dt: float) -> None:
+        x0, v0, t0, a = state.x, state.v, state.t, self._a
+        xs, vs, dx, dv = self._x, self._v, self._dx, self._dv
+        dx[...], dv[...] = 0.0, 0.0
+        kx, kv = v0, self.model.acceleration(x0, v0, a, t0)               # k1
+        for weight, fraction in ((1, 0.5), (2, 0.5), (2, 1.0)):          # k2, k3, k4
+            dx += weight * kx
+            dv += weight * kv
+            np.add(x0, fraction * dt * kx, out=xs)
+            np.add(v0, fraction * dt * kv, out=vs)
+            kx = vs
+            kv = self.model.acceleration(xs, vs, a, t0 + fraction * dt)
+            if weight == 2 and fraction == 1.0:
+                break
+        dx += kx
+        dv += kv
+        x0 += dt / 6 * dx
+        v0 += dt / 6 * dv
+        state.t += dt
+        self.model.constrain(state, dt)
+
+
+class ImplicitEuler(_Buffered):
+    """Backward Euler in the manner of Baraff & Witkin (1998): solve
+    ``v1 = v0 + dt a(x0 + dt v1, v1)`` by Newton's method, each Newton step by conjugate
+    gradients on ``(M - dt dF/dv - dt^2 dF/dx) dv = -(M (v1 - v0) - dt F)`` with matrix-free
+    products (:mod:`sim3d.newton`); fixed points are filtered out of the solve.
+
+    Stable for any dt on stiff springs, at a price it is worth knowing: it damps. An
+    oscillation of angular frequency w loses a factor 1/sqrt(1 + (w dt)^2) of its amplitude
+    every step, so the fast, stiff modes die at once and slow swings lose energy too.
+    First order.
+    """
+
+    name = "implicit-euler"
+    summary = "backward Euler, Newton + conjugate gradients (stable for stiff springs; damps; 1st order)"
+
+    #: Newton steps at most, and the residual (relative to the first) that ends them.
+    NEWTON_STEPS, NEWTON_TOLERANCE = 4, 1e-6
+
+    def __init__(self, model: Model):
+        super().__init__(model)
+        from .newton import ForceDerivative, stiffness_per_point
+        s = model.surface
+        self._derivative = ForceDerivative(model)
+        self._mass = vector_field(s.rows, s.cols, s.dim)
+        self._mass[...] = s.mass[..., None]
+        self._stiffness = vector_field(s.rows, s.cols, s.dim)
+        self._stiffness[...] = stiffness_per_point(model)[..., None]
+        damping = sum(term.c for term in model.terms if term.name == "damping")
+        self._damping = damping
+        self._free = (model.inverse_mass > 0).astype(float)
+        self._x1, self._v1, self._force, self._residual = (vector_field(s.rows, s.cols, s.dim) for _ in range(4))
+        self.last_newton_steps = self.last_cg_iterations = 0
+
+    def step(self, state: State, dt: float) -> None:
+        from .newton import conjugate_gradient
+        x0, v0, t1 = state.x, state.v, state.t + dt
+        x1, v1, F, G = self._x1, self._v1, self._force, self._residual
+        v1[...] = v0                                            # start from the old velocity
+        scale = None
+        self.last_cg_iterations = 0
+        diagonal = self._mass + dt * self._damping + dt * dt * self._stiffness
+        np.maximum(diagonal, 1e-300, out=diagonal)
+        for newton in range(1, self.NEWTON_STEPS + 1):
+            np.multiply(v1, dt, out=x1)
+            x1 += x0
+            self.model.resultant(x1, v1, F, t1)
+            # G = M (v1 - v0) - dt F, on the free points
+            np.subtract(v1, v0, out=G)
+            G *= self._mass
+            G -= dt * F
+            G *= self._free
+            norm = float(np.sqrt(np.sum(G * G)))
+            scale = scale or max(norm, 1e-300)
+            if norm <= self.NEWTON_TOLERANCE * scale or norm == 0.0:
+                break
+            derivative = self._derivative.at(x1, v1, t1)
+
+            def apply(w, out):              # (M - dt dF/dv - dt^2 dF/dx) w
+                derivative(dt * w, w, out)
+                out *= -dt
+                out += self._mass * w
+                return out
+
+            # inexact Newton: solve loosely while far from the answer, tightly near it
+            tolerance = min(0.1, np.sqrt(norm / scale)) if newton > 1 else 0.1
+            delta, iterations, _ = conjugate_gradient(apply, -G, self._free, diagonal, tolerance=tolerance)
+            self.last_cg_iterations += iterations
+            v1 += delta
+        self.last_newton_steps = newton
+        np.multiply(v1, dt, out=x1)
+        x0 += x1
+        v0[...] = v1
+        state.t = t1
+        self.model.constrain(state, dt)
+
+
+INTEGRATORS = {cls.name: cls for cls in (ExplicitEuler, SemiImplicitEuler, VelocityVerlet, RK4, ImplicitEuler)}
 
 
 def make_integrator(name: str, model: Model) -> Integrator:

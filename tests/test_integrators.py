@@ -1,0 +1,67 @@
+"""Each integrator's order is measured, not assumed; implicit Euler is stable on stiff springs."""
+
+import numpy as np
+import pytest
+
+import sim2d
+from sim3d.integrators import INTEGRATORS, make_integrator
+from sim3d.model import Model
+from sim3d.surface import Surface
+
+EXPECTED_ORDER = {"explicit-euler": 1, "semi-implicit-euler": 1, "velocity-verlet": 2, "rk4": 4, "implicit-euler": 1}
+
+
+@pytest.fixture(scope="module")
+def smooth():
+    """The paper scene for 2 s: smooth (no contact), nonlinear, with a reference by RK4."""
+    scene = sim2d.load_scene("paper-5x5").replace(duration=2.0, sample_every=0.5)
+    return scene, sim2d.simulate(scene.replace(integrator="rk4", dt=0.0005))
+
+
+@pytest.mark.parametrize("name", INTEGRATORS)
+def test_measured_order_of_each_integrator(name, smooth):
+    scene, reference = smooth
+    errors = [np.abs(sim2d.simulate(scene.replace(integrator=name, dt=dt)).x - reference.x).max()
+              for dt in (0.1, 0.05, 0.025)]
+    slopes = np.log2(np.array(errors[:-1]) / errors[1:])
+    np.testing.assert_allclose(slopes, EXPECTED_ORDER[name], atol=0.15)
+
+
+def test_the_rk4_reference_is_far_more_accurate_than_the_errors_it_measures(smooth):
+    scene, reference = smooth
+    finer = sim2d.simulate(scene.replace(integrator="rk4", dt=0.00025))
+    smallest_error = np.abs(sim2d.simulate(scene.replace(integrator="rk4", dt=0.025)).x - reference.x).max()
+    assert np.abs(finer.x - reference.x).max() < 1e-3 * smallest_error
+
+
+STIFF = dict(km=1e5, dt=1 / 30, duration=2.0, sample_every=1 / 30)
+
+
+def test_implicit_euler_stays_stable_on_stiff_springs_with_large_steps():
+    run = sim2d.simulate(sim2d.load_scene("hanging-cloth").replace(integrator="implicit-euler", **STIFF))
+    model = sim2d.build_model(run.scene)
+    assert np.isfinite(run.x).all() and model.max_stretch(run.x[-1]) < 1.01
+    assert run.energy["total"][-1] <= run.energy["total"][0]
+
+
+@pytest.mark.parametrize("name", ["explicit-euler", "semi-implicit-euler", "velocity-verlet", "rk4"])
+def test_explicit_methods_blow_up_there_and_are_stopped(name):
+    with pytest.raises(sim2d.BlowUpError, match="blew up at step"):
+        sim2d.simulate(sim2d.load_scene("hanging-cloth").replace(integrator=name, **STIFF))
+
+
+@pytest.mark.parametrize("omega_dt", [0.1, 0.5, 2.0])
+def test_implicit_euler_damps_an_oscillation_by_one_over_sqrt_1_plus_omega_dt_squared(omega_dt):
+    """A free mass on a spring (no gravity), stretched and released: amplitude per step."""
+    k, m = 4.0, 1.0
+    dt = omega_dt / np.sqrt(k / m)
+    x = np.array([[[0.0, 0.0], [0.0, -1.0]]]).reshape(2, 1, 2)
+    model = Model(Surface(x, m, np.array([[True], [False]])), km=k)
+    state, step = model.initial_state(), make_integrator("implicit-euler", model)
+    state.x[1, 0, 1] = -1.01                       # stretched by 0.01, released at rest
+    energy = []
+    for _ in range(6):
+        step.step(state, dt)
+        energy.append(0.5 * m * state.v[1, 0, 1] ** 2 + 0.5 * k * (state.x[1, 0, 1] + 1.0) ** 2)
+    per_step = (energy[-1] / energy[0]) ** (1 / 10)     # amplitude factor = sqrt(energy factor)
+    assert per_step == pytest.approx(1 / np.sqrt(1 + omega_dt**2), rel=1e-3)
