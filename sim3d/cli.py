@@ -127,15 +127,34 @@ def _times(text: str | None, scene: Scene) -> list[float]:
     return times
 
 
+def _stability_warning(model, scene: Scene) -> str | None:
+    """Why this run may blow up, if ``dt`` exceeds the integrator's stable limit."""
+    from .stability import stability
+    if scene.integrator == "implicit-euler":
+        return None
+    limit = stability(model)
+    bound = limit.max_dt(scene.integrator)
+    if bound is None:
+        return None if scene.damping else f"{scene.integrator} gains energy at every dt (a lesson, not a bug)"
+    if scene.dt > bound:
+        return (f"dt = {scene.dt:g} s exceeds the largest stable dt for {scene.integrator}, about {bound:.3g} s "
+                f"(highest frequency {limit.omega:.3g} rad/s): expect it to blow up")
+    return None
+
+
 def _run(args, scene: Scene) -> None:
     from .render import save_gif, save_png  # matplotlib only when a picture is asked for
-    from .simulate import simulate
+    from .simulate import build_model, simulate
 
     outputs = _outputs(args)
     times = _times(args.at, scene) if "png" in outputs else None
     say = (lambda *a: None) if args.quiet else print
+    model = build_model(scene)
+    warning = _stability_warning(model, scene)
+    if warning and not args.quiet:
+        print(f"{args.prog}: warning: {warning}", file=sys.stderr)
     start = time.perf_counter()
-    trajectory = simulate(scene)
+    trajectory = simulate(scene, model)
     elapsed = time.perf_counter() - start
     steps = scene.step_count
     say(f"{scene.name}: {steps} steps of {scene.integrator} (dt = {scene.dt:g} s, "
@@ -172,6 +191,7 @@ def main(argv=None, *, prog: str = "sim2d", dim: int = 2, scene_dir: Path | None
         if args.command == "describe":
             print(describe(scene))
         else:
+            args.prog = prog
             _run(args, scene)
         return 0
     except SimulationError as error:

@@ -10,6 +10,7 @@ import numpy as np
 from .integrators import INTEGRATORS
 from .scene import Scene
 from .simulate import build_model
+from .stability import stability
 
 __all__ = ["describe"]
 
@@ -65,6 +66,7 @@ def describe(scene: Scene) -> str:
         f"  time:        dt = {scene.dt:g} s, {scene.step_count} steps ({scene.step_count * scene.dt:g} s), "
         f"a sample every {scene.sample_stride * scene.dt:g} s",
         f"  integrator:  {scene.integrator}: {INTEGRATORS[scene.integrator].summary}",
+        f"  stability:   {stability(model).describe(scene.integrator)}",
     ]
     g = float(np.linalg.norm(scene.gravity))
     if scene.km and g:

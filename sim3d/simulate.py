@@ -21,8 +21,10 @@ from .trajectory import ENERGY_KINDS, Trajectory
 
 __all__ = ["MAX_STRETCH", "OBSTACLE_CLASSES", "build_model", "build_obstacle", "simulate"]
 
-#: A spring longer than this many rest lengths means the run has diverged.
+#: A spring longer than this many rest lengths means the run has diverged...
 MAX_STRETCH = 1000.0
+#: ... and so does a total energy grown by this many times the system's energy scale.
+ENERGY_GROWTH = 100.0
 #: Steps between divergence checks (and at every sample).
 CHECK_EVERY = 25
 
@@ -60,13 +62,14 @@ def simulate(scene: Scene, model: Model | None = None) -> Trajectory:
     state = model.initial_state()
     steps, stride, dt = scene.step_count, scene.sample_stride, scene.dt
     samples = []
+    guard = _Guard(model, scene)
     with np.errstate(over="ignore", invalid="ignore"):
         for step in range(steps + 1):
             if step % stride == 0 or step == steps:
-                _check(model, state, step, scene)
                 samples.append(_sample(model, state))
+                guard.check(state, step, samples[-1][3])
             elif step % CHECK_EVERY == 0:
-                _check(model, state, step, scene)
+                guard.check(state, step)
             if step < steps:
                 integrator.step(state, dt)
                 state.t = (step + 1) * dt   # no round-off drift in the clock
@@ -82,16 +85,38 @@ def _sample(model: Model, state: State):
     return state.t, np.ascontiguousarray(state.x), np.ascontiguousarray(state.v), model.energies(state.x, state.v)
 
 
-def _check(model: Model, state: State, step: int, scene: Scene) -> None:
-    if not (np.isfinite(state.x).all() and np.isfinite(state.v).all()):
-        problem = "positions or velocities are no longer finite"
-    else:
-        stretch = model.max_stretch(state.x)
-        if stretch <= MAX_STRETCH:
-            return
-        problem = f"a spring is {stretch:.3g} times its rest length"
-    raise BlowUpError(
-        f"{scene.name}: the run blew up at step {step} (t = {state.t:.6g} s): {problem}; "
-        f"dt = {scene.dt:g} s is too large for {scene.integrator}, try a smaller dt "
-        f"(e.g. --dt {scene.dt / 4:g})"
-    )
+class _Guard:
+    """Stops a run that diverges: non-finite values, a spring stretched :data:`MAX_STRETCH`
+    fold, or a total energy grown by :data:`ENERGY_GROWTH` times the system's energy scale."""
+
+    def __init__(self, model: Model, scene: Scene):
+        self.model, self.scene = model, scene
+        self.start = sum(model.energies(model.surface.positions, np.zeros_like(model.surface.positions)).values())
+        self.scale = model.energy_scale()
+
+    def check(self, state: State, step: int, energies: dict | None = None) -> None:
+        if not (np.isfinite(state.x).all() and np.isfinite(state.v).all()):
+            problem = "positions or velocities are no longer finite"
+        else:
+            stretch = self.model.max_stretch(state.x)
+            energies = energies or self.model.energies(state.x, state.v)
+            growth = (sum(energies.values()) - self.start) / self.scale
+            if stretch <= MAX_STRETCH and growth <= ENERGY_GROWTH:
+                return
+            problem = (f"a spring is {stretch:.3g} times its rest length" if stretch > MAX_STRETCH else
+                       f"its energy grew by {growth:.3g} times its scale")
+        raise BlowUpError(f"{self.scene.name}: the run blew up at step {step} (t = {state.t:.6g} s): {problem}; "
+                          + _advice(self.model, self.scene))
+
+
+def _advice(model: Model, scene: Scene) -> str:
+    from .stability import stability   # only once something has gone wrong
+    limit = stability(model)
+    bound = limit.max_dt(scene.integrator)
+    if bound is None:
+        return (f"{scene.integrator} gains energy at every dt; try semi-implicit-euler, whose largest stable dt "
+                f"here is about {limit.max_dt('semi-implicit-euler'):.3g} s")
+    advice = f"the largest stable dt for {scene.integrator} is about {bound:.3g} s (highest frequency " \
+             f"{limit.omega:.3g} rad/s)"
+    suggestion = 0.5 * bound if scene.dt > 0.5 * bound else scene.dt / 4   # loaded, it is stiffer than at rest
+    return f"dt = {scene.dt:g} s is too large: {advice}; try a smaller dt (e.g. --dt {suggestion:.3g})"

@@ -135,18 +135,21 @@ def test_outputs_are_all_written_or_none(tmp_path, monkeypatch, capsys):
 
 def test_a_run_that_blows_up_stops_with_step_time_and_advice_and_writes_nothing(tmp_path, capsys):
     npz, gif = tmp_path / "run.npz", tmp_path / "run.gif"
-    status = run2d("run", "paper-5x5", "--integrator", "explicit-euler", "--dt", "0.5",
-                   "--save", npz, "--gif", gif)
-    err = capsys.readouterr().err
-    assert status == 2 and err.count("\n") == 1
-    assert "blew up at step" in err and "(t = " in err and "try a smaller dt (e.g. --dt 0.125)" in err
+    status = run2d("run", "paper-5x5", "--dt", "0.8", "--save", npz, "--gif", gif)
+    warning, err = capsys.readouterr().err.splitlines()
+    assert "warning: dt = 0.8 s exceeds the largest stable dt for semi-implicit-euler, about 0.758 s" in warning
+    assert status == 2
+    assert "blew up at step" in err and "(t = " in err
+    assert "largest stable dt for semi-implicit-euler is about 0.758 s" in err and "(e.g. --dt 0.379)" in err
     assert list(tmp_path.iterdir()) == []
 
 
 def test_an_explicit_run_away_is_caught_before_anything_is_non_finite(capsys):
-    """Forward Euler grows exponentially: the stretch check fires while all is still finite."""
+    """Forward Euler grows exponentially: the energy check fires while all is still finite,
+    and the advice is a method that can be stable."""
     assert run2d("run", "paper-5x5", "--integrator", "explicit-euler", "--dt", "0.3") == 2
-    assert "times its rest length" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "its energy grew by" in err and "explicit-euler gains energy at every dt; try semi-implicit-euler" in err
 
 
 def test_python_dash_m_and_help_work_from_a_fresh_process():
