@@ -142,6 +142,16 @@ def _stability_warning(model, scene: Scene) -> str | None:
     return None
 
 
+def _penetration_warning(model) -> str | None:
+    """Which obstacles points start inside: they are pushed out at the first step, which
+    stretches springs and so adds energy the run did not start with."""
+    inside = model.contacts.starting_inside(model.surface.positions) if model.contacts else []
+    if not inside:
+        return None
+    where = ", ".join(f"{n} inside the {name}" for name, n in inside)
+    return f"points start inside obstacles ({where}): the first step pushes them out, adding energy"
+
+
 def _run(args, scene: Scene) -> None:
     from .render import save_gif, save_png  # matplotlib only when a picture is asked for
     from .simulate import build_model, simulate
@@ -150,9 +160,9 @@ def _run(args, scene: Scene) -> None:
     times = _times(args.at, scene) if "png" in outputs else None
     say = (lambda *a: None) if args.quiet else print
     model = build_model(scene)
-    warning = _stability_warning(model, scene)
-    if warning and not args.quiet:
-        print(f"{args.prog}: warning: {warning}", file=sys.stderr)
+    for warning in (_stability_warning(model, scene), _penetration_warning(model)):
+        if warning and not args.quiet:
+            print(f"{args.prog}: warning: {warning}", file=sys.stderr)
     start = time.perf_counter()
     trajectory = simulate(scene, model)
     elapsed = time.perf_counter() - start

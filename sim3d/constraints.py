@@ -44,7 +44,7 @@ class Contacts:
         self.obstacles = list(obstacles)
         self.free = ~surface.held.reshape(-1)
 
-    def apply(self, x: np.ndarray, v: np.ndarray, dt: float) -> int:
+    def apply(self, x: np.ndarray, v: np.ndarray, dt: float) -> None:
         """Project points inside an obstacle onto its surface and stop their inward motion.
 
         x, v: positions and velocities (vector fields, (rows, cols, dim)), changed in place;
@@ -52,10 +52,9 @@ class Contacts:
         solids) is handled by further passes over the points moved, up to :data:`MAX_PASSES`:
         exact where the solids meet at right angles (a floor and a wall), while in a narrow
         wedge each pass only shrinks what is left inside (by 0.66 a pass for a 33 degree wedge).
-        Returns how many point contacts were resolved.
         """
         points, velocities = planes(x).T, planes(v).T      # (n, dim) views: writes go through
-        candidates, touched = None, 0                       # first pass: every free point
+        candidates = None                                   # first pass: every free point
         for _ in range(MAX_PASSES):
             moved = []
             for obstacle in self.obstacles:
@@ -70,8 +69,12 @@ class Contacts:
             if not moved or len(self.obstacles) == 1:
                 break
             candidates = np.unique(np.concatenate(moved))
-            touched += candidates.size
-        return touched
+
+    def starting_inside(self, x: np.ndarray) -> list[tuple[str, int]]:
+        """(obstacle name, how many free points) for each obstacle that points start inside."""
+        points = planes(x).T
+        counts = [(o.name, self._inside(o, points, None).size) for o in self.obstacles]
+        return [(name, n) for name, n in counts if n]
 
 
     def _inside(self, obstacle, points, candidates) -> np.ndarray:

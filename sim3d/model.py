@@ -110,11 +110,11 @@ class Model:
     def energy_scale(self) -> float:
         """A size of this system's energy [J], to tell a blow-up from ordinary motion: the
         largest of the initial energy, the work of gravity over the surface's size, and the
-        energy of every spring stretched by a tenth of its rest length."""
+        energy of every spring stretched by a hundredth of its rest length."""
         x = self.surface.positions
         size = float(np.linalg.norm(np.ptp(x.reshape(-1, self.surface.dim), axis=0)))
         weight = sum(float(np.linalg.norm(term.weight, axis=-1).sum()) for term in self.terms if term.name == "gravity")
-        springs = sum(0.5 * float(np.sum(k * (0.1 * rest) ** 2)) for term in self.terms if term.name == "elasticity"
+        springs = sum(0.5 * float(np.sum(k * (0.01 * rest) ** 2)) for term in self.terms if term.name == "elasticity"
                       for k, rest in zip(term.stiffness, self.surface.spring_rest_length))
         start = abs(sum(self.energies(x, np.zeros_like(x)).values()))
         return max(start, weight * size, springs, 1e-300)

@@ -32,6 +32,12 @@ def _limits(trajectory: Trajectory, obstacles, margin=0.08):
                    for mesh in obstacle_meshes(o, None)]
     points = np.concatenate(points)
     low, high = points.min(axis=0), points.max(axis=0)
+    if trajectory.scene.dim == 3:   # and the part of a floor (or wall) right under the surface, if near
+        middle, size = (low + high) / 2, float(np.max(high - low))
+        for o in obstacles:
+            if isinstance(o, HalfPlane) and abs((middle - o.point) @ o.normal) < size:
+                foot = middle - ((middle - o.point) @ o.normal) * o.normal
+                low, high = np.minimum(low, foot), np.maximum(high, foot)
     size = max(float(np.max(high - low)), trajectory.scene.spacing)
     # no axis thinner than a fifth of the largest, so a flat sheet's axis stays readable
     middle, half = (low + high) / 2, np.maximum((high - low) / 2, 0.1 * size) + margin * size

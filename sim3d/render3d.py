@@ -17,7 +17,8 @@ from .solids import Box, Capsule, Cylinder, Sphere, _perpendicular
 __all__ = ["Frame3D", "obstacle_meshes"]
 
 CLOTH = np.array([0.25, 0.45, 0.80])
-SOLID = (0.55, 0.55, 0.55, 0.35)
+SOLID, SOLID_EDGE = (0.55, 0.55, 0.55, 0.35), (0.3, 0.3, 0.3, 0.25)
+CLOTH_EDGE = (0.1, 0.15, 0.3, 0.5)
 LIGHT = np.array([0.4, 0.8, 0.45]) / np.linalg.norm([0.4, 0.8, 0.45])   # from above, in world axes
 FIXED = "#d62728"
 
@@ -34,12 +35,12 @@ class Frame3D:
         self.ax = ax
         present, self.fixed = scene.point_masks()
         self.cells = present[:-1, :-1] & present[1:, :-1] & present[:-1, 1:] & present[1:, 1:]
-        for obstacle in obstacles:
-            for mesh in obstacle_meshes(obstacle, limits):
-                ax.add_collection3d(Poly3DCollection(_plot(mesh), facecolor=SOLID, edgecolor=(0.3, 0.3, 0.3, 0.25),
-                                                     linewidths=0.3))
-        self.cloth = Poly3DCollection([np.zeros((4, 3))], edgecolor=(0.1, 0.15, 0.3, 0.5), linewidths=0.3)
-        ax.add_collection3d(self.cloth)
+        # solids and cloth in one collection, so that matplotlib sorts all their faces by depth
+        # together (collections are only sorted as wholes, which paints solids over the cloth)
+        self.solid_faces = [_plot(face) for obstacle in obstacles
+                            for mesh in _inset(obstacle, obstacle_meshes(obstacle, limits), limits) for face in mesh]
+        self.faces = Poly3DCollection([np.zeros((4, 3))], linewidths=0.3)
+        ax.add_collection3d(self.faces)
         self.pins = ax.plot([], [], [], "^", color=FIXED, ms=7, zorder=5)[0]
         low, high = limits
         ax.set_xlim(low[0], high[0])
@@ -56,11 +57,35 @@ class Frame3D:
         normal = np.cross(corners[:, 2] - corners[:, 0], corners[:, 3] - corners[:, 1])
         normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
         shade = 0.35 + 0.65 * np.abs(normal @ LIGHT)
-        self.cloth.set_verts(_plot(corners))
-        self.cloth.set_facecolor(np.clip(shade[:, None] * CLOTH, 0, 1))
+        solids, cloth = len(self.solid_faces), len(corners)
+        self.faces.set_verts(self.solid_faces + list(_plot(corners)))
+        colours = np.ones((cloth, 4))
+        colours[:, :3] = np.clip(shade[:, None] * CLOTH, 0, 1)
+        self.faces.set_facecolor([SOLID] * solids + list(colours))
+        self.faces.set_edgecolor([SOLID_EDGE] * solids + [CLOTH_EDGE] * cloth)
         pins = _plot(x[self.fixed])
         self.pins.set_data(pins[:, 0], pins[:, 1])
         self.pins.set_3d_properties(pins[:, 2])
+
+
+def _inset(obstacle, meshes, limits) -> list[np.ndarray]:
+    """Meshes drawn a hair inside the solid, so that cloth lying on its surface is drawn in
+    front of it rather than flickering through (the physics uses the exact solid)."""
+    low, high = limits
+    hair = 0.01 * float(np.max(high - low))
+    if isinstance(obstacle, HalfPlane):
+        return [mesh - hair * obstacle.normal for mesh in meshes]
+    centre = np.concatenate([mesh.reshape(-1, 3) for mesh in meshes]).mean(axis=0)
+    return [centre + (mesh - centre) * (1 - 2 * hair / max(float(np.ptp(mesh.reshape(-1, 3), axis=0).max()), hair))
+            for mesh in meshes]
+
+
+def _tiles(a, b, c, d, n=8) -> np.ndarray:
+    """The quadrilateral a-b-c-d as n x n small quads. matplotlib sorts whole polygons by
+    depth, so a big face would be painted over (or under) the cloth all at once."""
+    u = np.linspace(0, 1, n + 1)[:, None, None]
+    v = np.linspace(0, 1, n + 1)[None, :, None]
+    return _quads((1 - u) * ((1 - v) * a + v * b) + u * ((1 - v) * d + v * c))
 
 
 def _quads(grid: np.ndarray) -> np.ndarray:
@@ -112,9 +137,10 @@ def _(obstacle: Cylinder, limits):
     side = _revolution(obstacle.center, axis, lambda z: obstacle.radius + 0 * z, [-half, half], n=48)
     e1 = _perpendicular(axis)
     e2 = np.cross(axis, e1)
-    angle = np.linspace(0, 2 * np.pi, 49)[:-1, None]
-    ring = obstacle.radius * (np.cos(angle) * e1 + np.sin(angle) * e2)
-    caps = [(obstacle.center + s * half * axis + ring)[None] for s in (-1, 1)]
+    angle = np.linspace(0, 2 * np.pi, 49)[None, :, None]
+    radius = np.linspace(0, obstacle.radius, 7)[:, None, None]
+    disc = radius * (np.cos(angle) * e1 + np.sin(angle) * e2)       # small pieces: see _tiles
+    caps = [_quads(obstacle.center + s * half * axis + disc) for s in (-1, 1)]
     return [side] + caps
 
 
@@ -123,7 +149,7 @@ def _(obstacle: Box, limits):
     signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
     corners = obstacle.center + (signs * obstacle.size / 2) @ obstacle.axes.T
     faces = [[0, 1, 3, 2], [4, 5, 7, 6], [0, 1, 5, 4], [2, 3, 7, 6], [0, 2, 6, 4], [1, 3, 7, 5]]
-    return [corners[faces]]
+    return [_tiles(*corners[face]) for face in faces]
 
 
 @obstacle_meshes.register
@@ -141,4 +167,4 @@ def _(obstacle: HalfPlane, limits):
     e2 = np.cross(n, e1)
     reach = 0.5 * float(np.max(high - low))
     square = [centre + reach * (a * e1 + b * e2) for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
-    return [np.array(square)[None]]
+    return [_tiles(*square)]

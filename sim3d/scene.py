@@ -42,7 +42,7 @@ KEYS = {
     "row_dir": ("", "[0, -1] (3D: [0, -1, 0])", "unit vector from M[i, j] to M[i+1, j]"),
     "col_dir": ("", "[1, 0] (3D: [1, 0, 0])", "unit vector from M[i, j] to M[i, j+1]"),
     "wind": ("m/s", "zeros (off)", "wind velocity w; 3D only (a 2D surface has no normal to catch it)"),
-    "wind_gust": ("", "0.0", "gusts: w(t) = wind * (1 + wind_gust * sin(2 pi t / wind_period))"),
+    "wind_gust": ("", "0.0", "gusts, 0 to 1: w(t) = wind * (1 + wind_gust * sin(2 pi t / wind_period))"),
     "wind_period": ("s", "2.0", "period of the gusts"),
     "wind_drag": ("kg/m^3", "0.6", "k = rho C_d / 2 of the drag k u_n abs(u_n) A n (air, C_d = 1)"),
     "view": ("deg", "[20, -60]", "camera of 3D pictures: [elevation, azimuth]"),
@@ -237,10 +237,13 @@ class _Reader:
     def typed(self, key, kind, default, dim):
         """A value of one of the kinds used in :data:`OBSTACLE_SHAPES`, as plain TOML-able data."""
         if kind in ("positive", "nonnegative"):
-            return self.number(key, default, positive=kind == "positive")
+            value = self.number(key, default, positive=kind == "positive")
+            if value > MAX_LENGTH:
+                self.fail(key, f"must be at most {MAX_LENGTH:g}, got {value:g}")
+            return value
         value = list(self.vector(key, default, 3 if key == "angles" else dim))
-        if kind == "direction" and not any(value):
-            self.fail(key, "must not be zero")
+        if kind == "direction" and math.hypot(*value) < 1e-9:
+            self.fail(key, f"must not be zero (its length must be at least 1e-9), got {value}")
         if kind == "positive vector" and min(value) <= 0:
             self.fail(key, f"must be positive, got {value}")
         return value
@@ -312,6 +315,10 @@ def parse_scene(data: dict, source: str = "<scene>") -> Scene:
     )
     if dim == 2 and any(scene["wind"]):
         r.fail("wind", "needs dim = 3: a 2D surface has no normal for the wind to push on")
+    if any(scene["wind"]) and scene["absent"]:
+        r.fail("wind", "is not supported with absent points yet (the patches around a hole are not computed)")
+    if scene["wind_gust"] > 1:
+        r.fail("wind_gust", f"must be at most 1 (a relative amplitude; above 1 the wind reverses), got {scene['wind_gust']:g}")
     if scene["integrator"] not in INTEGRATORS:
         r.fail("integrator", f"must be one of {', '.join(INTEGRATORS)}, got {scene['integrator']!r}")
     if scene["dt"] > scene["duration"]:
@@ -327,8 +334,8 @@ def parse_scene(data: dict, source: str = "<scene>") -> Scene:
     return Scene(**scene)
 
 
-#: Limits that keep a typo from asking for a run of hours or gigabytes.
-MAX_STEPS, MAX_POINTS, MAX_SAVED_BYTES = 10**8, 10**6, 4 * 2**30
+#: Limits that keep a typo from asking for a run of hours or gigabytes, or from overflowing.
+MAX_STEPS, MAX_POINTS, MAX_SAVED_BYTES, MAX_LENGTH = 10**8, 10**6, 4 * 2**30, 1e9
 
 
 def _check_size(r: _Reader, scene: dict) -> None:

@@ -90,13 +90,16 @@ class Capsule:
         return np.einsum("ij,ij->i", offset, offset) < self.radius**2
 
     def query(self, points):
-        return _around_points(points, self._nearest_on_axis(points), self.radius)
+        axis = self.end - self.start
+        fallback = _perpendicular(axis / np.linalg.norm(axis)) if axis.any() else np.array([0.0, 1.0, 0.0])
+        return _around_points(points, self._nearest_on_axis(points), self.radius, fallback)
 
 
-def _around_points(points, centres, radius):
-    """Query of the union of balls of ``radius`` about each point's nearest ``centres`` point."""
+def _around_points(points, centres, radius, fallback=np.array([0.0, 1.0, 0.0])):
+    """Query of the union of balls of ``radius`` about each point's nearest ``centres`` point;
+    a point exactly at its centre is pushed out along ``fallback``."""
     offset = points - centres
-    normal = _unit(offset, np.array([0.0, 1.0, 0.0]))
+    normal = _unit(offset, fallback)
     distance = np.linalg.norm(offset, axis=-1) - radius
     return distance, centres + radius * normal, normal
 

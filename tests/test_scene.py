@@ -148,6 +148,10 @@ BAD_3D = {
     "row_dir = [0.0, -1.0, 0.1]":               "'row_dir' must be a unit vector",
     "col_dir = [0.0, 1.0, 0.0]":                "'col_dir' must not be parallel to row_dir",
     "view = [20]":                              "'view' must be a list of 2 numbers",
+    "wind_gust = 1.5":                          "'wind_gust' must be at most 1",
+    "wind = [1.0, 0.0, 0.0]\nabsent = [[2, 2]]": "'wind' is not supported with absent points",
+    "[[obstacles]]\nshape = 'half-plane'\npoint = [0, 0, 0]\nnormal = [0, 1e-200, 0]": "obstacle 1: 'normal' must not be zero",
+    "[[obstacles]]\nshape = 'sphere'\ncenter = [0, 0, 0]\nradius = 1e308": "obstacle 1: 'radius' must be at most 1e+09",
 }
 
 

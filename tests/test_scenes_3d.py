@@ -33,7 +33,8 @@ def test_towel_hangs_from_its_nail(runs):
     assert np.array_equal(run.x[:, 0, 0], np.broadcast_to(nail, (run.t.size, 3)))
     diagonal = np.linalg.norm(run.x[0, -1, -1] - nail)
     final = run.x[-1]
-    assert nail[1] - final[..., 1].min() > 0.8 * diagonal, "it hangs, corner down, almost its full diagonal"
+    assert 0.8 * diagonal < nail[1] - final[..., 1].min() < 1.1 * diagonal, "it hangs corner down, by its diagonal"
+    assert sim3d.build_model(run.scene).max_stretch(final) < 1.3, "a towel, not a rubber sheet"
     assert np.abs(final[..., [0, 2]] - nail[[0, 2]]).max() < 0.3 * diagonal, "under the nail"
 
 
@@ -45,13 +46,15 @@ def test_curtain_swings_down_to_hang_from_its_rail(runs):
     assert np.abs(run.x[-1, -1, :, 2]).mean() < 0.2 * start_offset, "the hem came back under the rail"
 
 
-def test_flag_streams_downwind_and_flaps(runs):
+def test_the_wind_blows_the_flag_out_of_its_plane_and_makes_it_flap(runs):
     run = runs("flag")
+    calm = sim3d.simulate(run.scene.replace(wind=[0.0, 0.0, 0.0]))
+    assert not calm.x[..., 2].any(), "without wind nothing pushes it out of its plane"
     later = run.t > 1.0
-    free_edge = run.x[:, :, -1]                      # the column farthest from the mast
-    assert free_edge[later, :, 0].mean() > 0.6 * 0.05 * 20, "it streams out along the wind"
-    assert free_edge[later, :, 2].mean() > 0.05, "pushed by the wind's cross component"
-    assert free_edge[later, :, 2].std() > 0.02, "and it flaps"
+    free_edge = run.x[later][:, :, -1]               # the column farthest from the mast
+    assert free_edge[..., 2].mean() > 0.15, "pushed across by the wind"
+    assert free_edge[..., 2].std() > 0.05, "and the gusts make it flap"
+    assert sim3d.build_model(run.scene).max_stretch(run.x[-1]) < 1.3, "a flag, not a rubber sheet"
 
 
 def test_tablecloth_rests_on_the_table_and_drapes_over_its_edge(runs):
@@ -92,7 +95,7 @@ def test_a_3d_run_renders_a_shaded_gif_and_png(runs, tmp_path):
 def test_describe_shows_wind_and_obstacles(capsys):
     import sim3d.__main__
     assert sim3d.__main__.main(["describe", "flag"]) == 0
-    assert "wind         w = [6, 0, 1.5] m/s" in capsys.readouterr().out
+    assert "wind         w = [5, 0, 2.5] m/s" in capsys.readouterr().out
     assert sim3d.__main__.main(["describe", "tablecloth"]) == 0
     out = capsys.readouterr().out
     assert "cylinder (friction 0.6), half-plane (friction 0.5)" in out and "wind         off" in out

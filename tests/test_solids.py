@@ -125,3 +125,13 @@ def test_contains_agrees_with_the_sign_of_the_distance(name):
     solid, _ = SOLIDS[name]
     points = np.random.default_rng(7).uniform(-1.6, 1.6, (5000, 3))
     assert np.array_equal(solid.contains(points), solid.query(points)[0] < 0)
+
+
+@pytest.mark.parametrize("solid", [Capsule([0.0, -1.0, 0.0], [0.0, 1.0, 0.0], 0.5), Sphere([0.0, 0.0, 0.0], 0.5),
+                                   Cylinder([0.0, 0.0, 0.0], 0.5, 2.0), Box([0.0, 0.0, 0.0], [1.0, 1.0, 1.0])],
+                         ids=["capsule-on-its-axis", "sphere-centre", "cylinder-axis", "box-centre"])
+def test_a_point_on_the_axis_or_centre_gets_a_closest_point_on_the_surface(solid):
+    distance, closest, normal = solid.query(np.zeros((1, 3)))
+    assert distance[0] < 0
+    assert abs(solid.query(closest)[0][0]) < 1e-12, "the closest point is on the surface"
+    np.testing.assert_allclose(closest[0], distance[0] * -normal[0], atol=1e-12)
