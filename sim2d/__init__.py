@@ -13,12 +13,13 @@ obstacles).
 from pathlib import Path
 
 from sim3d import (BlowUpError, Scene, SceneError, SimulationError, Trajectory, build_model,
-                   load_trajectory, parse_scene, save_gif, save_png, simulate)
+                   load_trajectory, parse_scene, save_gif, save_png, simulate, solve_static)
 from sim3d.scene import load_scene as _load_scene
 
 __all__ = [
     "SCENE_DIR", "BlowUpError", "Scene", "SceneError", "SimulationError", "Trajectory",
     "build_model", "load_scene", "load_trajectory", "parse_scene", "save_gif", "save_png", "simulate",
+    "solve_static",
 ]
 
 #: The scenes that ship with sim2d.

@@ -18,11 +18,13 @@ from .errors import BlowUpError, SceneError, SimulationError
 from .scene import Scene, parse_scene
 from .scene import load_scene as _load_scene
 from .simulate import build_model, simulate
+from .static import solve_static
 from .trajectory import Trajectory, load_trajectory
 
 __all__ = [
     "SCENE_DIR", "BlowUpError", "Scene", "SceneError", "SimulationError", "Trajectory",
     "build_model", "load_scene", "load_trajectory", "parse_scene", "save_gif", "save_png", "simulate",
+    "solve_static",
 ]
 
 #: The scenes that ship with sim3d.

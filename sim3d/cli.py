@@ -55,6 +55,8 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
     run.add_argument("--png", metavar="OUT.png", help="write moments of the run side by side (start, middle and "
                                                        "end, or the times of --at)")
     run.add_argument("--at", metavar="T1,T2,...", help="times [s] of the --png panels")
+    run.add_argument("--static", action="store_true",
+                     help="find the resting shape directly (Newton's method) instead of simulating in time")
     run.add_argument("--quiet", action="store_true", help="print nothing but errors")
     return parser
 
@@ -153,13 +155,14 @@ def _penetration_warning(model) -> str | None:
 
 
 def _run(args, scene: Scene) -> None:
-    from .render import save_gif, save_png  # matplotlib only when a picture is asked for
     from .simulate import build_model, simulate
 
     outputs = _outputs(args)
-    times = _times(args.at, scene) if "png" in outputs else None
     say = (lambda *a: None) if args.quiet else print
     model = build_model(scene)
+    if args.static:
+        return _run_static(args, scene, model, outputs, say)
+    times = _times(args.at, scene) if "png" in outputs else None
     for warning in (_stability_warning(model, scene), _penetration_warning(model)):
         if warning and not args.quiet:
             print(f"{args.prog}: warning: {warning}", file=sys.stderr)
@@ -172,20 +175,37 @@ def _run(args, scene: Scene) -> None:
     total = trajectory.energy["total"]
     say(f"total energy: {total[0]:.6g} J at start, {total[-1]:.6g} J at end "
         f"(range {total.min():.6g} .. {total.max():.6g} J)")
+    _write(trajectory, outputs, times, say)
+
+
+def _write(trajectory, outputs: dict, times, say, labels=None) -> None:
+    """Write the requested outputs, all or none."""
+    from .render import save_gif, save_png
     try:
-        with atomic_paths(outputs) as staged:    # all the outputs, or none
+        with atomic_paths(outputs) as staged:
             if "save" in staged:
                 trajectory.save(staged["save"])
             if "png" in staged:
-                save_png(trajectory, staged["png"], times)
+                save_png(trajectory, staged["png"], times, labels=labels)
             if "gif" in staged:
                 save_gif(trajectory, staged["gif"])
     except OSError as error:
         raise SimulationError(f"cannot write {error.filename or 'an output'}: {error.strerror}") from None
     for option, path in outputs.items():
-        detail = {"save": f"{trajectory.t.size} samples", "png": f"t = {', '.join(f'{t:g}' for t in times or [])} s",
+        detail = {"save": f"{trajectory.t.size} samples", "png": f"t = {', '.join(f'{t:g}' for t in times)} s",
                   "gif": f"{trajectory.t.size} samples"}[option]
         say(f"wrote {path} ({detail})")
+
+
+def _run_static(args, scene: Scene, model, outputs: dict, say) -> None:
+    from .static import solve_static
+    if "gif" in outputs or args.at is not None:
+        raise SimulationError("--static finds one shape: --gif and --at need a run in time")
+    start = time.perf_counter()
+    equilibrium = solve_static(scene, model)
+    say(f"{scene.name}: static equilibrium in {equilibrium.iterations} Newton steps "
+        f"({time.perf_counter() - start:.2f} s); largest net force on a free point {equilibrium.residual:.3g} N")
+    _write(equilibrium.trajectory, outputs, [0.0], say, labels=["at rest (static equilibrium)"])
 
 
 def main(argv=None, *, prog: str = "sim2d", dim: int = 2, scene_dir: Path | None = None) -> int:

@@ -60,15 +60,15 @@ def _figure(trajectory: Trajectory, panels: int, size: float, dpi: int):
     return fig, list(axes[0])
 
 
-def save_png(trajectory: Trajectory, path, times, *, size=4.0, dpi=100, title=None) -> None:
-    """Panels side by side, one per time in ``times`` [s] (nearest sample), each titled with it;
-    ``title`` (default: the scene's name) above them."""
+def save_png(trajectory: Trajectory, path, times, *, size=4.0, dpi=100, title=None, labels=None) -> None:
+    """Panels side by side, one per time in ``times`` [s] (nearest sample), each titled with it
+    (or with ``labels``); ``title`` (default: the scene's name) above them."""
     fig, axes = _figure(trajectory, len(times), size, dpi)
     try:
-        for ax, frame, time in zip(axes, _frames(trajectory, axes), times):
+        for n, (ax, frame, time) in enumerate(zip(axes, _frames(trajectory, axes), times)):
             k = trajectory.sample_at(time)
             frame.show(trajectory.x[k])
-            ax.set_title(f"t = {trajectory.t[k]:g} s")
+            ax.set_title(labels[n] if labels else f"t = {trajectory.t[k]:g} s")
         fig.suptitle(title or trajectory.scene.name)
         with atomic_path(path) as tmp:
             fig.savefig(tmp, format="png")

@@ -1,0 +1,57 @@
+"""The static solve finds the resting shape: against a mass on a spring and a long damped run."""
+
+import numpy as np
+import pytest
+
+import sim2d
+import sim2d.__main__
+import sim3d
+from sim3d.model import Model
+from sim3d.static import find_equilibrium
+from sim3d.surface import Surface
+from sim3d.trajectory import load_trajectory
+
+
+def test_a_mass_on_a_spring_rests_at_m_g_over_k(dim):
+    m, k, g = 0.3, 7.0, 9.81
+    down = np.zeros(dim)
+    down[1] = -1.0
+    x = np.stack([np.zeros(dim), down])[:, None, :]          # a fixed point, and a mass 1 m below
+    model = Model(Surface(x, m, np.array([[True], [False]])), km=k, gravity=g * down)
+    rest, residual, _ = find_equilibrium(model, tolerance=1e-12 * m * g)
+    np.testing.assert_allclose(rest[1, 0], (1.0 + m * g / k) * down, atol=1e-12)
+    assert residual <= 1e-12 * m * g
+
+
+def test_the_static_shape_is_where_a_long_damped_run_comes_to_rest():
+    scene = sim2d.load_scene("hanging-cloth")
+    rest = sim2d.solve_static(scene)
+    run = sim2d.simulate(scene.replace(duration=30.0, damping=0.2, sample_every=30.0))
+    np.testing.assert_allclose(rest.x, run.x[-1], atol=1e-8)
+    assert rest.iterations < 20, "Newton, from the flat grid, in a handful of steps"
+
+
+def test_a_3d_towel_converges_from_the_flat_start():
+    """Slow (a flat sheet has no stiffness out of its plane) but it gets there."""
+    scene = sim3d.load_scene("towel-nail").replace(rows=8, cols=8, spacing=0.06)
+    rest = sim3d.solve_static(scene)
+    assert rest.residual < 1e-6 * scene.mass * 9.81
+    assert rest.x[..., 1].min() < -0.3, "it hangs"
+
+
+@pytest.mark.parametrize("changes, message", [
+    (dict(fixed=[]), "no static equilibrium: nothing is fixed and gravity pulls the whole surface"),
+])
+def test_a_scene_with_no_equilibrium_says_so(changes, message):
+    with pytest.raises(sim2d.SimulationError, match=message):
+        sim2d.solve_static(sim2d.load_scene("paper-5x5").replace(**changes))
+
+
+def test_cli_static_saves_a_one_sample_run(tmp_path, capsys):
+    npz = tmp_path / "rest.npz"
+    assert sim2d.__main__.main(["run", "hanging-cloth", "--static", "--save", str(npz), "--png", str(tmp_path / "r.png")]) == 0
+    assert "static equilibrium in" in capsys.readouterr().out
+    saved = load_trajectory(npz)
+    assert saved.x.shape == (1, 20, 20, 2) and not saved.v.any()
+    assert sim2d.__main__.main(["run", "floor-drop", "--static"]) == 2
+    assert "not obstacles" in capsys.readouterr().err
