@@ -17,21 +17,8 @@ from pathlib import Path
 
 import sim3d
 from sim3d import render
+from sim3d.profile import Timed
 from sim3d.simulate import build_model
-
-
-class _Timed:
-    """Wraps a bound method, adding the seconds it takes to ``total``."""
-
-    def __init__(self, method):
-        self.method, self.total = method, 0.0
-
-    def __call__(self, *args, **kwargs):
-        start = time.perf_counter()
-        try:
-            return self.method(*args, **kwargs)
-        finally:
-            self.total += time.perf_counter() - start
 
 
 def refined(scene, n: int):
@@ -45,10 +32,10 @@ def refined(scene, n: int):
 
 def measure(scene, steps: int, frames: int) -> dict:
     model = build_model(scene)
-    forces = model.resultant = _Timed(model.resultant)
+    forces = model.resultant = Timed(model.resultant)
     contacts = None
     if model.contacts is not None:
-        contacts = model.contacts.apply = _Timed(model.contacts.apply)
+        contacts = model.contacts.apply = Timed(model.contacts.apply)
     run_scene = scene.replace(duration=steps * scene.dt, sample_every=steps * scene.dt / frames)
     start = time.perf_counter()
     run = sim3d.simulate(run_scene, model)

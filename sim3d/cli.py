@@ -41,7 +41,8 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
     commands.add_parser("list", help="the shipped scenes, one line each")
     describe_cmd = commands.add_parser("describe", help="what a scene models: points, springs, forces, constraints")
     run = commands.add_parser("run", help="simulate a scene; optionally save it, render a GIF or a PNG")
-    for cmd in (describe_cmd, run):
+    bench = commands.add_parser("bench", help="speed against error: every integrator over a ladder of dt")
+    for cmd in (describe_cmd, run, bench):
         cmd.add_argument("scene", metavar="SCENE", help=f"a shipped scene's name (see '{prog} list') or a .toml file")
         cmd.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                          help="override a scene value, written as in a scene file (TOML), e.g. --set km=2 "
@@ -50,6 +51,10 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
         cmd.add_argument("--dt", type=float, metavar="S", help="time step [s]")
         cmd.add_argument("--integrator", choices=list(INTEGRATORS), metavar="NAME",
                          help="one of: " + ", ".join(INTEGRATORS))
+    bench.add_argument("--rungs", type=int, default=5, metavar="N", help="dts in the ladder, halving (default 5)")
+    bench.add_argument("--coarsest", type=float, metavar="S", help="largest dt of the ladder (default: 8 dt)")
+    bench.add_argument("--repeat", type=int, default=3, metavar="N", help="runs timed per dt (median; default 3)")
+    bench.add_argument("--integrators", metavar="A,B", help="which integrators (default: all)")
     run.add_argument("--save", metavar="OUT.npz", help="write times, positions, velocities, energies and the scene")
     run.add_argument("--gif", metavar="OUT.gif", help="write an animated GIF of the run")
     run.add_argument("--png", metavar="OUT.png", help="write moments of the run side by side (start, middle and "
@@ -57,6 +62,7 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
     run.add_argument("--at", metavar="T1,T2,...", help="times [s] of the --png panels")
     run.add_argument("--static", action="store_true",
                      help="find the resting shape directly (Newton's method) instead of simulating in time")
+    run.add_argument("--profile", action="store_true", help="after the run, print each force term's share of the time")
     run.add_argument("--quiet", action="store_true", help="print nothing but errors")
     return parser
 
@@ -144,6 +150,21 @@ def _stability_warning(model, scene: Scene) -> str | None:
     return None
 
 
+def _bench(args, scene: Scene) -> None:
+    from .bench import format_table, ladder, work_precision
+    names = [n.strip() for n in args.integrators.split(",")] if args.integrators else list(INTEGRATORS)
+    unknown = [n for n in names if n not in INTEGRATORS]
+    if unknown:
+        raise SimulationError(f"--integrators: unknown {', '.join(unknown)} (known: {', '.join(INTEGRATORS)})")
+    if args.rungs < 1 or args.repeat < 1 or (args.coarsest is not None and args.coarsest <= 0):
+        raise SimulationError("--rungs and --repeat must be at least 1, --coarsest positive")
+    dts = ladder(scene, args.rungs, args.coarsest)
+    if max(dts) > scene.duration:
+        raise SimulationError(f"--coarsest {max(dts):g} s is longer than the duration, {scene.duration:g} s")
+    rows, ref = work_precision(scene, names, dts, args.repeat)
+    print(format_table(scene, rows, ref))
+
+
 def _penetration_warning(model) -> str | None:
     """Which obstacles points start inside: they are pushed out at the first step, which
     stretches springs and so adds energy the run did not start with."""
@@ -155,6 +176,7 @@ def _penetration_warning(model) -> str | None:
 
 
 def _run(args, scene: Scene) -> None:
+    from .profile import profiled, shares
     from .simulate import build_model, simulate
 
     outputs = _outputs(args)
@@ -166,6 +188,7 @@ def _run(args, scene: Scene) -> None:
     for warning in (_stability_warning(model, scene), _penetration_warning(model)):
         if warning and not args.quiet:
             print(f"{args.prog}: warning: {warning}", file=sys.stderr)
+    timers = profiled(model) if args.profile else None
     start = time.perf_counter()
     trajectory = simulate(scene, model)
     elapsed = time.perf_counter() - start
@@ -175,6 +198,8 @@ def _run(args, scene: Scene) -> None:
     total = trajectory.energy["total"]
     say(f"total energy: {total[0]:.6g} J at start, {total[-1]:.6g} J at end "
         f"(range {total.min():.6g} .. {total.max():.6g} J)")
+    if timers:
+        say("time per term: " + ", ".join(f"{name} {share:.0%}" for name, share in shares(timers, elapsed).items()))
     _write(trajectory, outputs, times, say)
 
 
@@ -220,6 +245,8 @@ def main(argv=None, *, prog: str = "sim2d", dim: int = 2, scene_dir: Path | None
         scene = _scene(args, dim, scene_dir, prog)
         if args.command == "describe":
             print(describe(scene))
+        elif args.command == "bench":
+            _bench(args, scene)
         else:
             args.prog = prog
             _run(args, scene)
