@@ -10,14 +10,13 @@ Run:  python figures/scaling.py                 (about a minute; prints a Markdo
 """
 
 import argparse
-import os
-import platform
 import statistics
 import sys
 import time
 
 import numpy as np
 
+from sim3d.bench import machine
 from sim3d.integrators import make_integrator
 from sim3d.model import Model
 from sim3d.surface import Surface, grid_positions
@@ -53,15 +52,6 @@ def seconds_per_step(model: Model, repeat: int, budget: float) -> float:
     return statistics.median(times)
 
 
-def processor() -> str:
-    """The CPU's model name, where the system says it."""
-    try:
-        with open("/proc/cpuinfo") as f:
-            return next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
-    except (OSError, StopIteration):
-        return platform.processor() or platform.machine()
-
-
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=SIZES, help="grid sizes n (n x n points)")
@@ -71,8 +61,7 @@ def main(argv=None) -> int:
     if any(n < 2 for n in args.sizes) or args.repeat < 1 or args.budget <= 0:
         print("scaling: error: sizes must be at least 2, --repeat at least 1, --budget positive", file=sys.stderr)
         return 2
-    print(f"Time step cost on {processor()} ({os.cpu_count()} cores), "
-          f"Python {platform.python_version()}, NumPy {np.__version__}\n")
+    print(f"Time step cost on {machine()}\n")
     print("| grid | points | dim | curvature | ms/step | steps/s |")
     print("|---:|---:|---:|:---:|---:|---:|")
     for n in args.sizes:

@@ -12,8 +12,6 @@ Run:  python figures/work_precision.py            (about 10 minutes)
 """
 
 import argparse
-import os
-import platform
 import sys
 from pathlib import Path
 
@@ -22,12 +20,11 @@ import matplotlib
 matplotlib.use("Agg")
 
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 import sim2d  # noqa: E402
 import sim3d  # noqa: E402
 from sim3d.atomic import atomic_path  # noqa: E402
-from sim3d.bench import format_table, ladder, work_precision  # noqa: E402
+from sim3d.bench import format_table, ladder, machine, work_precision  # noqa: E402
 from sim3d.integrators import INTEGRATORS  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -35,14 +32,7 @@ HERE = Path(__file__).resolve().parent
 CASES = [("paper-5x5", sim2d.load_scene, 0.2, 6), ("stiff-cloth", sim2d.load_scene, 1 / 30, 7),
          ("drape", sim3d.load_scene, 0.004, 5)]
 MARKERS = dict(zip(INTEGRATORS, "ovs^D"))
-
-
-def processor() -> str:
-    try:
-        with open("/proc/cpuinfo") as f:
-            return next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
-    except (OSError, StopIteration):
-        return platform.processor() or platform.machine()
+COLOURS = {name: f"C{k}" for k, name in enumerate(INTEGRATORS)}   # the same in every panel
 
 
 def main(argv=None) -> int:
@@ -54,9 +44,7 @@ def main(argv=None) -> int:
         print(f"work_precision: error: --outdir {args.outdir} is not a directory", file=sys.stderr)
         return 2
     fig, axes = plt.subplots(1, len(CASES), figsize=(5 * len(CASES), 4.4), layout="constrained")
-    tables = [f"# Work-precision\n\nMeasured on {processor()} ({os.cpu_count()} cores), Python "
-              f"{platform.python_version()}, NumPy {np.__version__}; regenerate with "
-              f"`python figures/work_precision.py`.\n"]
+    tables = [f"# Work-precision\n\nMeasured on {machine()}; regenerate with `python figures/work_precision.py`.\n"]
     for ax, (name, load, coarsest, rungs) in zip(axes, CASES):
         scene = load(name)
         if args.quick:
@@ -67,13 +55,14 @@ def main(argv=None) -> int:
             ok = [r for r in rows if r.integrator == integrator and r.seconds is not None]
             if ok:
                 ax.loglog([r.seconds for r in ok], [r.max_error for r in ok], marker=MARKERS[integrator],
-                          label=integrator)
+                          color=COLOURS[integrator], label=integrator)
         ax.set_title(f"{name} ({scene.rows}x{scene.cols}, {scene.dim}D, {scene.duration:g} s)")
         ax.set_xlabel("wall time of the run [s]")
         ax.set_ylabel("largest error [grid spacings]")
         ax.grid(True, which="both", alpha=0.3)
         print(f"{name}: done", flush=True)
-    axes[0].legend()
+    for ax in axes:
+        ax.legend(fontsize=8)
     fig.suptitle("Speed against error: each point is a whole run at one dt (missing points blew up)")
     png, md = args.outdir / "work_precision.png", args.outdir / "work_precision.md"
     with atomic_path(png) as tmp:

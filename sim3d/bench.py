@@ -6,12 +6,15 @@ against a reference, the way ODE-solver suites draw work-precision diagrams.
   ladder reports (:attr:`Reference.self_error`).
 - Error: the distance between corresponding points of a run and the reference at the
   sample times, in grid spacings: the largest (``max``), the RMS, and at the final time.
-- Energy drift: the largest |E(t) - E(0)| over |E(0)| (or over the energy scale when E(0) = 0).
+- Energy drift: the largest |E(t) - E(0)| over |E(0)|, or over the system's energy scale
+  (:meth:`~sim3d.model.Model.energy_scale`) when E(0) is nearly 0 (a sheet released at y = 0).
 - Cost: wall time of the whole run, the median of repeats.
 
 All dts of a ladder divide its sample interval, so every run is sampled at the same times.
 """
 
+import os
+import platform
 import statistics
 import time
 from dataclasses import dataclass
@@ -23,7 +26,17 @@ from .integrators import INTEGRATORS
 from .scene import Scene
 from .simulate import build_model, simulate
 
-__all__ = ["Reference", "Row", "format_table", "ladder", "reference", "work_precision"]
+__all__ = ["Reference", "Row", "format_table", "ladder", "machine", "reference", "work_precision"]
+
+
+def machine() -> str:
+    """The machine a measurement was made on: CPU, cores, Python, NumPy."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
+    except (OSError, StopIteration):
+        cpu = platform.processor() or platform.machine()
+    return f"{cpu} ({os.cpu_count()} cores), Python {platform.python_version()}, NumPy {np.__version__}"
 
 
 @dataclass(frozen=True)
@@ -91,7 +104,8 @@ def _measure(scene: Scene, ref: Reference, repeat: int, scale: float) -> Row:
         times.append(time.perf_counter() - start)
     distance = _distances(run.x, ref.x, scene.spacing)
     total = run.energy["total"]
-    drift = float(np.abs(total - total[0]).max() / (abs(total[0]) or scale))
+    reference_energy = abs(total[0]) if abs(total[0]) > 1e-3 * scale else scale
+    drift = float(np.abs(total - total[0]).max() / reference_energy)
     if not np.isfinite(distance).all() or distance.max() > 1e3:
         return Row(scene.integrator, scene.dt, None, None, None, None, None)
     return Row(scene.integrator, scene.dt, statistics.median(times), float(distance.max()),

@@ -257,3 +257,6 @@ def main(argv=None, *, prog: str = "sim2d", dim: int = 2, scene_dir: Path | None
     except KeyboardInterrupt:
         print(f"{prog}: interrupted; no output written", file=sys.stderr)
         return 130
+    except BrokenPipeError:            # e.g. piped into head: stop quietly
+        sys.stdout = None
+        return 0

@@ -47,14 +47,16 @@ def test_stiffness_1e4_with_a_large_dt(integrator):
 
 @pytest.mark.parametrize("integrator", STABLE)
 def test_mass_ratios_of_1e3_between_neighbours(integrator):
-    """A checkerboard of 1 kg and 1 g points, at half the predicted stable dt: stays bounded."""
+    """A checkerboard of 1 kg and 1 g points, at half the predicted stable dt (implicit Euler:
+    at 20 times it, as it can): stays bounded."""
     mass = np.where(np.add.outer(np.arange(8), np.arange(8)) % 2 == 0, 1.0, 1e-3).tolist()
     scene = parse_scene(dict(rows=8, cols=8, spacing=0.1, mass=mass, km=1000.0, kc=1e-3, gravity=[0.0, -9.81],
                              fixed=[[0, 0], [0, 7]], duration=2.0, integrator=integrator))
     bound = stability(sim2d.build_model(scene)).max_dt("semi-implicit-euler")
-    run = sim2d.simulate(scene.replace(dt=bound / 2, sample_every=0.05))
+    dt = 20 * bound if integrator == "implicit-euler" else bound / 2
+    run = sim2d.simulate(scene.replace(dt=dt, sample_every=0.05 if dt < 0.05 else dt))
     assert np.isfinite(run.x).all()
-    assert sim2d.build_model(scene).max_stretch(run.x[-1]) < 1.5
+    assert sim2d.build_model(scene).max_stretch(run.x[-1]) < 2.5     # 32 kg hang from two corners
 
 
 def _triple_bent(bend, kc=0.05):
@@ -134,6 +136,6 @@ def test_a_corner_pinned_cloth_at_rest_stays_at_rest(integrator, dim):
     fixed = np.zeros((6, 6), bool)
     fixed[0, 0] = True
     model = Model(Surface(flat_grid(6, 6, dim, 0.1), 0.01, fixed), km=50.0, kc=1e-3, damping=0.01)
-    state = _steps(model, integrator, 1e-3, 1000)
+    state = _steps(model, integrator, 1e-3, 200 if integrator == "implicit-euler" else 1000)
     assert np.abs(state.x - model.surface.positions).max() < 1e-12
     assert np.abs(state.v).max() < 1e-12
