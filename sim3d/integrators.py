@@ -111,20 +111,17 @@ class RK4(_Buffered):
     def step(self, state: State, dt: float) -> None:
         x0, v0, t0, a = state.x, state.v, state.t, self._a
         xs, vs, dx, dv = self._x, self._v, self._dx, self._dv
-        dx[...], dv[...] = 0.0, 0.0
-        kx, kv = v0, self.model.acceleration(x0, v0, a, t0)               # k1
-        for weight, fraction in ((1, 0.5), (2, 0.5), (2, 1.0)):          # k2, k3, k4
-            dx += weight * kx
-            dv += weight * kv
+        self.model.acceleration(x0, v0, a, t0)                       # k1 = (v0, a0)
+        dx[...], dv[...] = v0, a
+        kx = v0
+        for weight, fraction in ((2, 0.5), (2, 0.5), (1, 1.0)):      # k2, k3, k4
             np.add(x0, fraction * dt * kx, out=xs)
-            np.add(v0, fraction * dt * kv, out=vs)
+            np.add(v0, fraction * dt * a, out=vs)                    # the new k's position part
+            self.model.acceleration(xs, vs, a, t0 + fraction * dt)   # and its velocity part
+            dx += weight * vs
+            dv += weight * a
             kx = vs
-            kv = self.model.acceleration(xs, vs, a, t0 + fraction * dt)
-            if weight == 2 and fraction == 1.0:
-                break
-        dx += kx
-        dv += kv
-        x0 += dt / 6 * dx
+        x0 += dt / 6 * dx                      # x1 = x0 + dt/6 (k1 + 2 k2 + 2 k3 + k4)
         v0 += dt / 6 * dv
         state.t += dt
         self.model.constrain(state, dt)

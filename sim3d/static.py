@@ -69,11 +69,10 @@ def find_equilibrium(model: Model, tolerance: float, max_iterations: int = 200, 
     force on a free point is at most ``tolerance`` [N]. Returns (x, residual, iterations)."""
     s = model.surface
     free = (model.inverse_mass > 0).astype(float)
-    spacing = ForceDerivative(model).spacing
-    diagonal = np.maximum(stiffness_per_point(model)[..., None] * np.ones(s.dim), 1e-12 * tolerance / spacing)
+    derivative = ForceDerivative(model)
+    diagonal = np.maximum(stiffness_per_point(model)[..., None] * np.ones(s.dim), 1e-12 * tolerance / derivative.spacing)
     x = model.initial_state().x
     F = np.zeros_like(x)
-    derivative = ForceDerivative(model)
     for iteration in range(max_iterations + 1):
         model.resultant(x, np.zeros_like(x), F)
         F *= free
