@@ -217,8 +217,7 @@ def _write(trajectory, outputs: dict, times, say, labels=None) -> None:
     except OSError as error:
         raise SimulationError(f"cannot write {error.filename or 'an output'}: {error.strerror}") from None
     for option, path in outputs.items():
-        detail = {"save": f"{trajectory.t.size} samples", "png": f"t = {', '.join(f'{t:g}' for t in times)} s",
-                  "gif": f"{trajectory.t.size} samples"}[option]
+        detail = f"t = {', '.join(f'{t:g}' for t in times)} s" if option == "png" else f"{trajectory.t.size} samples"
         say(f"wrote {path} ({detail})")
 
 
