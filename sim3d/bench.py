@@ -6,8 +6,9 @@ against a reference, the way ODE-solver suites draw work-precision diagrams.
   ladder reports (:attr:`Reference.self_error`).
 - Error: the distance between corresponding points of a run and the reference at the
   sample times, in grid spacings: the largest (``max``), the RMS, and at the final time.
-- Energy drift: the largest |E(t) - E(0)| over |E(0)|, or over the system's energy scale
-  (:meth:`~sim3d.model.Model.energy_scale`) when E(0) is nearly 0 (a sheet released at y = 0).
+- Energy drift: the largest |E(t) - E(0)| over the system's energy scale
+  (:meth:`~sim3d.model.Model.energy_scale`, for the paper scene the work of gravity over the
+  net's size), which, unlike E(0), does not depend on where the origin is.
 - Cost: wall time of the whole run, the median of repeats.
 
 All dts of a ladder divide its sample interval, so every run is sampled at the same times.
@@ -104,8 +105,7 @@ def _measure(scene: Scene, ref: Reference, repeat: int, scale: float) -> Row:
         times.append(time.perf_counter() - start)
     distance = _distances(run.x, ref.x, scene.spacing)
     total = run.energy["total"]
-    reference_energy = abs(total[0]) if abs(total[0]) > 1e-3 * scale else scale
-    drift = float(np.abs(total - total[0]).max() / reference_energy)
+    drift = float(np.abs(total - total[0]).max() / scale)
     if not np.isfinite(distance).all() or distance.max() > 1e3:
         return Row(scene.integrator, scene.dt, None, None, None, None, None)
     return Row(scene.integrator, scene.dt, statistics.median(times), float(distance.max()),

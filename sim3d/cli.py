@@ -223,8 +223,8 @@ def _write(trajectory, outputs: dict, times, say, labels=None) -> None:
 
 def _run_static(args, scene: Scene, model, outputs: dict, say) -> None:
     from .static import solve_static
-    if "gif" in outputs or args.at is not None:
-        raise SimulationError("--static finds one shape: --gif and --at need a run in time")
+    if "gif" in outputs or args.at is not None or args.profile:
+        raise SimulationError("--static finds one shape: --gif, --at and --profile need a run in time")
     start = time.perf_counter()
     equilibrium = solve_static(scene, model)
     say(f"{scene.name}: static equilibrium in {equilibrium.iterations} Newton steps "

@@ -55,6 +55,8 @@ class Model:
         self.contacts = Contacts(surface, obstacles) if obstacles else None
         self.springs = SpringGeometry(surface)
         self._needs_springs = any(term.uses_springs for term in self.terms)
+        #: whether some force depends on the velocity (integrators that split x and v care)
+        self.velocity_dependent = any(term.uses_velocity for term in self.terms)
         inverse_mass = free_inverse_mass(surface)
         self.inverse_mass = vector_field(surface.rows, surface.cols, dim)
         self.inverse_mass[...] = inverse_mass[..., None]
@@ -108,16 +110,17 @@ class Model:
         return energies
 
     def energy_scale(self) -> float:
-        """A size of this system's energy [J], to tell a blow-up from ordinary motion: the
-        largest of the initial energy, the work of gravity over the surface's size, and the
-        energy of every spring stretched by a hundredth of its rest length."""
+        """A size of this system's energy [J], the same wherever its origin is, to tell a blow-up
+        from ordinary motion: the largest of the work of gravity over the surface's size, the
+        energy of every spring stretched by a hundredth of its rest length, and the kinetic,
+        elastic and curvature energy it starts with."""
         x = self.surface.positions
         size = float(np.linalg.norm(np.ptp(x.reshape(-1, self.surface.dim), axis=0)))
         weight = sum(float(np.linalg.norm(term.weight, axis=-1).sum()) for term in self.terms if term.name == "gravity")
         springs = sum(0.5 * float(np.sum(k * (0.01 * rest) ** 2)) for term in self.terms if term.name == "elasticity"
                       for k, rest in zip(term.stiffness, self.surface.spring_rest_length))
-        start = abs(sum(self.energies(x, np.zeros_like(x)).values()))
-        return max(start, weight * size, springs, 1e-300)
+        start = self.energies(x, np.zeros_like(x))
+        return max(weight * size, springs, start["elastic"] + start["curvature"], 1e-300)
 
     def max_stretch(self, x: np.ndarray) -> float:
         """Largest ratio of a spring's length to its rest length (1 at rest)."""

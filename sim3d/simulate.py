@@ -87,12 +87,14 @@ def _sample(model: Model, state: State):
 
 class _Guard:
     """Stops a run that diverges: non-finite values, a spring stretched :data:`MAX_STRETCH`
-    fold, or a total energy grown by :data:`ENERGY_GROWTH` times the system's energy scale."""
+    fold, or — unless a force such as wind feeds energy in — a total energy grown by
+    :data:`ENERGY_GROWTH` times the system's energy scale."""
 
     def __init__(self, model: Model, scene: Scene):
         self.model, self.scene = model, scene
         self.start = sum(model.energies(model.surface.positions, np.zeros_like(model.surface.positions)).values())
         self.scale = model.energy_scale()
+        self.energy_can_grow = any(term.name == "wind" for term in model.terms)
 
     def check(self, state: State, step: int, energies: dict | None = None) -> None:
         if not (np.isfinite(state.x).all() and np.isfinite(state.v).all()):
@@ -100,7 +102,7 @@ class _Guard:
         else:
             stretch = self.model.max_stretch(state.x)
             energies = energies or self.model.energies(state.x, state.v)
-            growth = (sum(energies.values()) - self.start) / self.scale
+            growth = 0.0 if self.energy_can_grow else (sum(energies.values()) - self.start) / self.scale
             if stretch <= MAX_STRETCH and growth <= ENERGY_GROWTH:
                 return
             problem = (f"a spring is {stretch:.3g} times its rest length" if stretch > MAX_STRETCH else
@@ -116,7 +118,12 @@ def _advice(model: Model, scene: Scene) -> str:
     if bound is None:
         return (f"{scene.integrator} gains energy at every dt; try semi-implicit-euler, whose largest stable dt "
                 f"here is about {limit.max_dt('semi-implicit-euler'):.3g} s")
+    if bound == np.inf:
+        return (f"{scene.integrator} is stable for any dt, so the scene itself must be feeding it energy; "
+                f"a smaller dt (e.g. --dt {scene.dt / 4:.3g}) resolves its motion better")
     advice = f"the largest stable dt for {scene.integrator} is about {bound:.3g} s (highest frequency " \
-             f"{limit.omega:.3g} rad/s)"
-    suggestion = 0.5 * bound if scene.dt > 0.5 * bound else scene.dt / 4   # loaded, it is stiffer than at rest
-    return f"dt = {scene.dt:g} s is too large: {advice}; try a smaller dt (e.g. --dt {suggestion:.3g})"
+             f"{limit.omega:.3g} rad/s, at rest)"
+    if scene.dt > 0.5 * bound:         # loaded, the surface is stiffer than at rest: keep a margin
+        return f"dt = {scene.dt:g} s is too large: {advice}; try a smaller dt (e.g. --dt {0.5 * bound:.3g})"
+    return (f"dt = {scene.dt:g} s is below {advice}, but large deformations stiffen the springs; "
+            f"try a smaller dt (e.g. --dt {scene.dt / 4:.3g})")

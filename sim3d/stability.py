@@ -10,7 +10,7 @@ We estimate ``w_max`` two ways at the initial state:
 - power iteration on ``M^-1 K`` (K = -dF/dx, by matrix-free products, :mod:`sim3d.newton`):
   converges to the largest eigenvalue, ``w_max^2``, from below;
 - Gershgorin's bound, ``w_max^2 <= max_i 2 k_i / m_i`` with ``k_i`` the stiffness summed at point
-  ``i``: cheap and never too small, but loose (typically 1.5 to 2 times ``w_max``).
+  ``i``: cheap and never too small, but loose (1.4 to 1.5 times ``w_max`` on the shipped scenes).
 
 The tests measure both against the dt at which runs actually blow up.
 """

@@ -6,8 +6,9 @@ springs, curvature). We find it by Newton's method: each step solves ``K p = F``
 by conjugate gradients with the same matrix-free products as the implicit integrator
 (:mod:`sim3d.newton`), then a backtracking line search on the energy keeps every step
 downhill, so that it converges from the flat initial grid, where K is singular (a flat sheet
-has no stiffness out of its plane). Where CG meets negative curvature, the step falls back
-to a preconditioned gradient step, still downhill.
+has no stiffness out of its plane). Where CG meets negative curvature it returns what it has
+(at worst the preconditioned force), and a direction that is not downhill is replaced by the
+force itself.
 """
 
 from dataclasses import dataclass
@@ -15,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import SimulationError
+from .grid import as_vector_field
 from .model import Model
 from .newton import ForceDerivative, conjugate_gradient, stiffness_per_point
 from .scene import Scene
@@ -32,6 +34,27 @@ class Equilibrium:
     residual: float
     iterations: int
     trajectory: Trajectory
+
+
+def _loose_points(model: Model) -> int:
+    """How many free points no chain of springs ties to a fixed point (they would fall away)."""
+    s = model.surface
+    n = s.rows * s.cols
+    parent = np.arange(n)
+
+    def root(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    stiff = any(term.name == "elasticity" for term in model.terms)
+    for family, present in zip(s.families, s.spring_present):
+        for k in np.flatnonzero(present) if stiff else ():
+            parent[root(k)] = root(k + family.shift)
+    anchored = {root(i) for i in np.flatnonzero(s.fixed.reshape(-1))}
+    free = np.flatnonzero(~s.held.reshape(-1))
+    return sum(root(i) not in anchored for i in free)
 
 
 def _potential(model: Model, x) -> float:
@@ -55,6 +78,10 @@ def solve_static(scene: Scene, model: Model | None = None, *, tolerance=None, ma
     if any(scene.gravity) and not model.surface.fixed.any():
         raise SimulationError(f"{scene.name}: no static equilibrium: nothing is fixed and gravity pulls "
                               "the whole surface (it falls forever)")
+    loose = _loose_points(model)
+    if any(scene.gravity) and loose:
+        raise SimulationError(f"{scene.name}: no static equilibrium: {loose} points are tied by no spring path "
+                              "to a fixed point, and gravity pulls them away")
     weight = float(np.max(model.surface.mass) * np.linalg.norm(scene.gravity)) or scene.km * scene.spacing or 1.0
     x, residual, iterations = find_equilibrium(model, tolerance or 1e-6 * weight, max_iterations, scene.name)
     energies = model.energies(x, np.zeros_like(x))
@@ -70,7 +97,8 @@ def find_equilibrium(model: Model, tolerance: float, max_iterations: int = 200, 
     s = model.surface
     free = (model.inverse_mass > 0).astype(float)
     derivative = ForceDerivative(model)
-    diagonal = np.maximum(stiffness_per_point(model)[..., None] * np.ones(s.dim), 1e-12 * tolerance / derivative.spacing)
+    diagonal = as_vector_field(np.maximum(stiffness_per_point(model)[..., None] * np.ones(s.dim),
+                                          1e-12 * tolerance / derivative.spacing))
     x = model.initial_state().x
     F = np.zeros_like(x)
     for iteration in range(max_iterations + 1):
@@ -104,7 +132,7 @@ def _line_search(model: Model, x, p, F):
     force = float(np.sum(F * F))
     step = 1.0
     while step > 1e-12:
-        trial = x + step * p
+        trial = as_vector_field(x + step * p)
         if step * slope < 1e-9 * max(abs(start), 1e-300):        # below the energy's round-off
             G = model.resultant(trial, np.zeros_like(trial), np.zeros_like(trial)) * free
             if float(np.sum(G * G)) < force:

@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import imageio.v3 as iio
+import pytest
 
 import sim2d
 import sim2d.__main__
@@ -18,7 +19,7 @@ def test_errors_rank_the_integrators_by_order_at_the_same_dt():
     scene = sim2d.load_scene("paper-5x5").replace(duration=2.0)
     rows, ref = work_precision(scene, dts=[0.1], repeat=1)
     error = {r.integrator: r.max_error for r in rows}
-    assert error["rk4"] < error["velocity-verlet"] < error["semi-implicit-euler"] < error["explicit-euler"]
+    assert error["rk4"] < 0.1 * error["velocity-verlet"] < 0.01 * error["semi-implicit-euler"]
     assert ref.self_error < 1e-3 * min(error.values()), "the reference is far more accurate than what it measures"
 
 
@@ -56,3 +57,12 @@ def test_work_precision_script_writes_a_diagram_and_tables(tmp_path):
     assert iio.imread(tmp_path / "work_precision.png").std() > 10
     tables = (tmp_path / "work_precision.md").read_text()
     assert tables.count("| integrator |") == 3 and "Measured on" in tables
+
+
+def test_the_energy_drift_does_not_depend_on_where_the_origin_is():
+    scene = sim2d.load_scene("paper-5x5").replace(duration=2.0)
+    moved = scene.replace(origin=[0.0, 100.0])
+    (here,), _ = work_precision(scene, ["semi-implicit-euler"], [0.08], repeat=1)
+    (there,), _ = work_precision(moved, ["semi-implicit-euler"], [0.08], repeat=1)
+    assert there.energy_drift == pytest.approx(here.energy_drift, rel=1e-6)
+    assert there.max_error == pytest.approx(here.max_error, rel=1e-6)

@@ -139,3 +139,11 @@ def test_a_corner_pinned_cloth_at_rest_stays_at_rest(integrator, dim):
     state = _steps(model, integrator, 1e-3, 200 if integrator == "implicit-euler" else 1000)
     assert np.abs(state.x - model.surface.positions).max() < 1e-12
     assert np.abs(state.v).max() < 1e-12
+
+
+def test_a_wind_that_feeds_energy_in_is_not_mistaken_for_a_blow_up():
+    scene = sim3d.load_scene("flag").replace(gravity=[0.0, 0.0, 0.0], fixed=[], wind_gust=0.0,
+                                             wind=[15.0, 0.0, 7.5], duration=2.0)
+    run = sim3d.simulate(scene)
+    assert run.energy["total"][-1] > 100 * sim3d.build_model(scene).energy_scale()
+    assert sim3d.build_model(scene).max_stretch(run.x[-1]) < 1.5

@@ -27,6 +27,36 @@ def test_measured_order_of_each_integrator(name, smooth):
     np.testing.assert_allclose(slopes, EXPECTED_ORDER[name], atol=0.15)
 
 
+@pytest.mark.parametrize("name", ["semi-implicit-euler", "velocity-verlet", "rk4"])
+def test_orders_hold_with_velocity_dependent_forces(name):
+    """Damping (and wind, below) depend on v: velocity Verlet keeps second order by a corrector."""
+    scene = sim2d.load_scene("paper-5x5").replace(duration=2.0, sample_every=0.5, damping=2.0)
+    reference = sim2d.simulate(scene.replace(integrator="rk4", dt=0.0005))
+    errors = [np.abs(sim2d.simulate(scene.replace(integrator=name, dt=dt)).x - reference.x).max()
+              for dt in (0.1, 0.05, 0.025)]
+    np.testing.assert_allclose(np.log2(np.array(errors[:-1]) / errors[1:]), EXPECTED_ORDER[name], atol=0.15)
+
+
+def test_velocity_verlet_is_second_order_in_a_gusting_wind():
+    import sim3d
+    scene = sim3d.load_scene("flag").replace(rows=5, cols=7, fixed=[[i, 0] for i in range(5)], duration=0.2,
+                                             sample_every=0.05, damping=0.0)
+    reference = sim3d.simulate(scene.replace(integrator="rk4", dt=0.05 / 1024))
+    errors = [np.abs(sim3d.simulate(scene.replace(integrator="velocity-verlet", dt=dt)).x - reference.x).max()
+              for dt in (0.05 / 64, 0.05 / 128, 0.05 / 256)]
+    np.testing.assert_allclose(np.log2(np.array(errors[:-1]) / errors[1:]), 2.0, atol=0.2)
+
+
+def test_velocity_verlet_evaluates_forces_once_a_step_without_velocity_dependent_forces():
+    scene = sim2d.load_scene("paper-5x5").replace(duration=1.0, integrator="velocity-verlet")
+    model = sim2d.build_model(scene)
+    calls = []
+    original = model.acceleration
+    model.acceleration = lambda *a: calls.append(1) or original(*a)
+    sim2d.simulate(scene, model)
+    assert len(calls) == scene.step_count + 1
+
+
 def test_the_rk4_reference_is_far_more_accurate_than_the_errors_it_measures(smooth):
     scene, reference = smooth
     finer = sim2d.simulate(scene.replace(integrator="rk4", dt=0.00025))

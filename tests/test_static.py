@@ -41,6 +41,8 @@ def test_a_3d_towel_converges_from_the_flat_start():
 
 @pytest.mark.parametrize("changes, message", [
     (dict(fixed=[]), "no static equilibrium: nothing is fixed and gravity pulls the whole surface"),
+    (dict(absent=[[i, 2] for i in range(5)]), "10 points are tied by no spring path to a fixed point"),
+    (dict(km=0.0), "24 points are tied by no spring path to a fixed point"),
 ])
 def test_a_scene_with_no_equilibrium_says_so(changes, message):
     with pytest.raises(sim2d.SimulationError, match=message):
@@ -55,3 +57,12 @@ def test_cli_static_saves_a_one_sample_run(tmp_path, capsys):
     assert saved.x.shape == (1, 20, 20, 2) and not saved.v.any()
     assert sim2d.__main__.main(["run", "floor-drop", "--static"]) == 2
     assert "not obstacles" in capsys.readouterr().err
+
+
+def test_a_static_solve_on_a_surface_with_holes_and_curvature(dim):
+    scene = sim2d.load_scene("paper-5x5").replace(kc=0.1, fixed=[[0, 0], [0, 4]], absent=[[2, 2]])
+    if dim == 3:
+        scene = sim3d.parse_scene({**scene.to_dict(), "dim": 3, "gravity": [0.0, -0.1, 0.0], "origin": [0.0] * 3,
+                                   "row_dir": [0.0, -1.0, 0.0], "col_dir": [1.0, 0.0, 0.0], "wind": [0.0] * 3})
+    rest = sim3d.solve_static(scene)
+    assert rest.residual < 1e-6 * 0.1

@@ -10,6 +10,7 @@ A term has:
 - ``name``: what ``describe`` prints;
 - ``energy_name``: the energy it stores ("gravitational", "elastic", "curvature") or None;
 - ``uses_springs``: whether it reads the measured :class:`~sim3d.springs.SpringGeometry`;
+- ``uses_velocity``: whether it depends on the velocity (damping, wind);
 - ``add_force(F, x, v, t, springs)`` (``t``: time [s], for forces that vary in time, as
   wind) and ``energy(x, v, springs)``.
 

@@ -37,6 +37,7 @@ class Curvature:
 
     name = "curvature"
     energy_name = "curvature"
+    uses_velocity = False
     uses_springs = True
 
     def __init__(self, surface: Surface, kc: float):

@@ -13,6 +13,7 @@ class Damping:
 
     name = "damping"
     energy_name = None  # it dissipates: no stored energy
+    uses_velocity = True
     uses_springs = False
 
     def __init__(self, surface: Surface, c: float):

@@ -18,6 +18,7 @@ class Elasticity:
 
     name = "elasticity"
     energy_name = "elastic"
+    uses_velocity = False
     uses_springs = True
 
     def __init__(self, surface: Surface, km: float):

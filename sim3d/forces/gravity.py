@@ -15,6 +15,7 @@ class Gravity:
 
     name = "gravity"
     energy_name = "gravitational"
+    uses_velocity = False
     uses_springs = False
 
     def __init__(self, mass: np.ndarray, g):

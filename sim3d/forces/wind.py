@@ -42,6 +42,7 @@ class Wind:
 
     name = "wind"
     energy_name = None  # the air does work on the surface: no stored energy
+    uses_velocity = True
     uses_springs = False
 
     def __init__(self, velocity, present, *, gust=0.0, period=1.0, drag=0.6):
