@@ -12,7 +12,7 @@ import numpy as np
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
 from .obstacles import HalfPlane
-from .solids import Box, Capsule, Cylinder, Sphere, _perpendicular
+from .solids import Box, Capsule, Cylinder, Sphere, perpendicular
 
 __all__ = ["Frame3D", "obstacle_meshes"]
 
@@ -95,7 +95,7 @@ def _quads(grid: np.ndarray) -> np.ndarray:
 
 def _revolution(center, axis, radius_of, heights, n=24) -> np.ndarray:
     """Quads of a surface of revolution about ``axis``: radius_of(h) at each height h."""
-    e1 = _perpendicular(axis)
+    e1 = perpendicular(axis)
     e2 = np.cross(axis, e1)
     angle = np.linspace(0, 2 * np.pi, n + 1)
     ring = np.cos(angle)[None, :, None] * e1 + np.sin(angle)[None, :, None] * e2
@@ -135,7 +135,7 @@ def _(obstacle: Capsule, limits):
 def _(obstacle: Cylinder, limits):
     half, axis = obstacle.height / 2, obstacle.axis
     side = _revolution(obstacle.center, axis, lambda z: obstacle.radius + 0 * z, [-half, half], n=48)
-    e1 = _perpendicular(axis)
+    e1 = perpendicular(axis)
     e2 = np.cross(axis, e1)
     angle = np.linspace(0, 2 * np.pi, 49)[None, :, None]
     radius = np.linspace(0, obstacle.radius, 7)[:, None, None]
@@ -163,7 +163,7 @@ def _(obstacle: HalfPlane, limits):
     if abs(height) > 0.5 * np.linalg.norm(high - low):
         return []
     centre = middle - height * n
-    e1 = _perpendicular(n)
+    e1 = perpendicular(n)
     e2 = np.cross(n, e1)
     reach = 0.5 * float(np.max(high - low))
     square = [centre + reach * (a * e1 + b * e2) for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Box", "Capsule", "Cylinder", "Sphere", "rotation"]
+__all__ = ["Box", "Capsule", "Cylinder", "Sphere", "perpendicular", "rotation"]
 
 
 def _unit(vectors: np.ndarray, fallback) -> np.ndarray:
@@ -22,7 +22,7 @@ def _unit(vectors: np.ndarray, fallback) -> np.ndarray:
     return np.where(length > 0, vectors / np.where(length > 0, length, 1.0), fallback)
 
 
-def _perpendicular(axis: np.ndarray) -> np.ndarray:
+def perpendicular(axis: np.ndarray) -> np.ndarray:
     """A unit vector perpendicular to the unit vector ``axis``."""
     other = np.eye(3)[np.argmin(np.abs(axis))]
     p = np.cross(axis, other)
@@ -91,7 +91,7 @@ class Capsule:
 
     def query(self, points):
         axis = self.end - self.start
-        fallback = _perpendicular(axis / np.linalg.norm(axis)) if axis.any() else np.array([0.0, 1.0, 0.0])
+        fallback = perpendicular(axis / np.linalg.norm(axis)) if axis.any() else np.array([0.0, 1.0, 0.0])
         return _around_points(points, self._nearest_on_axis(points), self.radius, fallback)
 
 
@@ -173,7 +173,7 @@ class Cylinder:
         z = offset @ self.axis
         radial = offset - z[:, None] * self.axis
         r = np.linalg.norm(radial, axis=1)
-        e_r = _unit(radial, _perpendicular(self.axis))
+        e_r = _unit(radial, perpendicular(self.axis))
         half = self.height / 2
         # in the (r, z) half-plane the cylinder is the rectangle [0, R] x [-h, h]
         dr, dz = r - self.radius, np.abs(z) - half
