@@ -175,7 +175,7 @@ def _penetration_warning(model) -> str | None:
     return f"points start inside obstacles ({where}): the first step pushes them out, adding energy"
 
 
-def _run(args, scene: Scene) -> None:
+def _run(args, scene: Scene, prog: str) -> None:
     from .profile import profiled, shares
     from .simulate import build_model, simulate
 
@@ -187,7 +187,7 @@ def _run(args, scene: Scene) -> None:
     times = _times(args.at, scene) if "png" in outputs else None
     for warning in (_stability_warning(model, scene), _penetration_warning(model)):
         if warning and not args.quiet:
-            print(f"{args.prog}: warning: {warning}", file=sys.stderr)
+            print(f"{prog}: warning: {warning}", file=sys.stderr)
     timers = profiled(model) if args.profile else None
     start = time.perf_counter()
     trajectory = simulate(scene, model)
@@ -247,8 +247,7 @@ def main(argv=None, *, prog: str = "sim2d", dim: int = 2, scene_dir: Path | None
         elif args.command == "bench":
             _bench(args, scene)
         else:
-            args.prog = prog
-            _run(args, scene)
+            _run(args, scene, prog)
         return 0
     except SimulationError as error:
         print(f"{prog}: error: {error}", file=sys.stderr)

@@ -168,7 +168,6 @@ class ImplicitEuler(_Buffered):
         self._stiffness[...] = stiffness_per_point(model)[..., None]
         damping = sum(term.c for term in model.terms if term.name == "damping")
         self._damping = damping
-        self._free = (model.inverse_mass > 0).astype(float)
         self._x1, self._v1, self._force, self._residual = (vector_field(s.rows, s.cols, s.dim) for _ in range(4))
         self.last_newton_steps = self.last_cg_iterations = 0
 
@@ -189,7 +188,7 @@ class ImplicitEuler(_Buffered):
             np.subtract(v1, v0, out=G)
             G *= self._mass
             G -= dt * F
-            G *= self._free
+            G *= self.model.free
             norm = float(np.sqrt(np.sum(G * G)))
             scale = scale or max(norm, 1e-300)
             if norm <= self.NEWTON_TOLERANCE * scale or norm == 0.0:
@@ -204,7 +203,7 @@ class ImplicitEuler(_Buffered):
 
             # inexact Newton: solve loosely while far from the answer, tightly near it
             tolerance = min(0.1, np.sqrt(norm / scale)) if newton > 1 else 0.1
-            delta, iterations, _ = conjugate_gradient(apply, -G, self._free, diagonal, tolerance=tolerance)
+            delta, iterations, _ = conjugate_gradient(apply, -G, self.model.free, diagonal, tolerance=tolerance)
             self.last_cg_iterations += iterations
             v1 += delta
         self.last_newton_steps = newton

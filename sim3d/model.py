@@ -60,6 +60,8 @@ class Model:
         inverse_mass = free_inverse_mass(surface)
         self.inverse_mass = vector_field(surface.rows, surface.cols, dim)
         self.inverse_mass[...] = inverse_mass[..., None]
+        #: 1 at free points, 0 at held ones, (rows, cols, dim): filters the implicit solves
+        self.free = (self.inverse_mass > 0).astype(float)
         # 1 / rest length of each spring, 0 where a family's shift is not a spring
         self._inverse_rest_length = [present / rest for present, rest in
                                      zip(surface.spring_present, surface.spring_rest_length)]

@@ -58,7 +58,7 @@ def _limit(dt) -> str:
 def stability(model: Model, iterations: int = 200, tolerance: float = 1e-6) -> Stability:
     """The highest natural frequency of ``model`` at its initial state."""
     s = model.surface
-    free = (model.inverse_mass > 0).astype(float)
+    free = model.free
     if not free.any():
         return Stability(0.0, 0.0)
     mass = np.where(free > 0, s.mass[..., None], 1.0)

@@ -95,7 +95,7 @@ def find_equilibrium(model: Model, tolerance: float, max_iterations: int = 200, 
     """Newton's method with a line search, from the model's initial state, until the largest net
     force on a free point is at most ``tolerance`` [N]. Returns (x, residual, iterations)."""
     s = model.surface
-    free = (model.inverse_mass > 0).astype(float)
+    free = model.free
     derivative = ForceDerivative(model)
     diagonal = as_vector_field(np.maximum(stiffness_per_point(model)[..., None] * np.ones(s.dim),
                                           1e-12 * tolerance / derivative.spacing))
@@ -128,7 +128,7 @@ def _line_search(model: Model, x, p, F):
     start, slope = _potential(model, x), float(np.sum(F * p))     # dE/da at 0 is -F.p
     if slope <= 0:                                                # not downhill: take the force itself
         p, slope = F / np.max(np.abs(F)) * model.surface.positions.std(), float(np.sum(F * F))
-    free = (model.inverse_mass > 0).astype(float)
+    free = model.free
     force = float(np.sum(F * F))
     step = 1.0
     while step > 1e-12:
