@@ -8,6 +8,11 @@ constraint force. Integrators (:mod:`sim3d.integrators`) call it and nothing els
 
 Only what a scene needs is built: a term with a zero coefficient is not in ``terms`` at all
 and no obstacle means no contact pass, so an unused force costs nothing.
+
+Rigid bodies that move (a kinematic paddle, a dynamic ball) belong to a *world* (see
+:class:`~sim3d.obstacles.RigidWorld`; in 2D, a pymunk space): at the end of every step the
+world is advanced by the same ``dt`` first, then contact is applied against the bodies where
+they now are, and the reaction impulses go back to them.
 """
 
 from dataclasses import dataclass
@@ -36,8 +41,10 @@ class Model:
     """The surface, its force terms (only those in use) and its constraints."""
 
     def __init__(self, surface: Surface, *, km=0.0, kc=0.0, damping=0.0, gravity=None, wind=None,
-                 obstacles=()):
-        """Coefficients as in a scene file; ``wind``: a :class:`~sim3d.forces.Wind` or None."""
+                 obstacles=(), world=None):
+        """Coefficients as in a scene file; ``wind``: a :class:`~sim3d.forces.Wind` or None;
+        ``obstacles``: solids that do not move; ``world``: a
+        :class:`~sim3d.obstacles.RigidWorld` whose obstacles move (or None)."""
         self.surface = surface
         dim = surface.dim
         gravity = np.zeros(dim) if gravity is None else np.asarray(gravity, dtype=float)
@@ -52,6 +59,8 @@ class Model:
             self.terms.append(Damping(surface, damping))
         if wind is not None:
             self.terms.append(wind)
+        self.world = world
+        obstacles = list(obstacles) + (list(world.obstacles) if world is not None else [])
         self.contacts = Contacts(surface, obstacles) if obstacles else None
         self.springs = SpringGeometry(surface)
         self._needs_springs = any(term.uses_springs for term in self.terms)
@@ -71,6 +80,10 @@ class Model:
         s = self.surface
         x = vector_field(s.rows, s.cols, s.dim)
         x[...] = s.positions
+        if self.world is not None:
+            self.world.reset()
+        if self.contacts is not None:
+            self.contacts.reset(x)
         return State(0.0, x, vector_field(s.rows, s.cols, s.dim))
 
     def resultant(self, x: np.ndarray, v: np.ndarray, out: np.ndarray, t: float = 0.0) -> np.ndarray:
@@ -96,9 +109,12 @@ class Model:
         return out
 
     def constrain(self, state: State, dt: float) -> None:
-        """Apply the position constraints (contact) at the end of a step of ``dt`` [s]."""
+        """Apply the position constraints (contact) at the end of a step of ``dt`` [s], after
+        moving the rigid bodies of the world over the same step."""
+        if self.world is not None:
+            self.world.advance(dt)
         if self.contacts is not None:
-            self.contacts.apply(state.x, state.v, dt)
+            self.contacts.apply(state.x, state.v, dt, state.t)
 
     def energies(self, x: np.ndarray, v: np.ndarray) -> dict[str, float]:
         """Kinetic, gravitational, elastic and curvature energy [J] (zero for unused terms)."""

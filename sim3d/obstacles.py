@@ -7,10 +7,12 @@ An obstacle answers, for many points at once, where they are with respect to it:
 with ``points`` shaped ``(n, dim)``; ``distance`` (n,) is signed, negative inside;
 ``closest`` (n, dim) is the nearest point of the obstacle's surface; ``normal`` (n, dim) is
 the outward unit normal there. This is what pymunk's ``Shape.point_query`` returns for one
-point, so that 2D shapes (a half-plane now; pymunk shapes are meant to come through an
-adapter) and 3D analytic solids (:mod:`sim3d.solids`) plug into the same constraint code. An obstacle also has a Coulomb ``friction`` coefficient (0: frictionless) and
-may have a cheap ``contains(points) -> bool (n,)`` (strictly inside): the contact constraint
-then queries only the points inside.
+point, so that 2D shapes (a half-plane, and pymunk shapes through :mod:`sim2d.rigid`) and 3D
+analytic solids (:mod:`sim3d.solids`) plug into the same constraint code. An obstacle also
+has a Coulomb ``friction`` coefficient (0: frictionless) and may have a cheap
+``contains(points) -> bool (n,)`` (strictly inside): the contact constraint then queries only
+the points inside. What moving, sweepable and coupled obstacles add is listed in
+:mod:`sim3d.constraints`.
 """
 
 from dataclasses import dataclass
@@ -18,7 +20,7 @@ from typing import Protocol
 
 import numpy as np
 
-__all__ = ["HalfPlane", "Obstacle"]
+__all__ = ["HalfPlane", "Obstacle", "RigidWorld"]
 
 
 class Obstacle(Protocol):
@@ -54,3 +56,23 @@ class HalfPlane:
         closest = points - distance[:, None] * self.normal
         normal = np.broadcast_to(self.normal, points.shape)
         return distance, closest, normal
+
+
+class RigidWorld(Protocol):
+    """Rigid bodies that move during a run, each shape an obstacle (in 2D: a pymunk space).
+
+    ``advance(dt)`` moves them over one step (called at the end of each step, before contact);
+    ``reset()`` puts them back where they started; ``poses()`` is (n_obstacles, 3): each
+    obstacle's body position and angle [m, m, rad] now; ``specs()``: the ``[[obstacles]]``
+    tables that describe them at the start, so that a saved run can be drawn again.
+    """
+
+    obstacles: list
+
+    def advance(self, dt: float) -> None: ...
+
+    def reset(self) -> None: ...
+
+    def poses(self) -> np.ndarray: ...
+
+    def specs(self) -> list[dict]: ...

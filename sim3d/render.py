@@ -16,17 +16,19 @@ import numpy as np  # noqa: E402
 
 from .atomic import atomic_path  # noqa: E402
 from .obstacles import HalfPlane  # noqa: E402
-from .render2d import Frame2D  # noqa: E402
+from .render2d import BodyDrawing, Frame2D  # noqa: E402
 from .render3d import Frame3D, obstacle_meshes  # noqa: E402
-from .simulate import build_obstacle  # noqa: E402
+from .simulate import OBSTACLE_CLASSES, build_obstacle  # noqa: E402
 from .trajectory import Trajectory  # noqa: E402
 
 __all__ = ["save_gif", "save_png"]
 
 
-def _limits(trajectory: Trajectory, obstacles, margin=0.08):
-    """Axis limits holding every point of every sample and every finite 3D solid, with a margin."""
+def _limits(trajectory: Trajectory, obstacles, bodies, margin=0.08):
+    """Axis limits holding every point of every sample, every finite 3D solid and every 2D
+    rigid body wherever it goes, with a margin."""
     points = [trajectory.x[:, trajectory.scene.point_masks()[0]].reshape(-1, trajectory.scene.dim)]
+    points += [body.moved(body.outline, pose) for n, body in enumerate(bodies) for pose in trajectory.poses[:, n]]
     if trajectory.scene.dim == 3:
         points += [mesh.reshape(-1, 3) for o in obstacles if not isinstance(o, HalfPlane)
                    for mesh in obstacle_meshes(o, None)]
@@ -47,10 +49,18 @@ def _limits(trajectory: Trajectory, obstacles, margin=0.08):
 def _frames(trajectory: Trajectory, axes):
     """One frame per axes, drawing the run's surface and obstacles on shared limits."""
     scene = trajectory.scene
-    obstacles = [build_obstacle(o) for o in scene.obstacles]
-    limits = _limits(trajectory, obstacles)
-    frame = Frame3D if scene.dim == 3 else Frame2D
-    return [frame(ax, scene, obstacles, limits) for ax in axes]
+    obstacles = [build_obstacle(o) for o in scene.obstacles if o["shape"] in OBSTACLE_CLASSES]
+    rigid = [o for o in scene.obstacles if o["shape"] not in OBSTACLE_CLASSES]
+    bodies = [BodyDrawing(spec, pose) for spec, pose in zip(rigid, trajectory.poses[0])] if rigid else []
+    limits = _limits(trajectory, obstacles, bodies)
+    if scene.dim == 3:
+        return [Frame3D(ax, scene, obstacles, limits) for ax in axes]
+    return [Frame2D(ax, scene, obstacles, limits, bodies) for ax in axes]
+
+
+def _shown(trajectory: Trajectory, k: int) -> tuple:
+    """What a frame shows of sample k: the positions, and the bodies' poses if any."""
+    return (trajectory.x[k],) if trajectory.poses is None else (trajectory.x[k], trajectory.poses[k])
 
 
 def _figure(trajectory: Trajectory, panels: int, size: float, dpi: int):
@@ -67,7 +77,7 @@ def save_png(trajectory: Trajectory, path, times, *, size=4.0, dpi=100, title=No
     try:
         for n, (ax, frame, time) in enumerate(zip(axes, _frames(trajectory, axes), times)):
             k = trajectory.sample_at(time)
-            frame.show(trajectory.x[k])
+            frame.show(*_shown(trajectory, k))
             ax.set_title(labels[n] if labels else f"t = {trajectory.t[k]:g} s")
         fig.suptitle(title or trajectory.scene.name)
         with atomic_path(path) as tmp:
@@ -92,7 +102,7 @@ def save_gif(trajectory: Trajectory, path, *, fps=20.0, speed=1.0, max_frames=30
         title = ax.set_title("")
         images = []
         for k in range(0, trajectory.t.size, every):
-            frame.show(trajectory.x[k])
+            frame.show(*_shown(trajectory, k))
             title.set_text(f"{trajectory.scene.name}   t = {trajectory.t[k]:.1f} s")
             fig.canvas.draw()
             images.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())

@@ -1,7 +1,9 @@
 """2D pictures: the surface as its springs and points, obstacles as filled shapes.
 
 Structural springs (rows and columns) are dark, shear springs (diagonals) light, mass points
-are dots and fixed points red triangles, like a net pinned to a board.
+are dots and fixed points red triangles, like a net pinned to a board. Rigid bodies are drawn
+from their scene tables and moved to each sample's pose: static ones grey, kinematic ones
+amber, dynamic ones coral, a circle with a spoke so that its turning shows.
 """
 
 import functools
@@ -12,16 +14,21 @@ from matplotlib.patches import Polygon
 
 from .grid import spring_families
 from .obstacles import HalfPlane
+from .shapes2d import outline, shape_vertices
 
-__all__ = ["Frame2D", "draw_obstacle_2d"]
+__all__ = ["BodyDrawing", "Frame2D", "draw_obstacle_2d"]
 
 STRUCTURAL, SHEAR, POINTS, FIXED = "#1f3b73", "#9bb0d6", "#1f3b73", "#d62728"
+SOLID, EDGE = "#cccccc", "#555555"
+BODY_COLORS = {"static": SOLID, "kinematic": "#f4c27a", "dynamic": "#e8836b"}
 
 
 class Frame2D:
-    """One axes showing a 2D surface; ``show(x)`` draws it at positions x (rows, cols, 2)."""
+    """One axes showing a 2D surface; ``show(x, poses)`` draws it at positions x (rows, cols, 2)
+    and its rigid bodies at ``poses`` (bodies, 3)."""
 
-    def __init__(self, ax, scene, obstacles, limits):
+    def __init__(self, ax, scene, obstacles, limits, bodies=()):
+        """obstacles: solids that never move; bodies: :class:`BodyDrawing` of the rigid bodies."""
         self.ax = ax
         self.present, self.fixed = scene.point_masks()
         present = self.present.reshape(-1)
@@ -29,6 +36,7 @@ class Frame2D:
                         for f in spring_families(scene.rows, scene.cols)]
         for obstacle in obstacles:
             draw_obstacle_2d(obstacle, ax, limits)
+        self.bodies = [body.draw(ax) for body in bodies]
         self.shear = ax.add_collection(LineCollection([], colors=SHEAR, linewidths=0.8, zorder=2))
         self.structural = ax.add_collection(LineCollection([], colors=STRUCTURAL, linewidths=1.4, zorder=2))
         self.points = ax.plot([], [], "o", color=POINTS, ms=3.5, zorder=3)[0]
@@ -40,7 +48,9 @@ class Frame2D:
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
 
-    def show(self, x: np.ndarray) -> None:
+    def show(self, x: np.ndarray, poses: np.ndarray | None = None) -> None:
+        for body, pose in zip(self.bodies, poses if poses is not None else []):
+            body(pose)
         flat = x.reshape(-1, 2)
         for lines, diagonal in ((self.structural, False), (self.shear, True)):
             lines.set_segments(np.concatenate([np.stack([flat[f.start][mask], flat[f.end][mask]], axis=1)
@@ -63,4 +73,33 @@ def _(obstacle: HalfPlane, ax, limits):
     n, p = obstacle.normal, obstacle.point
     tangent = np.array([-n[1], n[0]])
     corners = [p + reach * tangent, p - reach * tangent, p - reach * (tangent + n), p + reach * (tangent - n)]
-    ax.add_patch(Polygon(corners, closed=True, facecolor="#cccccc", edgecolor="#555555", zorder=1))
+    ax.add_patch(Polygon(corners, closed=True, facecolor=SOLID, edgecolor=EDGE, zorder=1))
+
+
+class BodyDrawing:
+    """A rigid shape table's outline, to be drawn moved from its first pose ``start`` to later ones."""
+
+    def __init__(self, spec: dict, start: np.ndarray):
+        self.spec, self.start = spec, np.asarray(start, float)
+        vertices = shape_vertices(spec)
+        self.outline = outline(vertices, spec.get("radius", 0.0))
+        self.spoke = vertices[0] + [[0.0, 0.0], [spec["radius"], 0.0]] if spec["shape"] == "circle" else None
+
+    def moved(self, points: np.ndarray, pose: np.ndarray) -> np.ndarray:
+        """``points`` (m, 2) carried by the body from its first pose to ``pose`` (x, y, angle)."""
+        turn = pose[2] - self.start[2]
+        c, s = np.cos(turn), np.sin(turn)
+        return (points - self.start[:2]) @ np.array([[c, s], [-s, c]]) + pose[:2]
+
+    def draw(self, ax):
+        """Add it to ``ax``; returns the function that moves it to a pose."""
+        color = BODY_COLORS[self.spec.get("body", "static")]
+        patch = ax.add_patch(Polygon(self.outline, closed=True, facecolor=color, edgecolor=EDGE,
+                                     linewidth=2.0 if len(self.outline) < 3 else 1.0, zorder=1))
+        spoke = ax.plot(*self.spoke.T, color=EDGE, lw=1.0, zorder=1)[0] if self.spoke is not None else None
+
+        def show(pose):
+            patch.set_xy(self.moved(self.outline, pose))
+            if spoke is not None:
+                spoke.set_data(*self.moved(self.spoke, pose).T)
+        return show

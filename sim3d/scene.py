@@ -17,7 +17,8 @@ import numpy as np
 from .errors import SceneError
 from .integrators import INTEGRATORS
 
-__all__ = ["KEYS", "Scene", "did_you_mean", "load_scene", "parse_scene", "parse_value", "scene_names"]
+__all__ = ["KEYS", "OBSTACLE_SHAPES", "RIGID_SHAPES", "Scene", "did_you_mean", "load_scene", "obstacle_keys",
+           "parse_scene", "parse_value", "scene_names"]
 
 #: key: (unit, default as documented, meaning). The scene-file contract; the README mirrors it.
 KEYS = {
@@ -49,37 +50,79 @@ KEYS = {
     "obstacles": ("", "none", "[[obstacles]] tables: rigid solids (see below)"),
 }
 
-REQUIRED = None
+REQUIRED, OPTIONAL = None, "optional"
 
-#: Obstacle shape: (dimensions it exists in, {key: (kind, unit, default, meaning)}).
+_HALF_PLANE = {
+    "point": ("vector", "m", REQUIRED, "a point on its boundary (line in 2D, plane in 3D)"),
+    "normal": ("direction", "", REQUIRED, "outward normal, pointing out of the solid (normalised)"),
+}
+#: Obstacle shapes of each dimension: {dim: {shape: {key: (kind, unit, default, meaning)}}}.
 OBSTACLE_SHAPES = {
-    "half-plane": ((2, 3), {
-        "point": ("vector", "m", REQUIRED, "a point on its boundary (line in 2D, plane in 3D)"),
-        "normal": ("direction", "", REQUIRED, "outward normal, pointing out of the solid (normalised)"),
-    }),
-    "sphere": ((3,), {
-        "center": ("vector", "m", REQUIRED, "centre"),
-        "radius": ("positive", "m", REQUIRED, "radius"),
-    }),
-    "box": ((3,), {
-        "center": ("vector", "m", REQUIRED, "centre"),
-        "size": ("positive vector", "m", REQUIRED, "edge lengths along the box's own axes"),
-        "angles": ("vector", "deg", [0.0, 0.0, 0.0], "rotation about x, then y, then z"),
-    }),
-    "cylinder": ((3,), {
-        "center": ("vector", "m", REQUIRED, "centre"),
-        "radius": ("positive", "m", REQUIRED, "radius"),
-        "height": ("positive", "m", REQUIRED, "length along the axis, centred on center"),
-        "axis": ("direction", "", [0.0, 1.0, 0.0], "direction of the axis (normalised)"),
-    }),
-    "capsule": ((3,), {
-        "start": ("vector", "m", REQUIRED, "one end of its axis segment"),
-        "end": ("vector", "m", REQUIRED, "the other end"),
-        "radius": ("positive", "m", REQUIRED, "radius about the segment"),
-    }),
+    2: {
+        "half-plane": _HALF_PLANE,
+        "circle": {
+            "center": ("vector", "m", REQUIRED, "centre"),
+            "radius": ("positive", "m", REQUIRED, "radius"),
+        },
+        "segment": {
+            "start": ("vector", "m", REQUIRED, "one end"),
+            "end": ("vector", "m", REQUIRED, "the other end"),
+            "radius": ("nonnegative", "m", 0.0, "thickness: the points within radius of the segment (0: a thin wall)"),
+        },
+        "box": {
+            "center": ("vector", "m", REQUIRED, "centre"),
+            "size": ("positive vector", "m", REQUIRED, "width and height along the box's own axes"),
+            "angle": ("number", "deg", 0.0, "rotation, counterclockwise"),
+            "radius": ("nonnegative", "m", 0.0, "rounding of the corners (grows the box by it)"),
+        },
+        "poly": {
+            "vertices": ("vertices", "m", REQUIRED, "3 or more [x, y] corners of a convex polygon, in order"),
+            "radius": ("nonnegative", "m", 0.0, "rounding of the corners (grows the polygon by it)"),
+        },
+    },
+    3: {
+        "half-plane": _HALF_PLANE,
+        "sphere": {
+            "center": ("vector", "m", REQUIRED, "centre"),
+            "radius": ("positive", "m", REQUIRED, "radius"),
+        },
+        "box": {
+            "center": ("vector", "m", REQUIRED, "centre"),
+            "size": ("positive vector", "m", REQUIRED, "edge lengths along the box's own axes"),
+            "angles": ("vector", "deg", [0.0, 0.0, 0.0], "rotation about x, then y, then z"),
+        },
+        "cylinder": {
+            "center": ("vector", "m", REQUIRED, "centre"),
+            "radius": ("positive", "m", REQUIRED, "radius"),
+            "height": ("positive", "m", REQUIRED, "length along the axis, centred on center"),
+            "axis": ("direction", "", [0.0, 1.0, 0.0], "direction of the axis (normalised)"),
+        },
+        "capsule": {
+            "start": ("vector", "m", REQUIRED, "one end of its axis segment"),
+            "end": ("vector", "m", REQUIRED, "the other end"),
+            "radius": ("positive", "m", REQUIRED, "radius about the segment"),
+        },
+    },
 }
 #: Keys every obstacle may have.
 OBSTACLE_COMMON_KEYS = {"friction": ("nonnegative", "", 0.0, "Coulomb friction coefficient (0: none)")}
+#: The 2D shapes that are rigid bodies (pymunk shapes, built by :mod:`sim2d.rigid_scene`), and their body's keys.
+RIGID_SHAPES = ("circle", "segment", "box", "poly")
+BODY_KEYS = {
+    "body": ("body", "", "static", "static (never moves), kinematic (moved by the scene at its velocity) "
+                                   "or dynamic (moved by pymunk: gravity and the surface's push)"),
+    "mass": ("positive", "kg", OPTIONAL, "mass of a dynamic body (required for one, refused for others)"),
+    "velocity": ("vector", "m/s", [0.0, 0.0], "velocity of a kinematic body, or a dynamic body's at the start"),
+    "angular_velocity": ("number", "deg/s", 0.0, "counterclockwise turning rate, likewise"),
+    "pivot": ("vector", "m", OPTIONAL, "the point a kinematic body turns about (default: the shape's centre)"),
+}
+BODIES = ("static", "kinematic", "dynamic")
+
+
+def obstacle_keys(dim: int, shape: str) -> dict:
+    """Every key an obstacle table of ``shape`` may have in ``dim`` dimensions."""
+    keys = {**OBSTACLE_SHAPES[dim][shape], **OBSTACLE_COMMON_KEYS}
+    return {**keys, **BODY_KEYS} if dim == 2 and shape in RIGID_SHAPES else keys
 
 
 @dataclass(frozen=True, eq=False)
@@ -219,7 +262,7 @@ class _Reader:
             self.fail(key, f"{what}must be finite, got {value}")
         if positive and value <= 0:
             self.fail(key, f"{what}must be positive, got {value:g}")
-        if not positive and value < 0:
+        if positive is False and value < 0:
             self.fail(key, f"{what}must not be negative, got {value:g}")
         return value
 
@@ -241,12 +284,45 @@ class _Reader:
             if value > MAX_LENGTH:
                 self.fail(key, f"must be at most {MAX_LENGTH:g}, got {value:g}")
             return value
+        if kind == "number":
+            return self._check_number(key, self.get(key, default), positive=None)
+        if kind == "body":
+            value = self.text(key, default)
+            if value not in BODIES:
+                self.fail(key, f"must be one of {', '.join(BODIES)}, got {value!r}")
+            return value
+        if kind == "vertices":
+            return self.vertices(key)
         value = list(self.vector(key, default, 3 if key == "angles" else dim))
         if kind == "direction" and math.hypot(*value) < 1e-9:
             self.fail(key, f"must not be zero (its length must be at least 1e-9), got {value}")
         if kind == "positive vector" and min(value) <= 0:
             self.fail(key, f"must be positive, got {value}")
         return value
+
+    def vertices(self, key) -> list[list[float]]:
+        """The corners of a convex polygon with an area, in either order."""
+        value = self.get(key, None)
+        if not isinstance(value, list) or any(not isinstance(p, list) or len(p) != 2 for p in value):
+            self.fail(key, f"must be a list of [x, y] points, got {value!r}")
+        if len(value) < 3:
+            self.fail(key, f"must have at least 3 points (a polygon), got {len(value)}")
+        points = np.array([self._point(key, p) for p in value])
+        edges = np.roll(points, -1, axis=0) - points
+        turns = _cross(edges, np.roll(edges, -1, axis=0))         # at each corner, in order
+        area = 0.5 * float(np.sum(_cross(points, np.roll(points, -1, axis=0))))
+        size = float(np.max(np.ptp(points, axis=0)))
+        tolerance = 1e-12 * size * size
+        if abs(area) <= tolerance:
+            self.fail(key, f"has no area: the points {value} are on one line")
+        if np.any(turns * np.sign(area) < -tolerance):
+            self.fail(key, f"must be a convex polygon with its points in order, got {value}")
+        return points.tolist()
+
+    def _point(self, key, p) -> tuple[float, float]:
+        if any(isinstance(c, bool) or not isinstance(c, (int, float)) or not math.isfinite(c) for c in p):
+            self.fail(key, f"must be a list of [x, y] points of finite numbers, got {p!r}")
+        return float(p[0]), float(p[1])
 
     def unit_vector(self, key, default, dim) -> tuple[float, ...]:
         value = self.vector(key, default, dim)
@@ -352,6 +428,10 @@ def _check_size(r: _Reader, scene: dict) -> None:
                                "sample less often")
 
 
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+
+
 def did_you_mean(key: str, known) -> str:
     close = difflib.get_close_matches(key, known, n=1, cutoff=0.7)
     return f" (did you mean '{close[0]}'?)" if close else f" (known keys: {', '.join(known)})"
@@ -367,22 +447,43 @@ def _obstacles(r: _Reader, dim: int) -> tuple[dict, ...]:
         if "shape" not in table:
             o.fail("shape", "is required")
         shape = o.text("shape", None)
-        if shape not in OBSTACLE_SHAPES:
-            o.fail("shape", f"must be one of {', '.join(OBSTACLE_SHAPES)}, got {shape!r}")
-        dims, keys = OBSTACLE_SHAPES[shape]
-        if dim not in dims:
-            o.fail("shape", f"{shape!r} is not a {dim}D obstacle")
-        keys = {**keys, **OBSTACLE_COMMON_KEYS}
+        shapes = OBSTACLE_SHAPES[dim]
+        if shape not in shapes:
+            other = [d for d in OBSTACLE_SHAPES if shape in OBSTACLE_SHAPES[d]]
+            if other:
+                o.fail("shape", f"{shape!r} is a {other[0]}D obstacle, not a {dim}D one ({dim}D shapes: {', '.join(shapes)})")
+            o.fail("shape", f"must be one of {', '.join(shapes)}, got {shape!r}")
+        keys = obstacle_keys(dim, shape)
         for key in table:
             if key != "shape" and key not in keys:
-                o.fail(key, f"is not a key of a {shape}{did_you_mean(key, keys)}")
+                o.fail(key, f"is not a key of a {dim}D {shape}{did_you_mean(key, keys)}")
         spec = {"shape": shape}
         for key, (kind, _, default, _) in keys.items():
             if default is REQUIRED and key not in table:
                 o.fail(key, "is required")
+            if default is OPTIONAL and key not in table:
+                continue
             spec[key] = o.typed(key, kind, default, dim)
+        if "body" in spec:
+            _check_body(o, spec)
+        if shape == "segment" and spec["radius"] == 0 and spec["start"] == spec["end"]:
+            o.fail("end", "is the same point as 'start' and the radius is 0: the segment has no length and no area")
         obstacles.append(spec)
     return tuple(obstacles)
+
+
+def _check_body(o: _Reader, spec: dict) -> None:
+    """The keys of a rigid body that depend on its kind."""
+    body = spec["body"]
+    if body == "dynamic" and "mass" not in spec:
+        o.fail("mass", "is required for a dynamic body (pymunk moves it by its mass)")
+    if body != "dynamic" and "mass" in spec:
+        o.fail("mass", f"is only for a dynamic body; this one is {body}")
+    if "pivot" in spec and body != "kinematic":
+        o.fail("pivot", f"is only for a kinematic body (a dynamic one turns about its centre of mass); this one is {body}")
+    for key in ("velocity", "angular_velocity"):
+        if body == "static" and np.any(spec[key]):
+            o.fail(key, "needs body = \"kinematic\" or \"dynamic\": a static body does not move")
 
 
 def scene_names(scene_dir: Path) -> list[str]:

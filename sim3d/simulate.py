@@ -9,7 +9,7 @@ non-finite.
 
 import numpy as np
 
-from .errors import BlowUpError
+from .errors import BlowUpError, SceneError
 from .integrators import make_integrator
 from .model import Model, State
 from .forces import Wind
@@ -19,7 +19,8 @@ from .solids import Box, Capsule, Cylinder, Sphere
 from .surface import Surface, grid_positions
 from .trajectory import ENERGY_KINDS, Trajectory
 
-__all__ = ["MAX_STRETCH", "OBSTACLE_CLASSES", "build_model", "build_obstacle", "simulate"]
+__all__ = ["MAX_STRETCH", "OBSTACLE_CLASSES", "WORLD_BUILDERS", "build_model", "build_obstacle", "build_world",
+           "simulate"]
 
 #: A spring longer than this many rest lengths means the run has diverged...
 MAX_STRETCH = 1000.0
@@ -33,22 +34,43 @@ CHECK_EVERY = 25
 OBSTACLE_CLASSES = {"half-plane": HalfPlane, "sphere": Sphere, "box": Box, "cylinder": Cylinder, "capsule": Capsule}
 
 
+#: Builders of the rigid bodies of a scene that move or may (pymunk in 2D), by dimension:
+#: ``builder(scene) -> RigidWorld``. The package that owns them registers here on import
+#: (:mod:`sim2d` does), so that this core never imports it.
+WORLD_BUILDERS = {}
+
+
 def build_obstacle(spec: dict):
-    """The obstacle described by one validated ``[[obstacles]]`` table."""
+    """The obstacle described by one validated ``[[obstacles]]`` table of a solid that never
+    moves (the shapes of :data:`OBSTACLE_CLASSES`)."""
     keys = {key: value for key, value in spec.items() if key != "shape"}
     return OBSTACLE_CLASSES[spec["shape"]](**keys)
 
 
-def build_model(scene: Scene) -> Model:
-    """The model of a scene: its surface, the force terms it uses, its constraints."""
+def build_world(scene: Scene):
+    """The scene's rigid bodies as a :class:`~sim3d.obstacles.RigidWorld`, or None if it has none."""
+    rigid = [o["shape"] for o in scene.obstacles if o["shape"] not in OBSTACLE_CLASSES]
+    if not rigid:
+        return None
+    if scene.dim not in WORLD_BUILDERS:
+        raise SceneError(f"{scene.source}: {rigid[0]} obstacles are pymunk bodies: import sim2d to build them")
+    return WORLD_BUILDERS[scene.dim](scene)
+
+
+def build_model(scene: Scene, world=None) -> Model:
+    """The model of a scene: its surface, the force terms it uses, its constraints.
+
+    world: the scene's rigid bodies, if already built (default: :func:`build_world`).
+    """
     x0 = grid_positions(scene.rows, scene.cols, scene.spacing, scene.origin, scene.row_dir, scene.col_dir)
     present, fixed = scene.point_masks()
     surface = Surface(x0, scene.mass, fixed, present)
     wind = None
     if any(scene.wind) and scene.wind_drag > 0:
         wind = Wind(scene.wind, present, gust=scene.wind_gust, period=scene.wind_period, drag=scene.wind_drag)
+    fixed_solids = [build_obstacle(o) for o in scene.obstacles if o["shape"] in OBSTACLE_CLASSES]
     return Model(surface, km=scene.km, kc=scene.kc, damping=scene.damping, gravity=scene.gravity, wind=wind,
-                 obstacles=[build_obstacle(o) for o in scene.obstacles])
+                 obstacles=fixed_solids, world=world if world is not None else build_world(scene))
 
 
 def simulate(scene: Scene, model: Model | None = None) -> Trajectory:
@@ -78,23 +100,34 @@ def simulate(scene: Scene, model: Model | None = None) -> Trajectory:
     v = np.stack([s[2] for s in samples])
     energy = {kind: np.array([s[3][kind] for s in samples]) for kind in ENERGY_KINDS}
     energy["total"] = sum(energy[kind] for kind in ENERGY_KINDS)
-    return Trajectory(scene, t, x, v, energy)
+    if model.world is None:
+        return Trajectory(scene, t, x, v, energy)
+    return Trajectory(_with_world(scene, model.world), t, x, v, energy, np.stack([s[4] for s in samples]))
 
 
 def _sample(model: Model, state: State):
-    return state.t, np.ascontiguousarray(state.x), np.ascontiguousarray(state.v), model.energies(state.x, state.v)
+    poses = model.world.poses() if model.world is not None else None
+    return (state.t, np.ascontiguousarray(state.x), np.ascontiguousarray(state.v),
+            model.energies(state.x, state.v), poses)
+
+
+def _with_world(scene: Scene, world) -> Scene:
+    """The scene with its rigid bodies as the world has them (a user's own shapes included)."""
+    solids = [o for o in scene.obstacles if o["shape"] in OBSTACLE_CLASSES]
+    return scene.replace(obstacles=solids + world.specs())
 
 
 class _Guard:
     """Stops a run that diverges: non-finite values, a spring stretched :data:`MAX_STRETCH`
-    fold, or — unless a force such as wind feeds energy in — a total energy grown by
+    fold, or — unless wind or moving bodies feed energy in — a total energy grown by
     :data:`ENERGY_GROWTH` times the system's energy scale."""
 
     def __init__(self, model: Model, scene: Scene):
         self.model, self.scene = model, scene
         self.start = sum(model.energies(model.surface.positions, np.zeros_like(model.surface.positions)).values())
         self.scale = model.energy_scale()
-        self.energy_can_grow = any(term.name == "wind" for term in model.terms)
+        # wind, a kinematic body and a falling dynamic one all feed the surface energy
+        self.energy_can_grow = any(term.name == "wind" for term in model.terms) or model.world is not None
 
     def check(self, state: State, step: int, energies: dict | None = None) -> None:
         if not (np.isfinite(state.x).all() and np.isfinite(state.v).all()):

@@ -1,8 +1,9 @@
 """A simulated run: sampled times, positions, velocities and energies, and its scene.
 
 Saved as ``.npz`` (atomically) with the arrays ``t`` (T,), ``x`` and ``v`` (T, rows, cols, dim),
-``energy_<kind>`` (T,) for kinetic, gravitational, elastic, curvature and total, and ``scene``,
-the scene as TOML text, so that a saved run says what produced it.
+``energy_<kind>`` (T,) for kinetic, gravitational, elastic, curvature and total (of the
+surface), ``poses`` (T, bodies, 3) if rigid bodies move (each body's x, y and angle), and
+``scene``, the scene as TOML text, so that a saved run says what produced it.
 """
 
 import tomllib
@@ -21,13 +22,16 @@ ENERGY_KINDS = ("kinetic", "gravitational", "elastic", "curvature")
 @dataclass(eq=False)
 class Trajectory:
     """t: times [s] (T,); x: positions [m] and v: velocities [m/s], (T, rows, cols, dim);
-    energy: kind -> (T,) [J] for each of :data:`ENERGY_KINDS` and "total"."""
+    energy: kind -> (T,) [J] for each of :data:`ENERGY_KINDS` and "total" (the surface's);
+    poses: (T, bodies, 3) [m, m, rad], the pose of each rigid body of the scene's world, in the
+    order of its rigid obstacles, or None."""
 
     scene: Scene
     t: np.ndarray
     x: np.ndarray
     v: np.ndarray
     energy: dict[str, np.ndarray] = field(default_factory=dict)
+    poses: np.ndarray | None = None
 
     def sample_at(self, time: float) -> int:
         """Index of the saved sample nearest to ``time`` [s]."""
@@ -37,6 +41,8 @@ class Trajectory:
         """Write the run to ``path`` (``.npz``), atomically."""
         arrays = {"t": self.t, "x": self.x, "v": self.v, "scene": np.array(self.scene.to_toml())}
         arrays.update({f"energy_{kind}": values for kind, values in self.energy.items()})
+        if self.poses is not None:
+            arrays["poses"] = self.poses
         with atomic_path(path) as tmp:
             with open(tmp, "wb") as f:
                 np.savez_compressed(f, **arrays)
@@ -47,4 +53,5 @@ def load_trajectory(path) -> Trajectory:
     with np.load(path) as data:
         scene = parse_scene(tomllib.loads(str(data["scene"])), str(path))
         energy = {k.removeprefix("energy_"): data[k] for k in data.files if k.startswith("energy_")}
-        return Trajectory(scene, data["t"], data["x"], data["v"], energy)
+        poses = data["poses"] if "poses" in data.files else None
+        return Trajectory(scene, data["t"], data["x"], data["v"], energy, poses)

@@ -1,0 +1,329 @@
+"""pymunk shapes as obstacles of the shared contact constraint, in 2D (paper section 4.2).
+
+Every pymunk ``Circle``, ``Segment`` and ``Poly`` is, geometrically, a convex polygon of one,
+two or more vertices (a point, a segment, a polygon) grown by its radius. So one vectorised
+signed distance serves all three, evaluated from the shape's geometry in its body's frame
+(position and angle): many points at once, where pymunk's ``point_query`` answers one point
+per call. pymunk stays the oracle, in the tests.
+
+:class:`ShapeObstacle` adapts one shape to the obstacle protocol with all the optional
+abilities of :mod:`sim3d.constraints`: ``bounds`` (a box around the shape over the step, to
+cull), ``sweep`` (where a path over the step first enters the shape, in the body's frame, so
+that a fast point is caught by a thin wall and a moving paddle sweeps up the points in its
+way), ``velocity`` (the body's surface velocity) and, on a dynamic body, ``rigid_body``
+(which takes the reaction impulses). :class:`PymunkWorld` holds the space, steps it once a
+step of the surface, and records the bodies' poses.
+"""
+
+import math
+
+import numpy as np
+import pymunk
+
+from sim3d.errors import SceneError
+
+__all__ = ["PymunkWorld", "ShapeObstacle"]
+
+#: A point caught by a swept test is left this far (relative to the shape's size) on the side
+#: it came from, so that the next step's test starts unambiguously outside, even on a wall of
+#: radius 0, whatever the round-off.
+SKIN = 1e-9
+
+_BODY_TYPES = {pymunk.Body.STATIC: "static", pymunk.Body.KINEMATIC: "kinematic", pymunk.Body.DYNAMIC: "dynamic"}
+
+
+def _cross(a, b):
+    """z component of the cross product of 2D vectors (..., 2)."""
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def _perpendicular(a):
+    """``a`` turned by +90 degrees, (..., 2)."""
+    return np.stack([-a[..., 1], a[..., 0]], axis=-1)
+
+
+def _rotation(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s], [s, c]])
+
+
+def local_vertices(shape) -> np.ndarray:
+    """The vertices (k, 2) of ``shape`` in its body's frame, counterclockwise: k = 1 for a
+    circle (its centre), 2 for a segment, 3 or more for a polygon."""
+    if isinstance(shape, pymunk.Circle):
+        return np.array([tuple(shape.offset)], float)
+    if isinstance(shape, pymunk.Segment):
+        return np.array([tuple(shape.a), tuple(shape.b)], float)
+    if isinstance(shape, pymunk.Poly):
+        vertices = np.array([tuple(v) for v in shape.get_vertices()], float)
+        area = 0.5 * np.sum(_cross(vertices, np.roll(vertices, -1, axis=0)))
+        return vertices if area >= 0 else vertices[::-1]
+    raise SceneError(f"pymunk shape {type(shape).__name__} is not supported: use Circle, Segment or Poly")
+
+
+def shape_kind(shape) -> str:
+    return {pymunk.Circle: "circle", pymunk.Segment: "segment", pymunk.Poly: "poly"}[type(shape)]
+
+
+class _Geometry:
+    """A convex polygon of k vertices grown by ``radius``, in its own (body) frame.
+
+    Edges run from ``start[j]`` to ``end[j]``; a polygon's ``normals`` point out of it.
+    """
+
+    def __init__(self, vertices: np.ndarray, radius: float):
+        self.vertices, self.radius = vertices, radius
+        k = len(vertices)
+        self.solid_core = k >= 3                 # a point or a segment has no inside of its own
+        if k >= 3:
+            self.start, self.end = vertices, np.roll(vertices, -1, axis=0)
+        else:
+            self.start, self.end = vertices[:1], vertices[-1:]
+        edge = self.end - self.start
+        self.edge_length2 = np.einsum("ij,ij->i", edge, edge)
+        length = np.sqrt(self.edge_length2)
+        self.normals = -_perpendicular(edge) / np.maximum(length, 1e-300)[:, None]   # outward for ccw
+        self.center = vertices.mean(axis=0)
+        self.extent = float(np.max(np.linalg.norm(vertices - self.center, axis=1))) + radius
+
+    def query(self, q: np.ndarray):
+        """Signed distance (n,), closest surface point (n, 2) and outward normal (n, 2) of
+        points q (n, 2), in this frame."""
+        n = len(q)
+        w = q[:, None, :] - self.start[None]                          # (n, k, 2)
+        edge = self.end - self.start
+        u = np.clip(np.einsum("nkd,kd->nk", w, edge) / np.maximum(self.edge_length2, 1e-300), 0.0, 1.0)
+        nearest = self.start[None] + u[..., None] * edge[None]
+        offset = q[:, None, :] - nearest
+        distance2 = np.einsum("nkd,nkd->nk", offset, offset)
+        j = np.argmin(distance2, axis=1)
+        rows = np.arange(n)
+        distance = np.sqrt(distance2[rows, j])
+        closest = nearest[rows, j]
+        fallback = self.normals[j] if self.solid_core or np.any(self.edge_length2) else np.array([0.0, 1.0])
+        normal = np.where(distance[:, None] > 0, offset[rows, j] / np.maximum(distance, 1e-300)[:, None], fallback)
+        if self.solid_core:
+            plane = np.einsum("nkd,kd->nk", w, self.normals)
+            inside = np.all(plane < 0, axis=1)
+            if inside.any():
+                deepest = np.argmax(plane[inside], axis=1)
+                depth = plane[inside][np.arange(deepest.size), deepest]
+                distance[inside] = depth
+                normal[inside] = self.normals[deepest]
+                closest[inside] = q[inside] - depth[:, None] * self.normals[deepest]
+        return distance - self.radius, closest + self.radius * normal, normal
+
+    def first_entry(self, s: np.ndarray, e: np.ndarray):
+        """Where the paths s -> e (m, 2) first enter the grown polygon from outside: the path
+        fraction t (m,) (inf: no entry) and the outward normal there (m, 2)."""
+        d = e - s
+        best = np.full(len(s), np.inf)
+        normal = np.zeros_like(s)
+        for a, b, n in self._walls():
+            f = b - a
+            denominator = _cross(d, f)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = _cross(a - s, f) / denominator
+                u = _cross(a - s, d) / denominator
+            entering = (d @ n < 0) & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1) & (t < best)
+            best[entering], normal[entering] = t[entering], n
+        if self.radius > 0:
+            for c in self.vertices:
+                offset = s - c
+                a2, b2 = np.einsum("ij,ij->i", d, d), np.einsum("ij,ij->i", d, offset)
+                c2 = np.einsum("ij,ij->i", offset, offset) - self.radius ** 2
+                discriminant = b2 * b2 - a2 * c2
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    t = (-b2 - np.sqrt(np.maximum(discriminant, 0.0))) / a2
+                entering = (c2 >= 0) & (discriminant >= 0) & (a2 > 0) & (t >= 0) & (t <= 1) & (t < best)
+                best[entering] = t[entering]
+                normal[entering] = (offset[entering] + t[entering, None] * d[entering]) / self.radius
+        return best, normal
+
+    def _walls(self):
+        """The straight parts of the boundary: (start, end, outward normal) of each edge moved
+        out by the radius (both sides of a segment)."""
+        for a, b, n, length2 in zip(self.start, self.end, self.normals, self.edge_length2):
+            if length2 == 0:
+                continue
+            yield a + self.radius * n, b + self.radius * n, n
+            if not self.solid_core:
+                yield a - self.radius * n, b - self.radius * n, -n
+
+
+class _RigidBody2D:
+    """A dynamic pymunk body as seen by the coupled contact solve: three degrees of freedom
+    (velocity, angular velocity) about its centre of gravity."""
+
+    def __init__(self, body: pymunk.Body):
+        self.body = body
+
+    @property
+    def mass_matrix(self) -> np.ndarray:
+        b = self.body
+        return np.diag([b.mass, b.mass, b.moment])
+
+    def generalized(self, points: np.ndarray, vectors: np.ndarray) -> np.ndarray:
+        """Impulses ``vectors`` (k, 2) at ``points`` (k, 2) as (k, 3): linear, angular about the
+        centre of gravity."""
+        cog = np.array(tuple(self.body.local_to_world(self.body.center_of_gravity)))
+        return np.column_stack([vectors, _cross(points - cog, vectors)])
+
+    def apply_impulse(self, impulse: np.ndarray) -> None:
+        b = self.body
+        b.velocity = (b.velocity[0] + impulse[0] / b.mass, b.velocity[1] + impulse[1] / b.mass)
+        b.angular_velocity += impulse[2] / b.moment
+
+
+class ShapeObstacle:
+    """One pymunk shape as an obstacle: signed distance, sweep, surface velocity, coupling.
+
+    ``friction`` is the shape's own ``friction`` (pymunk's attribute), used between it and the
+    surface. The pose is read from the body at the end of each step (:meth:`end_step`).
+    """
+
+    def __init__(self, shape, name: str):
+        self.shape, self.body, self.name = shape, shape.body, name
+        if shape.radius < 0:
+            raise SceneError(f"{name}: the radius must not be negative, got {shape.radius:g}")
+        if shape.friction < 0:
+            raise SceneError(f"{name}: the friction must not be negative, got {shape.friction:g}")
+        self.geometry = _Geometry(local_vertices(shape), float(shape.radius))
+        if len(self.geometry.vertices) == 1 and shape.radius == 0 or (
+                len(self.geometry.vertices) == 2 and shape.radius == 0 and not self.geometry.edge_length2.any()):
+            raise SceneError(f"{name}: a shape of no size (radius 0 and no length) cannot be touched")
+        self.friction = float(shape.friction)
+        self.kind = _BODY_TYPES[self.body.body_type]
+        self.rigid_body = _RigidBody2D(self.body) if self.kind == "dynamic" else None
+        self.skin = SKIN * self.geometry.extent
+        self.end_step()
+        self.begin_step()
+
+    def _pose(self):
+        return np.array(tuple(self.body.position), float), _rotation(self.body.angle)
+
+    def begin_step(self) -> None:
+        """Remember the pose at the start of a step (for the swept test)."""
+        self._start_pose = self._end_pose
+
+    def end_step(self) -> None:
+        """Read the pose at the end of a step, after pymunk moved the body."""
+        self._end_pose = self._pose()
+        position, rotation = self._end_pose
+        self._center = position + rotation @ self.geometry.center
+
+    def bounds(self):
+        """(low, high) (2,): a box around the shape at the start and the end of the step."""
+        (p0, r0), (p1, r1) = self._start_pose, self._end_pose
+        centers = np.stack([p0 + r0 @ self.geometry.center, self._center])
+        reach = self.geometry.extent + self.skin
+        return centers.min(axis=0) - reach, centers.max(axis=0) + reach
+
+    def contains(self, points: np.ndarray) -> np.ndarray:
+        """Strictly inside (n,), querying only the points near the shape."""
+        near = np.sum((points - self._center) ** 2, axis=1) < self.geometry.extent ** 2
+        inside = np.zeros(len(points), bool)
+        inside[near] = self.query(points[near])[0] < 0
+        return inside
+
+    def query(self, points: np.ndarray):
+        """Signed distance (n,), closest surface point (n, 2), outward normal (n, 2), now."""
+        position, rotation = self._end_pose
+        distance, closest, normal = self.geometry.query((points - position) @ rotation)
+        return distance, closest @ rotation.T + position, normal @ rotation.T
+
+    def sweep(self, start: np.ndarray, end: np.ndarray):
+        """For paths from ``start`` (at the start of the step) to ``end`` (m, 2): which enter the
+        shape during the step (m,); for those, where to put the point (h, 2) and the outward
+        normal at the entry (h, 2). The motion relative to the body is taken as straight in the
+        body's frame. The point goes to its end position brought back, along that normal, onto
+        the line that touches the shape at the entry: a point that crossed a thin wall lands
+        on it, and one sliding along the shape keeps its tangential motion. On a convex shape
+        that line is outside it; the point is left :data:`SKIN` further out."""
+        (p0, r0), (p1, r1) = self._start_pose, self._end_pose
+        s, e = (start - p0) @ r0, (end - p1) @ r1
+        t, normal = self.geometry.first_entry(s, e)
+        hit = np.isfinite(t)
+        if hit.any():
+            hit[hit] = self.geometry.query(s[hit])[0] >= 0    # a path that starts inside is pushed out
+        s, e, t, normal = s[hit], e[hit], t[hit], normal[hit]
+        entry = s + t[:, None] * (e - s)
+        depth = np.einsum("ij,ij->i", e - entry, normal)           # <= 0: how far past the tangent line
+        placed = e - (depth - self.skin)[:, None] * normal
+        return hit, placed @ r1.T + p1, normal @ r1.T
+
+    def velocity(self, points: np.ndarray) -> np.ndarray:
+        """The body's velocity at ``points`` (k, 2) [m/s]: ``v + w x (p - centre of gravity)``."""
+        b = self.body
+        if self.kind == "static":
+            return np.zeros_like(points)
+        cog = np.array(tuple(b.local_to_world(b.center_of_gravity)))
+        return np.array(tuple(b.velocity)) + b.angular_velocity * _perpendicular(points - cog)
+
+
+class PymunkWorld:
+    """A ``pymunk.Space`` whose shapes are the obstacles of a 2D surface.
+
+    ``advance(dt)`` steps the space (only if a body in it moves), so pymunk moves kinematic
+    and dynamic bodies, with its own gravity and its own collisions between them; the
+    surface's contact then pushes back on dynamic bodies through impulses.
+    ``specs``: the ``[[obstacles]]`` tables of the first shapes, which came from a scene file;
+    the others (a user's) are described from their geometry. ``shapes``: the order of the
+    obstacles (default: ``space.shapes``).
+    """
+
+    def __init__(self, space: pymunk.Space, specs=None, shapes=None):
+        self.space = space
+        shapes = list(space.shapes if shapes is None else shapes)
+        self._specs = list(specs or [])
+        counts = {}
+        self.obstacles = []
+        for n, shape in enumerate(shapes):
+            kind = shape_kind(shape) if type(shape) in (pymunk.Circle, pymunk.Segment, pymunk.Poly) else "shape"
+            counts[kind] = counts.get(kind, 0) + 1
+            self.obstacles.append(ShapeObstacle(shape, f"{kind} {counts[kind]}"))
+        bodies = {id(o.body): o.body for o in self.obstacles if o.kind != "static"}
+        self._moving = list(bodies.values())
+        self._initial = [(b, tuple(b.position), b.angle, tuple(b.velocity), b.angular_velocity) for b in self._moving]
+
+    def advance(self, dt: float) -> None:
+        for obstacle in self.obstacles:
+            obstacle.begin_step()
+        if self._moving:
+            self.space.step(dt)
+            for obstacle in self.obstacles:
+                obstacle.end_step()
+
+    def reset(self) -> None:
+        for body, position, angle, velocity, angular_velocity in self._initial:
+            body.position, body.angle = position, angle
+            body.velocity, body.angular_velocity = velocity, angular_velocity
+        for obstacle in self.obstacles:
+            obstacle.end_step()
+            obstacle.begin_step()
+
+    def poses(self) -> np.ndarray:
+        return np.array([(*o.body.position, o.body.angle) for o in self.obstacles], float).reshape(-1, 3)
+
+    def specs(self) -> list[dict]:
+        return self._specs + [describe_shape(o) for o in self.obstacles[len(self._specs):]]
+
+
+def describe_shape(obstacle: ShapeObstacle) -> dict:
+    """The ``[[obstacles]]`` table of a shape where it is now (for drawing a user's space)."""
+    position, rotation = obstacle._end_pose
+    world = obstacle.geometry.vertices @ rotation.T + position
+    radius, body = obstacle.geometry.radius, obstacle.body
+    if isinstance(obstacle.shape, pymunk.Circle):
+        spec = {"shape": "circle", "center": world[0].tolist(), "radius": radius}
+    elif isinstance(obstacle.shape, pymunk.Segment):
+        spec = {"shape": "segment", "start": world[0].tolist(), "end": world[1].tolist(), "radius": radius}
+    else:
+        spec = {"shape": "poly", "vertices": world.tolist(), "radius": radius}
+    spec.update(friction=obstacle.friction, body=obstacle.kind)
+    if obstacle.kind != "static":
+        spec.update(velocity=list(tuple(body.velocity)), angular_velocity=math.degrees(body.angular_velocity),
+                    pivot=list(tuple(body.position)))
+    if obstacle.kind == "dynamic":
+        spec["mass"] = float(body.mass)
+    return spec
