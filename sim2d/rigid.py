@@ -196,34 +196,43 @@ class ShapeObstacle:
         self.kind = _BODY_TYPES[self.body.body_type]
         self.rigid_body = _RigidBody2D(self.body) if self.kind == "dynamic" else None
         self.skin = SKIN * self.geometry.extent
-        self.end_step()
-        self.begin_step()
+        self.settle()
 
     def _pose(self):
         return np.array(tuple(self.body.position), float), _rotation(self.body.angle)
 
+    def settle(self) -> None:
+        """Take the body's pose now as both the start and the end of a step (at rest)."""
+        self._start_center = None
+        self.end_step()
+        self.begin_step()
+        self.end_step()
+
     def begin_step(self) -> None:
         """Remember the pose at the start of a step (for the swept test)."""
-        self._start_pose = self._end_pose
+        self._start_pose, self._start_center = self._end_pose, self._center
 
     def end_step(self) -> None:
         """Read the pose at the end of a step, after pymunk moved the body."""
         self._end_pose = self._pose()
         position, rotation = self._end_pose
         self._center = position + rotation @ self.geometry.center
+        if self._start_center is None:
+            self._start_center = self._center
+        reach = self.geometry.extent + self.skin
+        self._bounds = (np.minimum(self._start_center, self._center) - reach,
+                        np.maximum(self._start_center, self._center) + reach)
 
     def bounds(self):
         """(low, high) (2,): a box around the shape at the start and the end of the step."""
-        (p0, r0), (p1, r1) = self._start_pose, self._end_pose
-        centers = np.stack([p0 + r0 @ self.geometry.center, self._center])
-        reach = self.geometry.extent + self.skin
-        return centers.min(axis=0) - reach, centers.max(axis=0) + reach
+        return self._bounds
 
     def contains(self, points: np.ndarray) -> np.ndarray:
         """Strictly inside (n,), querying only the points near the shape."""
         near = np.sum((points - self._center) ** 2, axis=1) < self.geometry.extent ** 2
         inside = np.zeros(len(points), bool)
-        inside[near] = self.query(points[near])[0] < 0
+        if near.any():
+            inside[near] = self.query(points[near])[0] < 0
         return inside
 
     def query(self, points: np.ndarray):
@@ -284,6 +293,8 @@ class PymunkWorld:
             self.obstacles.append(ShapeObstacle(shape, f"{kind} {counts[kind]}"))
         bodies = {id(o.body): o.body for o in self.obstacles if o.kind != "static"}
         self._moving = list(bodies.values())
+        self._dynamic = [b for b in self._moving if b.body_type == pymunk.Body.DYNAMIC]
+        self.driven = any(b.body_type == pymunk.Body.KINEMATIC for b in self._moving)
         self._initial = [(b, tuple(b.position), b.angle, tuple(b.velocity), b.angular_velocity) for b in self._moving]
 
     def advance(self, dt: float) -> None:
@@ -299,8 +310,16 @@ class PymunkWorld:
             body.position, body.angle = position, angle
             body.velocity, body.angular_velocity = velocity, angular_velocity
         for obstacle in self.obstacles:
-            obstacle.end_step()
-            obstacle.begin_step()
+            obstacle.settle()
+
+    def energy(self) -> float:
+        gravity = np.array(tuple(self.space.gravity))
+        total = 0.0
+        for b in self._dynamic:
+            cog = np.array(tuple(b.local_to_world(b.center_of_gravity)))
+            total += 0.5 * b.mass * b.velocity.dot(b.velocity) + 0.5 * b.moment * b.angular_velocity ** 2
+            total -= b.mass * float(gravity @ cog)
+        return total
 
     def poses(self) -> np.ndarray:
         return np.array([(*o.body.position, o.body.angle) for o in self.obstacles], float).reshape(-1, 3)

@@ -120,6 +120,8 @@ class Contacts:
             _, closest, normal = obstacle.query(points[index])
             return index, closest, normal
         index = self._near(obstacle, start, points)
+        if index.size == 0:
+            return index, None, None
         hit, closest, normal = obstacle.sweep(start[index], points[index])
         rest = index[~hit]
         if rest.size:

@@ -117,11 +117,13 @@ class Model:
             self.contacts.apply(state.x, state.v, dt, state.t)
 
     def energies(self, x: np.ndarray, v: np.ndarray) -> dict[str, float]:
-        """Kinetic, gravitational, elastic and curvature energy [J] (zero for unused terms)."""
+        """The surface's kinetic, gravitational, elastic and curvature energy [J] (zero for unused
+        terms), and "bodies": 0 here (the world's bodies are not a function of x and v; a run
+        adds their energy, see :func:`~sim3d.simulate.simulate`)."""
         x, v = as_vector_field(x), as_vector_field(v)
         springs = self.springs.measure(x)
         energies = {"kinetic": 0.5 * float(np.sum(self.surface.mass[..., None] * v * v)),
-                    "gravitational": 0.0, "elastic": 0.0, "curvature": 0.0}
+                    "gravitational": 0.0, "elastic": 0.0, "curvature": 0.0, "bodies": 0.0}
         for term in self.terms:
             if term.energy_name:
                 energies[term.energy_name] = term.energy(x, v, springs)

@@ -64,10 +64,15 @@ class RigidWorld(Protocol):
     ``advance(dt)`` moves them over one step (called at the end of each step, before contact);
     ``reset()`` puts them back where they started; ``poses()`` is (n_obstacles, 3): each
     obstacle's body position and angle [m, m, rad] now; ``specs()``: the ``[[obstacles]]``
-    tables that describe them at the start, so that a saved run can be drawn again.
+    tables that describe them at the start, so that a saved run can be drawn again;
+    ``energy()``: the kinetic and gravitational energy of its free (dynamic) bodies [J];
+    ``driven``: whether the scene moves some of them (kinematic bodies), feeding energy in.
     """
 
     obstacles: list
+    driven: bool
+
+    def energy(self) -> float: ...
 
     def advance(self, dt: float) -> None: ...
 

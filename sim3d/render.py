@@ -18,7 +18,7 @@ from .atomic import atomic_path  # noqa: E402
 from .obstacles import HalfPlane  # noqa: E402
 from .render2d import BodyDrawing, Frame2D  # noqa: E402
 from .render3d import Frame3D, obstacle_meshes  # noqa: E402
-from .simulate import OBSTACLE_CLASSES, build_obstacle  # noqa: E402
+from .simulate import build_obstacle  # noqa: E402
 from .trajectory import Trajectory  # noqa: E402
 
 __all__ = ["save_gif", "save_png"]
@@ -49,8 +49,8 @@ def _limits(trajectory: Trajectory, obstacles, bodies, margin=0.08):
 def _frames(trajectory: Trajectory, axes):
     """One frame per axes, drawing the run's surface and obstacles on shared limits."""
     scene = trajectory.scene
-    obstacles = [build_obstacle(o) for o in scene.obstacles if o["shape"] in OBSTACLE_CLASSES]
-    rigid = [o for o in scene.obstacles if o["shape"] not in OBSTACLE_CLASSES]
+    obstacles = [build_obstacle(o) for o in scene.fixed_solids()]
+    rigid = scene.rigid_bodies()
     bodies = [BodyDrawing(spec, pose) for spec, pose in zip(rigid, trajectory.poses[0])] if rigid else []
     limits = _limits(trajectory, obstacles, bodies)
     if scene.dim == 3:

@@ -167,6 +167,14 @@ class Scene:
         """Steps between saved samples."""
         return max(1, round(self.sample_every / self.dt))
 
+    def rigid_bodies(self) -> list[dict]:
+        """The obstacle tables that are rigid bodies (2D pymunk shapes), in order."""
+        return [o for o in self.obstacles if self.dim == 2 and o["shape"] in RIGID_SHAPES]
+
+    def fixed_solids(self) -> list[dict]:
+        """The obstacle tables of solids that never move (the half-plane, 3D solids), in order."""
+        return [o for o in self.obstacles if not (self.dim == 2 and o["shape"] in RIGID_SHAPES)]
+
     def point_masks(self) -> tuple[np.ndarray, np.ndarray]:
         """(present, fixed): boolean (rows, cols) arrays of the points that exist and are fixed."""
         present = np.ones((self.rows, self.cols), bool)

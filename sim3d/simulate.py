@@ -49,11 +49,11 @@ def build_obstacle(spec: dict):
 
 def build_world(scene: Scene):
     """The scene's rigid bodies as a :class:`~sim3d.obstacles.RigidWorld`, or None if it has none."""
-    rigid = [o["shape"] for o in scene.obstacles if o["shape"] not in OBSTACLE_CLASSES]
+    rigid = scene.rigid_bodies()
     if not rigid:
         return None
     if scene.dim not in WORLD_BUILDERS:
-        raise SceneError(f"{scene.source}: {rigid[0]} obstacles are pymunk bodies: import sim2d to build them")
+        raise SceneError(f"{scene.source}: {rigid[0]['shape']} obstacles are pymunk bodies: import sim2d to build them")
     return WORLD_BUILDERS[scene.dim](scene)
 
 
@@ -68,7 +68,7 @@ def build_model(scene: Scene, world=None) -> Model:
     wind = None
     if any(scene.wind) and scene.wind_drag > 0:
         wind = Wind(scene.wind, present, gust=scene.wind_gust, period=scene.wind_period, drag=scene.wind_drag)
-    fixed_solids = [build_obstacle(o) for o in scene.obstacles if o["shape"] in OBSTACLE_CLASSES]
+    fixed_solids = [build_obstacle(o) for o in scene.fixed_solids()]
     return Model(surface, km=scene.km, kc=scene.kc, damping=scene.damping, gravity=scene.gravity, wind=wind,
                  obstacles=fixed_solids, world=world if world is not None else build_world(scene))
 
@@ -106,35 +106,39 @@ def simulate(scene: Scene, model: Model | None = None) -> Trajectory:
 
 
 def _sample(model: Model, state: State):
-    poses = model.world.poses() if model.world is not None else None
-    return (state.t, np.ascontiguousarray(state.x), np.ascontiguousarray(state.v),
-            model.energies(state.x, state.v), poses)
+    energies, poses = model.energies(state.x, state.v), None
+    if model.world is not None:
+        energies["bodies"], poses = model.world.energy(), model.world.poses()
+    return state.t, np.ascontiguousarray(state.x), np.ascontiguousarray(state.v), energies, poses
 
 
 def _with_world(scene: Scene, world) -> Scene:
     """The scene with its rigid bodies as the world has them (a user's own shapes included)."""
-    solids = [o for o in scene.obstacles if o["shape"] in OBSTACLE_CLASSES]
-    return scene.replace(obstacles=solids + world.specs())
+    return scene.replace(obstacles=scene.fixed_solids() + world.specs())
 
 
 class _Guard:
     """Stops a run that diverges: non-finite values, a spring stretched :data:`MAX_STRETCH`
-    fold, or — unless wind or moving bodies feed energy in — a total energy grown by
+    fold, or — unless wind or kinematic bodies feed energy in — a total energy grown by
     :data:`ENERGY_GROWTH` times the system's energy scale."""
 
     def __init__(self, model: Model, scene: Scene):
         self.model, self.scene = model, scene
         self.start = sum(model.energies(model.surface.positions, np.zeros_like(model.surface.positions)).values())
+        self.start += model.world.energy() if model.world is not None else 0.0
         self.scale = model.energy_scale()
-        # wind, a kinematic body and a falling dynamic one all feed the surface energy
-        self.energy_can_grow = any(term.name == "wind" for term in model.terms) or model.world is not None
+        # wind and bodies that the scene moves feed energy in
+        self.energy_can_grow = (any(term.name == "wind" for term in model.terms)
+                                or (model.world is not None and model.world.driven))
 
     def check(self, state: State, step: int, energies: dict | None = None) -> None:
         if not (np.isfinite(state.x).all() and np.isfinite(state.v).all()):
             problem = "positions or velocities are no longer finite"
         else:
             stretch = self.model.max_stretch(state.x)
-            energies = energies or self.model.energies(state.x, state.v)
+            if energies is None:
+                energies = self.model.energies(state.x, state.v)
+                energies["bodies"] = self.model.world.energy() if self.model.world is not None else 0.0
             growth = 0.0 if self.energy_can_grow else (sum(energies.values()) - self.start) / self.scale
             if stretch <= MAX_STRETCH and growth <= ENERGY_GROWTH:
                 return

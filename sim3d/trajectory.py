@@ -1,8 +1,8 @@
 """A simulated run: sampled times, positions, velocities and energies, and its scene.
 
 Saved as ``.npz`` (atomically) with the arrays ``t`` (T,), ``x`` and ``v`` (T, rows, cols, dim),
-``energy_<kind>`` (T,) for kinetic, gravitational, elastic, curvature and total (of the
-surface), ``poses`` (T, bodies, 3) if rigid bodies move (each body's x, y and angle), and
+``energy_<kind>`` (T,) for kinetic, gravitational, elastic, curvature, bodies and total,
+``poses`` (T, bodies, 3) if rigid bodies move (each body's x, y and angle), and
 ``scene``, the scene as TOML text, so that a saved run says what produced it.
 """
 
@@ -16,13 +16,15 @@ from .scene import Scene, parse_scene
 
 __all__ = ["ENERGY_KINDS", "Trajectory", "load_trajectory"]
 
-ENERGY_KINDS = ("kinetic", "gravitational", "elastic", "curvature")
+#: The surface's kinetic, gravitational, elastic and curvature energy, and the rigid bodies'
+#: (kinetic and gravitational, of dynamic ones; 0 without).
+ENERGY_KINDS = ("kinetic", "gravitational", "elastic", "curvature", "bodies")
 
 
 @dataclass(eq=False)
 class Trajectory:
     """t: times [s] (T,); x: positions [m] and v: velocities [m/s], (T, rows, cols, dim);
-    energy: kind -> (T,) [J] for each of :data:`ENERGY_KINDS` and "total" (the surface's);
+    energy: kind -> (T,) [J] for each of :data:`ENERGY_KINDS` and "total";
     poses: (T, bodies, 3) [m, m, rad], the pose of each rigid body of the scene's world, in the
     order of its rigid obstacles, or None."""
 

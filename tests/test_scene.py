@@ -7,7 +7,7 @@ import sim2d
 import sim2d.__main__
 import sim3d.__main__
 from sim3d.errors import SceneError
-from sim3d.scene import KEYS, OBSTACLE_SHAPES, load_scene, parse_scene, parse_value
+from sim3d.scene import KEYS, OBSTACLE_SHAPES, load_scene, obstacle_keys, parse_scene, parse_value
 
 
 def test_defaults_of_a_minimal_scene():
@@ -174,7 +174,7 @@ def test_wind_in_a_2d_scene_is_refused():
 
 
 def test_a_3d_solid_in_a_2d_scene_is_refused():
-    with pytest.raises(SceneError, match="'sphere' is not a 2D obstacle"):
+    with pytest.raises(SceneError, match="'sphere' is a 3D obstacle, not a 2D one"):
         parse_scene({"rows": 3, "cols": 3, "obstacles": [{"shape": "sphere", "center": [0, 0], "radius": 1}]})
 
 
@@ -183,7 +183,8 @@ def test_the_readme_documents_every_scene_key():
     readme = (Path(__file__).parents[1] / "README.md").read_text()
     for key in KEYS:
         assert f"| `{key}` |" in readme, key
-    for shape, (_, keys) in OBSTACLE_SHAPES.items():
-        assert f"| `{shape}` |" in readme, shape
-        for key in keys:
-            assert f"`{key}`" in readme, (shape, key)
+    for dim, shapes in OBSTACLE_SHAPES.items():
+        for shape in shapes:
+            assert f"| `{shape}` |" in readme, shape
+            for key in obstacle_keys(dim, shape):
+                assert f"`{key}`" in readme, (shape, key)
