@@ -113,19 +113,25 @@ class _Geometry:
                 closest[inside] = q[inside] - depth[:, None] * self.normals[deepest]
         return distance - self.radius, closest + self.radius * normal, normal
 
-    def first_entry(self, s: np.ndarray, e: np.ndarray):
+    def first_entry(self, s: np.ndarray, e: np.ndarray, skin: float = 0.0):
         """Where the paths s -> e (m, 2) first enter the grown polygon from outside: the path
-        fraction t (m,) (inf: no entry) and the outward normal there (m, 2)."""
+        fraction t (m,) (inf: no entry) and the outward normal there (m, 2).
+
+        A straight part of the boundary is met by a path that moves towards it and ends less
+        than ``skin`` above it (a point resting there is left at ``skin``), from a start at
+        most ``skin / 2`` behind it: on a wall of radius 0, a point that starts exactly on it
+        (to round-off) has no side, and its motion decides."""
         d = e - s
         best = np.full(len(s), np.inf)
         normal = np.zeros_like(s)
         for a, b, n in self._walls():
-            f = b - a
-            denominator = _cross(d, f)
+            before, after = (s - a) @ n, (e - a) @ n            # heights above the wall's line
+            crossing = (before >= -0.5 * skin) & (after < skin) & (after < before)
             with np.errstate(divide="ignore", invalid="ignore"):
-                t = _cross(a - s, f) / denominator
-                u = _cross(a - s, d) / denominator
-            entering = (d @ n < 0) & (t >= 0) & (t <= 1) & (u >= 0) & (u <= 1) & (t < best)
+                t = np.clip(np.maximum(before, 0.0) / (before - after), 0.0, 1.0)
+            f = b - a
+            u = ((s + t[:, None] * d - a) @ f) / (f @ f)
+            entering = crossing & (u >= 0) & (u <= 1) & (t < best)
             best[entering], normal[entering] = t[entering], n
         if self.radius > 0:
             for c in self.vertices:
@@ -251,7 +257,7 @@ class ShapeObstacle:
         that line is outside it; the point is left :data:`SKIN` further out."""
         (p0, r0), (p1, r1) = self._start_pose, self._end_pose
         s, e = (start - p0) @ r0, (end - p1) @ r1
-        t, normal = self.geometry.first_entry(s, e)
+        t, normal = self.geometry.first_entry(s, e, self.skin)
         hit = np.isfinite(t)
         if hit.any():
             hit[hit] = self.geometry.query(s[hit])[0] >= 0    # a path that starts inside is pushed out

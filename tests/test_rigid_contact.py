@@ -1,0 +1,260 @@
+"""Contact with pymunk bodies (paper section 4.2): static, kinematic and dynamic, in 2D.
+
+No point ends a step inside a solid, the velocity into it is removed, no energy is injected,
+friction obeys Coulomb's law on both sides of tan(angle), fast points do not tunnel through
+thin walls, moving bodies push, and dynamic bodies take the reaction (momentum conserved).
+"""
+
+import math
+
+import numpy as np
+import pymunk
+import pytest
+
+import sim2d
+from sim3d.integrators import make_integrator
+from sim3d.scene import parse_scene
+from sim3d.simulate import MAX_STRETCH
+
+
+def _scene(**values):
+    base = dict(rows=2, cols=8, spacing=0.05, mass=0.01, km=300.0, kc=0.0, damping=0.0, dt=0.0005,
+                duration=1.0, gravity=[0.0, -9.81])
+    return parse_scene({**base, **values}, "<test>")
+
+
+def _steps(scene, steps, space=None, v0=None):
+    """Yield (model, state) after each of ``steps`` steps of ``scene``."""
+    model = sim2d.build_model(scene, space)
+    state = model.initial_state()
+    if v0 is not None:
+        state.v[...] = v0
+    integrator = make_integrator(scene.integrator, model)
+    for _ in range(steps):
+        integrator.step(state, scene.dt)
+        yield model, state
+
+
+def _deepest(model, state) -> float:
+    """The largest depth [m] of a point inside any obstacle (0 if none is inside)."""
+    points = state.x.reshape(-1, 2)
+    return max(0.0, *(-o.query(points)[0].min() for o in model.contacts.obstacles))
+
+
+def _total_energy(model, state) -> float:
+    e = model.energies(state.x, state.v)
+    return sum(e.values()) + model.world.energy()
+
+
+BOX = {"shape": "box", "center": [0.2, -0.25], "size": [1.0, 0.4]}
+
+
+@pytest.mark.parametrize("integrator", ["semi-implicit-euler", "velocity-verlet"])
+def test_a_cloth_dropped_on_a_box_never_ends_a_step_inside_and_gains_no_energy(integrator):
+    scene = _scene(origin=[0.0, 0.1], obstacles=[BOX], integrator=integrator)
+    energies, deepest = [], 0.0
+    for model, state in _steps(scene, 2000):
+        energies.append(_total_energy(model, state))
+        deepest = max(deepest, _deepest(model, state))
+    start = _total_energy(model, model.initial_state())
+    assert deepest < 1e-12
+    assert max(energies) <= start + 1e-9 * abs(start), "contact removes energy, never adds it"
+    assert energies[-1] < start - 0.01 * abs(start), "the landing was inelastic"
+    assert abs(state.x[..., 1].min() - (-0.05)) < 0.01, "it landed on the top face, at y = -0.05"
+
+
+def test_a_cloth_resting_on_a_box_settles_without_jitter():
+    """(With friction: on a frictionless top, the sideways drift the landing leaves never stops.)"""
+    scene = _scene(origin=[0.0, 0.1], obstacles=[dict(BOX, friction=0.5)], damping=0.02, duration=4.0)
+    history = [(state.x.copy(), model.energies(state.x, state.v)["kinetic"]) for model, state in _steps(scene, 8000)]
+    last = np.array([x for x, _ in history[-1000:]])
+    lying = last[-1][..., 1] < -0.05 + 1e-6
+    assert lying.sum() == scene.cols, "the lower row lies on the top face"
+    assert np.ptp(last[:, lying], axis=0).max() < 1e-12, "and does not move at all in the last 0.5 s"
+    kinetic = np.array([k for _, k in history])
+    assert kinetic[-1] < 1e-6 * kinetic.max() and kinetic[-1] < kinetic[-1001], "the rest of it dies down"
+
+
+def _incline(angle_deg, friction, shape="segment"):
+    """A chain of points lying on a plank tilted by angle, and the direction down the slope.
+
+    The chain is the lower row of a 2-row grid whose upper row is absent: every point touches
+    the plank, so what is tested is Coulomb's law, not the bouncing of an elastic strip (which
+    can slip in its transient even where a rigid block would stick)."""
+    a = math.radians(angle_deg)
+    down_slope = [math.cos(a), -math.sin(a)]
+    up = [math.sin(a), math.cos(a)]
+    if shape == "segment":
+        plank = {"shape": "segment", "start": [-1.0 * down_slope[0], -1.0 * down_slope[1]],
+                 "end": [3.0 * down_slope[0], 3.0 * down_slope[1]], "friction": friction}
+    else:
+        plank = {"shape": "box", "center": [1.0 * down_slope[0] - 0.05 * up[0], 1.0 * down_slope[1] - 0.05 * up[1]],
+                 "size": [4.0, 0.1], "angle": -angle_deg, "friction": friction}
+    # row 0 on top, row 1 on the plank: row_dir points down the normal
+    origin = [0.05 * up[0], 0.05 * up[1]]
+    return _scene(origin=origin, row_dir=[-up[0], -up[1]], col_dir=down_slope, km=3000.0, dt=0.0002,
+                  absent=[[0, j] for j in range(8)], obstacles=[plank], duration=0.5), np.array(down_slope)
+
+
+@pytest.mark.parametrize("shape", ["segment", "box"])
+@pytest.mark.parametrize("angle, friction", [(20.0, 0.30), (20.0, 0.45)])
+def test_a_chain_on_an_incline_sticks_below_tan_angle_and_slides_at_g_sin_minus_mu_cos_above(angle, friction, shape):
+    scene, down_slope = _incline(angle, friction, shape)
+    present = scene.point_masks()[0]
+    start = None
+    for _, state in _steps(scene, 2500):
+        start = state.x[present].copy() if start is None else start
+    travelled = (state.x[present] - start) @ down_slope
+    speed = state.v[present] @ down_slope
+    if friction > math.tan(math.radians(angle)):           # tan(20 deg) = 0.364
+        assert np.abs(travelled).max() < 1e-12 and np.abs(speed).max() < 1e-12, "it sticks"
+    else:
+        a = math.radians(angle)
+        expected = 9.81 * (math.sin(a) - friction * math.cos(a)) * 2500 * scene.dt
+        np.testing.assert_allclose(speed, expected, rtol=1e-9, err_msg="it slides at g (sin - mu cos)")
+
+
+def test_a_fast_cloth_does_not_tunnel_through_a_thin_segment():
+    """At 40 m/s and dt = 0.005 s a point moves 0.2 m a step, four grid spacings: a segment of
+    radius 0 has no inside, so only the swept test along each point's motion can stop it."""
+    wall = {"shape": "segment", "start": [-1.0, 0.0], "end": [2.0, 0.0]}
+    scene = _scene(origin=[0.0, 0.5], obstacles=[wall], gravity=[0.0, 0.0], dt=0.005, duration=0.2, km=20.0)
+    crossed, landed = 0, 0
+    for model, state in _steps(scene, 40, v0=np.array([0.0, -40.0])):
+        crossed += int((state.x[..., 1] < 0).sum())
+        on_wall = state.x[..., 1] < 1e-6
+        landed = max(landed, int(on_wall.sum()))
+        assert np.all(state.v[..., 1][on_wall] >= -1e-9), "no velocity into the wall"
+    assert crossed == 0
+    assert landed >= scene.cols, "the whole lower row was stopped on the wall"
+
+
+def test_a_fast_point_is_caught_by_a_thin_vertical_wall():
+    wall = {"shape": "segment", "start": [0.3, -1.0], "end": [0.3, 1.0]}
+    scene = _scene(rows=2, cols=2, origin=[0.0, 0.05], obstacles=[wall], gravity=[0.0, 0.0], dt=0.01,
+                   duration=0.1)
+    for _, state in _steps(scene, 10, v0=np.array([100.0, 0.0])):
+        assert state.x[..., 0].max() <= 0.3 + 1e-9
+
+
+def test_a_point_starting_inside_a_solid_is_pushed_out_in_the_first_step_without_blowing_up():
+    """Half the strip starts inside a ball. The first step puts those points on its surface,
+    which stretches springs (energy the run did not start with, as the CLI warns). From then
+    on, contact adds none: the total energy rises above what it was after that first step
+    only by the integrator's own error, which halves with dt (semi-implicit Euler is first
+    order), while no point is ever inside."""
+    ball = {"shape": "circle", "center": [0.175, 0.0], "radius": 0.1}
+    excess = []
+    for dt in (5e-4, 2.5e-4, 1.25e-4):
+        scene = _scene(origin=[0.0, 0.05], obstacles=[ball], duration=0.2, dt=dt)
+        steps = _steps(scene, round(0.2 / dt))
+        model, state = next(steps)
+        assert _deepest(model, state) < 1e-12
+        after_push = highest = _total_energy(model, state)
+        for model, state in steps:
+            assert _deepest(model, state) < 1e-12
+            highest = max(highest, _total_energy(model, state))
+        excess.append((highest - after_push) / after_push)
+        assert np.isfinite(state.x).all() and model.max_stretch(state.x) < MAX_STRETCH   # the guard's bound
+    assert excess[1] < 0.6 * excess[0] and excess[2] < 0.6 * excess[1], excess
+
+
+def _moving_into(obstacle, state) -> float:
+    """The largest speed [m/s] at which a point touching ``obstacle`` (left at its skin by the
+    contact) moves into it, relative to its surface there (0 if none does). A point up to half
+    a skin further out may not have been touched this step: it can approach at up to
+    ``skin / (2 dt)``, a few 1e-7 m/s here."""
+    distance, closest, normal = obstacle.query(state.x.reshape(-1, 2))
+    on = distance < 1.5 * obstacle.skin
+    relative = state.v.reshape(-1, 2)[on] - obstacle.velocity(closest[on])
+    return max(0.0, *(-np.einsum("ij,ij->i", relative, normal[on]))) if on.any() else 0.0
+
+
+def test_a_sweeping_kinematic_bar_pushes_the_cloth_ahead_of_it():
+    """The bar moves at 1 m/s: the points it meets leave at least as fast (the contact uses the
+    body's velocity, not only its position), and none is ever inside it."""
+    bar = {"shape": "box", "center": [-0.2, 0.0], "size": [0.1, 0.6], "body": "kinematic", "velocity": [1.0, 0.0]}
+    scene = _scene(origin=[0.0, 0.05], obstacles=[bar], gravity=[0.0, 0.0], km=100.0, duration=0.6)
+    touched = 0
+    for model, state in _steps(scene, 1200):
+        (obstacle,) = model.world.obstacles
+        assert _deepest(model, state) < 1e-12
+        assert _moving_into(obstacle, state) < 1e-6
+        touched += int((obstacle.query(state.x.reshape(-1, 2))[0] < 1e-6).sum())
+    assert obstacle.body.position.x == pytest.approx(-0.2 + 0.6, abs=1e-9)
+    assert touched > 100
+    assert state.x[..., 0].min() > obstacle.body.position.x + 0.05 - 1e-6, "all of the cloth is ahead of it"
+
+
+def test_a_rotating_paddle_gives_touched_points_its_surface_velocity():
+    paddle = {"shape": "box", "center": [0.25, 0.0], "size": [0.5, 0.04], "body": "kinematic", "pivot": [0.0, 0.0],
+              "angular_velocity": 90.0}
+    scene = _scene(rows=2, cols=2, spacing=0.05, origin=[0.3, 0.1], obstacles=[paddle], gravity=[0.0, 0.0],
+                   km=10.0, duration=0.3)
+    touched = 0
+    for model, state in _steps(scene, 600):
+        (obstacle,) = model.world.obstacles
+        assert _deepest(model, state) < 1e-12
+        assert _moving_into(obstacle, state) < 1e-6
+        touched += int((obstacle.query(state.x.reshape(-1, 2))[0] < 1e-6).sum())
+    assert touched > 10
+
+
+def _net_catch(**changes):
+    return sim2d.load_scene("net-catch").replace(**changes)
+
+
+def test_a_dropped_ball_sags_the_net_and_is_caught():
+    run = sim2d.simulate(_net_catch())
+    ball = run.poses[:, 0, :2]
+    radius = run.scene.obstacles[0]["radius"]
+    net_line = run.x[0][..., 1].max()
+    after = run.t >= 1.0
+    assert ball[:, 1].min() < net_line - 0.1, "the net sagged under the ball"
+    assert ball[after, 1].max() < net_line + radius, "it never bounced out"
+    lowest_net = run.x[:, ..., 1].min()
+    assert ball[:, 1].min() - radius > lowest_net - 1e-6, "it stayed on top of the net"
+    corners = run.x[0][0, [0, -1], 0]
+    assert np.all((ball[:, 0] > corners[0]) & (ball[:, 0] < corners[1])), "between the held corners"
+    assert (run.energy["total"][1:] <= run.energy["total"][0] + 1e-9).all(), "the catch injects no energy"
+
+
+def test_no_net_point_is_ever_inside_the_dynamic_ball():
+    for model, state in _steps(_net_catch(duration=1.0), 2000):
+        assert _deepest(model, state) < 1e-12
+
+
+@pytest.mark.parametrize("gravity", [[0.0, 0.0], [0.0, -9.81]])
+def test_net_and_ball_conserve_momentum_along_free_directions_when_nothing_is_fixed(gravity):
+    """Every contact impulse on the net goes back, opposite, to the ball: along a direction that
+    gravity does not act in, the total momentum stays what it was (to round-off)."""
+    scene = _net_catch(fixed=[], damping=0.0, gravity=gravity, duration=1.0)
+    ball = dict(scene.obstacles[0], velocity=[1.5, -3.0])
+    scene = scene.replace(obstacles=[ball])
+    momentum = []
+    for model, state in _steps(scene, 2000):
+        body = model.world.obstacles[0].body
+        net = np.einsum("ij,ijk->k", model.surface.mass, state.v)
+        momentum.append(net + body.mass * np.array(tuple(body.velocity)))
+    momentum = np.array(momentum)
+    free = [0, 1] if not any(gravity) else [0]
+    p0 = scene.obstacles[0]["mass"] * np.array(ball["velocity"])
+    np.testing.assert_allclose(momentum[:, free], np.broadcast_to(p0[free], (len(momentum), len(free))),
+                               rtol=0, atol=1e-12 * np.abs(p0).max())
+    assert np.abs(state.v).max() > 0.1, "the ball did hit the net"
+
+
+def test_a_users_own_space_is_used_and_its_shapes_are_drawn(tmp_path):
+    space = pymunk.Space()
+    space.gravity = (0.0, -9.81)
+    ramp = pymunk.Segment(space.static_body, (-0.5, -0.3), (1.0, -0.6), 0.02)
+    ramp.friction = 0.2
+    space.add(ramp)
+    run = sim2d.simulate(_scene(origin=[0.0, 0.0], duration=0.5), space=space)
+    assert [o["shape"] for o in run.scene.obstacles] == ["segment"]
+    assert run.scene.obstacles[0]["friction"] == 0.2
+    assert run.x[-1][..., 1].max() < -0.2, "it fell onto the ramp"
+    sim2d.save_png(run, tmp_path / "run.png", [0.0, 0.5])
+    run.save(tmp_path / "run.npz")
+    again = sim2d.load_trajectory(tmp_path / "run.npz")
+    np.testing.assert_array_equal(again.poses, run.poses)
