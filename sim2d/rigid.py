@@ -302,6 +302,7 @@ class PymunkWorld:
         self._dynamic = [b for b in self._moving if b.body_type == pymunk.Body.DYNAMIC]
         self.driven = any(b.body_type == pymunk.Body.KINEMATIC for b in self._moving)
         self._initial = [(b, tuple(b.position), b.angle, tuple(b.velocity), b.angular_velocity) for b in self._moving]
+        self._specs += [describe_shape(o) for o in self.obstacles[len(self._specs):]]
 
     def advance(self, dt: float) -> None:
         for obstacle in self.obstacles:
@@ -331,11 +332,12 @@ class PymunkWorld:
         return np.array([(*o.body.position, o.body.angle) for o in self.obstacles], float).reshape(-1, 3)
 
     def specs(self) -> list[dict]:
-        return self._specs + [describe_shape(o) for o in self.obstacles[len(self._specs):]]
+        return list(self._specs)
 
 
 def describe_shape(obstacle: ShapeObstacle) -> dict:
-    """The ``[[obstacles]]`` table of a shape where it is now (for drawing a user's space)."""
+    """The ``[[obstacles]]`` table of a shape where it is now, moving as it is now (for a
+    user's space, described before the run)."""
     position, rotation = obstacle._end_pose
     world = obstacle.geometry.vertices @ rotation.T + position
     radius, body = obstacle.geometry.radius, obstacle.body
@@ -347,8 +349,9 @@ def describe_shape(obstacle: ShapeObstacle) -> dict:
         spec = {"shape": "poly", "vertices": world.tolist(), "radius": radius}
     spec.update(friction=obstacle.friction, body=obstacle.kind)
     if obstacle.kind != "static":
-        spec.update(velocity=list(tuple(body.velocity)), angular_velocity=math.degrees(body.angular_velocity),
-                    pivot=list(tuple(body.position)))
+        spec.update(velocity=list(tuple(body.velocity)), angular_velocity=math.degrees(body.angular_velocity))
+    if obstacle.kind == "kinematic":
+        spec["pivot"] = list(tuple(body.position))
     if obstacle.kind == "dynamic":
         spec["mass"] = float(body.mass)
     return spec
