@@ -209,33 +209,34 @@ class ShapeObstacle:
 
     def settle(self) -> None:
         """Take the body's pose now as both the start and the end of a step (at rest)."""
-        self._start_center = None
+        self._start_box = None
         self.end_step()
         self.begin_step()
         self.end_step()
 
     def begin_step(self) -> None:
         """Remember the pose at the start of a step (for the swept test)."""
-        self._start_pose, self._start_center = self._end_pose, self._center
+        self._start_pose, self._start_box = self._end_pose, self._box
 
     def end_step(self) -> None:
         """Read the pose at the end of a step, after pymunk moved the body."""
         self._end_pose = self._pose()
         position, rotation = self._end_pose
-        self._center = position + rotation @ self.geometry.center
-        if self._start_center is None:
-            self._start_center = self._center
-        reach = self.geometry.extent + self.skin
-        self._bounds = (np.minimum(self._start_center, self._center) - reach,
-                        np.maximum(self._start_center, self._center) + reach)
+        corners = self.geometry.vertices @ rotation.T + position
+        reach = self.geometry.radius + self.skin
+        self._box = (corners.min(axis=0) - reach, corners.max(axis=0) + reach)
+        start = self._box if self._start_box is None else self._start_box
+        self._bounds = (np.minimum(start[0], self._box[0]), np.maximum(start[1], self._box[1]))
 
     def bounds(self):
-        """(low, high) (2,): a box around the shape at the start and the end of the step."""
+        """(low, high) (2,): the shape's bounding box, over its poses at the start and the end of
+        the step."""
         return self._bounds
 
     def contains(self, points: np.ndarray) -> np.ndarray:
-        """Strictly inside (n,), querying only the points near the shape."""
-        near = np.sum((points - self._center) ** 2, axis=1) < self.geometry.extent ** 2
+        """Strictly inside (n,), querying only the points in its bounding box."""
+        low, high = self._box
+        near = np.all((points > low) & (points < high), axis=1)
         inside = np.zeros(len(points), bool)
         if near.any():
             inside[near] = self.query(points[near])[0] < 0

@@ -12,12 +12,14 @@
   sticking point does not creep. Relative velocity is only ever removed, so contact with a
   resting solid never injects kinetic energy.
 
-Obstacles speak the :class:`~sim3d.obstacles.Obstacle` protocol, in any dimension. Three
-optional abilities are used when an obstacle has them (2D pymunk shapes have all three):
+Obstacles speak the :class:`~sim3d.obstacles.Obstacle` protocol, in any dimension. Four
+optional abilities are used when an obstacle has them (2D pymunk shapes have all four):
 
 - ``sweep(start, end)``: where a point's path over the step first enters the solid. A point
   that would cross a thin wall within one step is caught at the wall, not let through.
 - ``velocity(points)``: the solid's surface velocity there (a moving paddle pushes the cloth).
+- ``skin``: a distance [m] outside the surface where points are left, so that the next test
+  finds them unambiguously outside (and a point between two solids is settled in one pass).
 - ``rigid_body``: a body that takes the reaction of the contact impulses (two-way coupling).
   The normal impulses on all the points touching it are solved together with its mass
   (:func:`_coupled_normal_impulses`), so a light ball is not flung back by a heavy net: the
@@ -81,6 +83,8 @@ class Contacts:
         """
         points, velocities = planes(x).T, planes(v).T      # (n, dim) views: writes go through
         start = self._start(points, velocities, dt, t)
+        if start is not None:                               # each path's box, (dim, n), for every obstacle
+            self._path_low, self._path_high = np.minimum(start.T, points.T), np.maximum(start.T, points.T)
         candidates = None                                   # first pass: every free point
         for _ in range(MAX_PASSES):
             moved = []
@@ -113,13 +117,14 @@ class Contacts:
     def _touching(self, obstacle, points, start, candidates):
         """(indices, surface points, outward normals) of the points that end this step inside
         ``obstacle`` or whose path crossed into it."""
+        skin = getattr(obstacle, "skin", 0.0)
         if start is None or not hasattr(obstacle, "sweep"):
             index = self._inside(obstacle, points, candidates)
             if index.size == 0:
                 return index, None, None
             _, closest, normal = obstacle.query(points[index])
-            return index, closest, normal
-        index = self._near(obstacle, start, points)
+            return index, closest + skin * normal, normal
+        index = self._near(obstacle)
         if index.size == 0:
             return index, None, None
         hit, closest, normal = obstacle.sweep(start[index], points[index])
@@ -127,15 +132,19 @@ class Contacts:
         if rest.size:
             distance, pushed, pushed_normal = obstacle.query(points[rest])
             inside = distance < 0
-            rest = rest[inside]
-            closest, normal = np.concatenate([closest, pushed[inside]]), np.concatenate([normal, pushed_normal[inside]])
+            rest, pushed, pushed_normal = rest[inside], pushed[inside], pushed_normal[inside]
+            closest = np.concatenate([closest, pushed + skin * pushed_normal])
+            normal = np.concatenate([normal, pushed_normal])
         return np.concatenate([index[hit], rest]), closest, normal
 
-    def _near(self, obstacle, start, end) -> np.ndarray:
+    def _near(self, obstacle) -> np.ndarray:
         """Indices of the free points whose path's box meets the obstacle's box over the step."""
         low, high = obstacle.bounds()
-        meets = np.all((np.minimum(start, end) <= high) & (np.maximum(start, end) >= low), axis=1)
-        return np.flatnonzero(meets & self.free)
+        meets = self.free.copy()
+        for k in range(len(low)):
+            meets &= self._path_low[k] <= high[k]
+            meets &= self._path_high[k] >= low[k]
+        return np.flatnonzero(meets)
 
     def _inside(self, obstacle, points, candidates) -> np.ndarray:
         """Indices of the free points (or of ``candidates``) strictly inside ``obstacle``."""

@@ -147,3 +147,24 @@ def test_a_shape_that_cannot_be_touched_is_refused(make, problem):
     are checked before pymunk sees them; see test_rigid_scene.py.)"""
     with pytest.raises(SceneError, match=problem):
         ShapeObstacle(make(pymunk.Body(body_type=pymunk.Body.STATIC)), "shape 1")
+
+
+def test_the_bounding_box_holds_the_shape_at_the_start_and_the_end_of_a_turning_step():
+    """The contact pass looks only at the paths that meet this box: it must hold every point
+    of the shape, wherever the body was over the step."""
+    space = pymunk.Space()
+    paddle = pymunk.Body(body_type=pymunk.Body.KINEMATIC)
+    paddle.position, paddle.angular_velocity = (0.2, 0.1), 3.0
+    shape = pymunk.Poly(paddle, [(0, -0.05), (1.0, -0.05), (1.0, 0.05), (0, 0.05)], radius=0.02)
+    space.add(paddle, shape)
+    world = PymunkWorld(space)
+    (obstacle,) = world.obstacles
+    points = np.random.default_rng(6).uniform(-1.5, 1.5, (20000, 2))
+    before = obstacle.query(points)[0] <= 0
+    world.advance(0.2)                       # 0.6 rad
+    after = obstacle.query(points)[0] <= 0
+    low, high = obstacle.bounds()
+    inside_box = np.all((points >= low) & (points <= high), axis=1)
+    assert before.sum() > 100 and after.sum() > 100 and (before != after).sum() > 50
+    assert inside_box[before | after].all()
+    np.testing.assert_array_equal(obstacle.contains(points), obstacle.query(points)[0] < 0)

@@ -1,0 +1,83 @@
+"""What the pymunk obstacles cost: the contact pass against the force evaluation, per step.
+
+A 2 m x 2 m 2D cloth (n x n points) lies over five pymunk shapes, one of each kind: a circle,
+a box, a rounded convex poly, a thin segment (radius 0) and a kinematic paddle that turns. The
+cloth starts across them, so the first step pushes the points inside out, and then falls onto
+them: a contact-heavy load. After a few warm-up steps, each phase of the step is timed by
+wrapping the model's calls: forces (``Model.resultant``), moving the bodies
+(``world.advance``: a pymunk step) and contact (``Contacts.apply``: bounding-box cull, swept
+test, signed distances, impulses), with the points in contact counted.
+
+Run:  python figures/obstacle_cost.py              (64 and 256; about a minute)
+      python figures/obstacle_cost.py --sizes 32 64 128 --steps 50
+"""
+
+import argparse
+import sys
+import time
+
+import numpy as np
+
+import sim2d
+from sim3d.integrators import make_integrator
+from sim3d.profile import Timed
+from sim3d.scene import parse_scene
+
+OBSTACLES = [
+    {"shape": "circle", "center": [-0.5, -1.2], "radius": 0.3, "friction": 0.3},
+    {"shape": "box", "center": [0.5, -1.3], "size": [0.6, 0.3], "angle": 10.0},
+    {"shape": "poly", "vertices": [[-0.9, -2.0], [-0.3, -2.0], [-0.6, -1.6]], "radius": 0.05},
+    {"shape": "segment", "start": [-1.0, -2.2], "end": [3.0, -2.4], "friction": 0.2},
+    {"shape": "box", "center": [1.3, -1.6], "size": [0.6, 0.05], "body": "kinematic", "pivot": [1.0, -1.6],
+     "angular_velocity": 90.0},
+]
+
+
+def cloth(n: int):
+    """The n x n cloth of side 2 m and mass 1 kg over the five shapes, with dt a quarter of the
+    stable limit of its stiffest springs (which shrinks as the grid is refined)."""
+    spacing, mass, km = 2.0 / (n - 1), 1.0 / n**2, 50.0
+    dt = 0.25 * 2.0 / np.sqrt(12.0 * km / mass)
+    return parse_scene({
+        "name": f"obstacles-{n}", "rows": n, "cols": n, "spacing": spacing, "mass": mass, "km": km,
+        "damping": 0.01 * mass, "origin": [-1.0, -0.9], "dt": dt, "duration": 1.0, "obstacles": OBSTACLES},
+        f"<{n} x {n}>")
+
+
+def measure(n: int, steps: int, warmup: int = 5) -> dict:
+    scene = cloth(n)
+    model = sim2d.build_model(scene)
+    state = model.initial_state()
+    integrator = make_integrator(scene.integrator, model)
+    for _ in range(warmup):
+        integrator.step(state, scene.dt)
+    forces = model.resultant = Timed(model.resultant)
+    contact = model.contacts.apply = Timed(model.contacts.apply)
+    world = model.world.advance = Timed(model.world.advance)
+    touching = 0
+    start = time.perf_counter()
+    for _ in range(steps):
+        integrator.step(state, scene.dt)
+        points = state.x.reshape(-1, 2)
+        touching += sum(int((o.query(points)[0] < 2 * o.skin).sum()) for o in model.contacts.obstacles)
+    total = time.perf_counter() - start
+    return {"n": n, "forces": forces.total / steps, "contact": contact.total / steps, "world": world.total / steps,
+            "touching": touching / steps, "step": total / steps}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[64, 256], help="grid sizes n (n x n)")
+    parser.add_argument("--steps", type=int, default=100, help="steps timed at each size")
+    args = parser.parse_args(argv)
+    print("| grid | points touching | forces [ms] | contact [ms] | pymunk step [ms] | contact / forces |")
+    print("|---|---:|---:|---:|---:|---:|")
+    for n in args.sizes:
+        r = measure(n, args.steps)
+        print(f"| {n}x{n} | {r['touching']:,.0f} | {1e3 * r['forces']:.2f} | {1e3 * r['contact']:.2f} | "
+              f"{1e3 * r['world']:.3f} | {r['contact'] / r['forces']:.2f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

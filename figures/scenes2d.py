@@ -1,0 +1,83 @@
+"""The 2D scenes with pymunk bodies: a GIF and a PNG of each, and how deep points get inside.
+
+drape-ball, net-catch, stairs and paddle (``sim2d list``), each run with its shipped values:
+``<scene>.gif`` (the whole run, real time, small enough for the README) and ``<scene>.png``
+(four moments). For each scene it also prints, over every step of the run, the deepest any
+point was inside an obstacle when the step's motion was done (before the contact pass) and
+the deepest after it (what the run keeps). A wall of radius 0 has no inside: there, "before"
+is how far past it a point's motion took it within the step, which the swept test undid.
+
+Run:  python figures/scenes2d.py                  (about a minute)
+      python figures/scenes2d.py stairs --outdir /tmp
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import sim2d
+from sim3d.grid import planes
+
+SCENES = ("drape-ball", "net-catch", "stairs", "paddle")
+HERE = Path(__file__).resolve().parent
+
+
+class DepthMeter:
+    """Wraps a model's contact pass to measure how deep points are before and after it."""
+
+    def __init__(self, model):
+        self.contacts = model.contacts
+        self.before = self.after = 0.0
+        self._apply = self.contacts.apply
+        self.contacts.apply = self
+
+    def _deepest(self, start, points) -> float:
+        deepest = 0.0
+        for o in self.contacts.obstacles:
+            deepest = max(deepest, -o.query(points)[0].min())
+            if start is not None:        # past a thin wall: how far the end is behind where it entered
+                hit, placed, normal = o.sweep(start, points)
+                if hit.any():
+                    deepest = max(deepest, float(np.max(np.einsum("ij,ij->i", placed - points[hit], normal))) - o.skin)
+        return deepest
+
+    def __call__(self, x, v, dt, t=None):
+        points = planes(x).T.copy()
+        self.before = max(self.before, self._deepest(self.contacts._start(points, planes(v).T, dt, t), points))
+        self._apply(x, v, dt, t)
+        self.after = max(self.after, self._deepest(None, planes(x).T))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("scenes", nargs="*", default=SCENES, help="which scenes (default: all four)")
+    parser.add_argument("--outdir", type=Path, default=HERE, help="where to write (default: next to this script)")
+    parser.add_argument("--frames", type=int, default=60, help="most frames in each GIF")
+    args = parser.parse_args(argv)
+    try:
+        if not args.outdir.is_dir():
+            raise sim2d.SimulationError(f"--outdir {args.outdir} is not a directory")
+        print("| scene | steps | deepest before contact [m] | deepest after [m] |")
+        print("|---|---:|---:|---:|")
+        for name in args.scenes:
+            scene = sim2d.load_scene(name)
+            model = sim2d.build_model(scene)
+            meter = DepthMeter(model)
+            run = sim2d.simulate(scene, model)
+            end = run.t[-1]
+            times = [0.0, end / 4, end / 2, end]
+            sim2d.save_png(run, args.outdir / f"{name}.png", times, size=3.2, dpi=80)
+            sim2d.save_gif(run, args.outdir / f"{name}.gif", fps=15, max_frames=args.frames, size=4.0, dpi=70,
+                           colors=32)
+            print(f"| `{name}` | {scene.step_count} | {meter.before:.2g} | {meter.after:.2g} |")
+        print(f"\nwrote {', '.join(args.scenes)} (.png and .gif) in {args.outdir}")
+    except sim2d.SimulationError as error:
+        print(f"scenes2d: error: {error}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
