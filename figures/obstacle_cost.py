@@ -6,7 +6,9 @@ cloth starts across them, so the first step pushes the points inside out, and th
 them: a contact-heavy load. After a few warm-up steps, each phase of the step is timed by
 wrapping the model's calls: forces (``Model.resultant``), moving the bodies
 (``world.advance``: a pymunk step) and contact (``Contacts.apply``: bounding-box cull, swept
-test, signed distances, impulses), with the points in contact counted.
+test, signed distances, impulses), with the points in contact counted. For comparison, the
+last column is what one call of pymunk's own ``point_query`` per point per shape costs (the
+way the adapter does not work), timed once over the same points.
 
 Run:  python figures/obstacle_cost.py              (64 and 256; about a minute)
       python figures/obstacle_cost.py --sizes 32 64 128 --steps 50
@@ -61,8 +63,13 @@ def measure(n: int, steps: int, warmup: int = 5) -> dict:
         points = state.x.reshape(-1, 2)
         touching += sum(int((o.query(points)[0] < 2 * o.skin).sum()) for o in model.contacts.obstacles)
     total = time.perf_counter() - start
+    start = time.perf_counter()
+    for o in model.contacts.obstacles:
+        for p in points:
+            o.shape.point_query((p[0], p[1]))
+    naive = time.perf_counter() - start
     return {"n": n, "forces": forces.total / steps, "contact": contact.total / steps, "world": world.total / steps,
-            "touching": touching / steps, "step": total / steps}
+            "touching": touching / steps, "step": total / steps, "naive": naive}
 
 
 def main(argv=None) -> int:
@@ -70,12 +77,13 @@ def main(argv=None) -> int:
     parser.add_argument("--sizes", type=int, nargs="+", default=[64, 256], help="grid sizes n (n x n)")
     parser.add_argument("--steps", type=int, default=100, help="steps timed at each size")
     args = parser.parse_args(argv)
-    print("| grid | points touching | forces [ms] | contact [ms] | pymunk step [ms] | contact / forces |")
-    print("|---|---:|---:|---:|---:|---:|")
+    print("| grid | points touching | forces [ms] | contact [ms] | pymunk step [ms] | contact / forces "
+          "| point_query per point [ms] |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
     for n in args.sizes:
         r = measure(n, args.steps)
         print(f"| {n}x{n} | {r['touching']:,.0f} | {1e3 * r['forces']:.2f} | {1e3 * r['contact']:.2f} | "
-              f"{1e3 * r['world']:.3f} | {r['contact'] / r['forces']:.2f} |")
+              f"{1e3 * r['world']:.3f} | {r['contact'] / r['forces']:.2f} | {1e3 * r['naive']:,.0f} |")
     return 0
 
 

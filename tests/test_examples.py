@@ -64,3 +64,28 @@ def test_scene_cost_script_reports_each_size():
     assert [row.split("|")[1].strip() for row in rows] == ["8x8", "12x12"]
     shares = [float(cell.strip().rstrip("%")) for row in rows for cell in row.split("|")[5:8]]
     assert all(0 <= share <= 100 for share in shares)
+
+
+def test_the_readme_pymunk_example_runs_and_prints_what_it_says(capsys):
+    section = (ROOT / "README.md").read_text().split("## Python API", 1)[1].split("## Scene files", 1)[0]
+    code = [block for block in re.findall(r"```python\n(.*?)```", section, re.S) if "pymunk" in block][0]
+    exec(compile(code, "README.md", "exec"), {})
+    promised = re.search(r"# (\(\d+, \d+, \d+\))", code).group(1)
+    assert capsys.readouterr().out.splitlines()[0] == promised
+
+
+def test_scenes2d_script_draws_a_scene_and_reports_its_depths(tmp_path):
+    result = subprocess.run([sys.executable, str(ROOT / "figures" / "scenes2d.py"), "stairs", "--outdir", str(tmp_path),
+                             "--frames", "6"], capture_output=True, text=True, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    row = [line for line in result.stdout.splitlines() if line.startswith("| `stairs`")][0]
+    assert row.split("|")[4].strip() == "0", "no point left inside"
+    frames = iio.imread(tmp_path / "stairs.gif", index=None)
+    assert 2 <= frames.shape[0] <= 7 and abs(frames[0].astype(float) - frames[-1]).mean() > 1
+
+
+def test_obstacle_cost_script_prints_its_table():
+    result = subprocess.run([sys.executable, str(ROOT / "figures" / "obstacle_cost.py"), "--sizes", "16",
+                             "--steps", "3"], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert "| 16x16 |" in result.stdout

@@ -73,3 +73,20 @@ def test_paddle_pushes_the_net_and_never_holds_a_point_inside(runs):
     lifted = (bottom[..., 1] - bottom[0, :, 1]).max()
     assert lifted > 0.2, "the paddle flicked the net's lower edge up"
     assert run.poses[-1, 0, 2] == pytest.approx(np.radians(60.0 * run.scene.duration), rel=1e-9)
+
+
+BODY_RGB = {"static": (0xcc, 0xcc, 0xcc), "kinematic": (0xf4, 0xc2, 0x7a), "dynamic": (0xe8, 0x83, 0x6b)}
+
+
+@pytest.mark.parametrize("name", RIGID_SCENES)
+def test_the_cli_renders_each_scene_to_a_gif_with_its_bodies_drawn(name, tmp_path, capsys):
+    import imageio.v3 as iio
+    import sim2d.__main__
+    gif = tmp_path / f"{name}.gif"
+    assert sim2d.__main__.main(["run", name, "--duration", "0.3", "--gif", str(gif), "--quiet"]) == 0
+    frames = iio.imread(gif, index=None)
+    kind = sim2d.load_scene(name).rigid_bodies()[0]["body"]
+    if kind != "static":        # (static bodies share the grey of the other solids)
+        close = np.abs(frames[..., :3].astype(int) - BODY_RGB[kind]).max(axis=-1) < 12
+        assert close[0].sum() > 50 and close[-1].sum() > 50, "the body is drawn in every frame"
+    assert frames.shape[0] >= 3 and abs(frames[0].astype(float) - frames[-1]).mean() > 0.5, "things move"
