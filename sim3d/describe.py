@@ -27,7 +27,18 @@ def _wind(scene: Scene) -> str:
 
 
 def _obstacle(spec: dict) -> str:
-    return spec["shape"] + (f" (friction {spec['friction']:g})" if spec["friction"] else "")
+    """One obstacle in a few words: its shape, how its body moves (2D rigid bodies), its friction."""
+    details = []
+    body = spec.get("body", "static")
+    if body == "dynamic":
+        details.append(f"dynamic, {spec['mass']:g} kg")
+    elif body == "kinematic":
+        motion = [f"v = {_vector(spec['velocity'])} m/s"] if any(spec["velocity"]) else []
+        motion += [f"{spec['angular_velocity']:g} deg/s"] if spec["angular_velocity"] else []
+        details.append("kinematic" + (f", {', '.join(motion)}" if motion else ""))
+    if spec["friction"]:
+        details.append(f"friction {spec['friction']:g}")
+    return spec["shape"] + (f" ({'; '.join(details)})" if details else "")
 
 
 def describe(scene: Scene) -> str:

@@ -25,11 +25,14 @@ class Timed:
 
 
 def profiled(model) -> dict[str, Timed]:
-    """Put timers on ``model``'s force terms, spring measurement and contact pass; returns them."""
+    """Put timers on ``model``'s force terms, spring measurement, rigid bodies (a pymunk step)
+    and contact pass; returns them."""
     timers = {}
     for term in model.terms:
         term.add_force = timers[term.name] = Timed(term.add_force)
     model.springs.measure = timers["spring geometry"] = Timed(model.springs.measure)
+    if model.world is not None:
+        model.world.advance = timers["rigid bodies"] = Timed(model.world.advance)
     if model.contacts is not None:
         model.contacts.apply = timers["contact"] = Timed(model.contacts.apply)
     return timers
