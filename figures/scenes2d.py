@@ -8,7 +8,7 @@ the deepest after it (what the run keeps). A wall of radius 0 has no inside: the
 is how far past it a point's motion took it within the step, which the swept test undid.
 
 Run:  python figures/scenes2d.py                  (about a minute)
-      python figures/scenes2d.py stairs --outdir /tmp
+      python figures/scenes2d.py stairs --outdir /tmp --duration 1
 """
 
 import argparse
@@ -55,6 +55,7 @@ def main(argv=None) -> int:
     parser.add_argument("scenes", nargs="*", default=SCENES, help="which scenes (default: all four)")
     parser.add_argument("--outdir", type=Path, default=HERE, help="where to write (default: next to this script)")
     parser.add_argument("--frames", type=int, default=60, help="most frames in each GIF")
+    parser.add_argument("--duration", type=float, help="simulated time [s] (default: each scene's own)")
     args = parser.parse_args(argv)
     try:
         if not args.outdir.is_dir():
@@ -63,6 +64,7 @@ def main(argv=None) -> int:
         print("|---|---:|---:|---:|")
         for name in args.scenes:
             scene = sim2d.load_scene(name)
+            scene = scene.replace(duration=args.duration) if args.duration else scene
             model = sim2d.build_model(scene)
             meter = DepthMeter(model)
             run = sim2d.simulate(scene, model)

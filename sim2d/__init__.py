@@ -15,10 +15,10 @@ Your own space: every shape in it is an obstacle, and pymunk moves its bodies.
     >>> import pymunk
     >>> space = pymunk.Space()
     >>> space.gravity = (0.0, -9.81)
-    >>> space.add(pymunk.Segment(space.static_body, (-1.0, -0.5), (5.0, -0.5), 0.0))
+    >>> space.add(pymunk.Segment(space.static_body, (-1.0, -1.2), (2.0, -1.2), 0.0))
     >>> run = sim2d.simulate(sim2d.load_scene("hanging-cloth").replace(fixed=[], duration=0.5), space=space)
-    >>> bool(run.x[..., 1].min() > -0.5)
-    True
+    >>> round(float(run.x[-1][..., 1].min()), 6)     # it fell onto the thin wall, not through it
+    -1.2
 """
 
 from pathlib import Path

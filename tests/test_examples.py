@@ -76,7 +76,7 @@ def test_the_readme_pymunk_example_runs_and_prints_what_it_says(capsys):
 
 def test_scenes2d_script_draws_a_scene_and_reports_its_depths(tmp_path):
     result = subprocess.run([sys.executable, str(ROOT / "figures" / "scenes2d.py"), "stairs", "--outdir", str(tmp_path),
-                             "--frames", "6"], capture_output=True, text=True, cwd=tmp_path)
+                             "--frames", "6", "--duration", "0.8"], capture_output=True, text=True, cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     row = [line for line in result.stdout.splitlines() if line.startswith("| `stairs`")][0]
     assert row.split("|")[4].strip() == "0", "no point left inside"

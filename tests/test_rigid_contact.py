@@ -170,17 +170,24 @@ def _moving_into(obstacle, state) -> float:
     return max(0.0, *(-np.einsum("ij,ij->i", relative, normal[on]))) if on.any() else 0.0
 
 
+def _pushed_by_the_only_body(scene, steps):
+    """Run ``scene``, checking after every step that no point is inside its one moving body or
+    moving into it; returns the body's obstacle, the last state and how many point-steps touched."""
+    touched = 0
+    for model, state in _steps(scene, steps):
+        (obstacle,) = model.world.obstacles
+        assert _deepest(model, state) < 1e-12
+        assert _moving_into(obstacle, state) < 1e-6
+        touched += int((obstacle.query(state.x.reshape(-1, 2))[0] < 1e-6).sum())
+    return obstacle, state, touched
+
+
 def test_a_sweeping_kinematic_bar_pushes_the_cloth_ahead_of_it():
     """The bar moves at 1 m/s: the points it meets leave at least as fast (the contact uses the
     body's velocity, not only its position), and none is ever inside it."""
     bar = {"shape": "box", "center": [-0.2, 0.0], "size": [0.1, 0.6], "body": "kinematic", "velocity": [1.0, 0.0]}
     scene = _scene(origin=[0.0, 0.05], obstacles=[bar], gravity=[0.0, 0.0], km=100.0, duration=0.6)
-    touched = 0
-    for model, state in _steps(scene, 1200):
-        (obstacle,) = model.world.obstacles
-        assert _deepest(model, state) < 1e-12
-        assert _moving_into(obstacle, state) < 1e-6
-        touched += int((obstacle.query(state.x.reshape(-1, 2))[0] < 1e-6).sum())
+    obstacle, state, touched = _pushed_by_the_only_body(scene, 1200)
     assert obstacle.body.position.x == pytest.approx(-0.2 + 0.6, abs=1e-9)
     assert touched > 100
     assert state.x[..., 0].min() > obstacle.body.position.x + 0.05 - 1e-6, "all of the cloth is ahead of it"
@@ -191,12 +198,7 @@ def test_a_rotating_paddle_gives_touched_points_its_surface_velocity():
               "angular_velocity": 90.0}
     scene = _scene(rows=2, cols=2, spacing=0.05, origin=[0.3, 0.1], obstacles=[paddle], gravity=[0.0, 0.0],
                    km=10.0, duration=0.3)
-    touched = 0
-    for model, state in _steps(scene, 600):
-        (obstacle,) = model.world.obstacles
-        assert _deepest(model, state) < 1e-12
-        assert _moving_into(obstacle, state) < 1e-6
-        touched += int((obstacle.query(state.x.reshape(-1, 2))[0] < 1e-6).sum())
+    _, _, touched = _pushed_by_the_only_body(scene, 600)
     assert touched > 10
 
 
