@@ -38,7 +38,7 @@ class DepthMeter:
         for o in self.contacts.obstacles:
             deepest = max(deepest, -o.query(points)[0].min())
             if start is not None:        # past a thin wall: how far the end is behind where it entered
-                hit, placed, normal = o.sweep(start, points)
+                hit, placed, normal, _ = o.sweep(start, points)
                 if hit.any():
                     deepest = max(deepest, float(np.max(np.einsum("ij,ij->i", placed - points[hit], normal))) - o.skin)
         return deepest

@@ -113,20 +113,21 @@ class _Geometry:
                 closest[inside] = q[inside] - depth[:, None] * self.normals[deepest]
         return distance - self.radius, closest + self.radius * normal, normal
 
-    def first_entry(self, s: np.ndarray, e: np.ndarray, skin: float = 0.0):
+    def first_entry(self, s: np.ndarray, e: np.ndarray, skin: float = 0.0, settled: bool = False):
         """Where the paths s -> e (m, 2) first enter the grown polygon from outside: the path
         fraction t (m,) (inf: no entry) and the outward normal there (m, 2).
 
         A straight part of the boundary is met by a path that moves towards it and ends less
         than ``skin`` above it (a point resting there is left at ``skin``), from a start at
-        most ``skin / 2`` behind it: on a wall of radius 0, a point that starts exactly on it
-        (to round-off) has no side, and its motion decides."""
+        most ``skin / 2`` behind it (on a wall of radius 0, a point that starts exactly on it,
+        to round-off, has no side, and its motion decides), or, if ``settled``, from a start at
+        least ``skin / 2`` in front of it."""
         d = e - s
         best = np.full(len(s), np.inf)
         normal = np.zeros_like(s)
         for a, b, n in self._walls():
             before, after = (s - a) @ n, (e - a) @ n            # heights above the wall's line
-            crossing = (before >= -0.5 * skin) & (after < skin) & (after < before)
+            crossing = (before >= (0.5 if settled else -0.5) * skin) & (after < skin) & (after < before)
             with np.errstate(divide="ignore", invalid="ignore"):
                 t = np.clip(np.maximum(before, 0.0) / (before - after), 0.0, 1.0)
             f = b - a
@@ -200,6 +201,7 @@ class ShapeObstacle:
             raise SceneError(f"{name}: a shape of no size (radius 0 and no length) cannot be touched")
         self.friction = float(shape.friction)
         self.kind = _BODY_TYPES[self.body.body_type]
+        self.moves = self.kind != "static"
         self.rigid_body = _RigidBody2D(self.body) if self.kind == "dynamic" else None
         self.skin = SKIN * self.geometry.extent
         self.settle()
@@ -248,17 +250,21 @@ class ShapeObstacle:
         distance, closest, normal = self.geometry.query((points - position) @ rotation)
         return distance, closest @ rotation.T + position, normal @ rotation.T
 
-    def sweep(self, start: np.ndarray, end: np.ndarray):
+    def sweep(self, start: np.ndarray, end: np.ndarray, settled: bool = False):
         """For paths from ``start`` (at the start of the step) to ``end`` (m, 2): which enter the
-        shape during the step (m,); for those, where to put the point (h, 2) and the outward
-        normal at the entry (h, 2). The motion relative to the body is taken as straight in the
-        body's frame. The point goes to its end position brought back, along that normal, onto
-        the line that touches the shape at the entry: a point that crossed a thin wall lands
-        on it, and one sliding along the shape keeps its tangential motion. On a convex shape
-        that line is outside it; the point is left :data:`SKIN` further out."""
+        shape during the step (m,); for those, where to put the point (h, 2), the outward
+        normal at the entry (h, 2) and the fraction of the path where it entered (h,).
+
+        The motion relative to the body is taken as straight in the body's frame. The point
+        goes to its end position brought back, along that normal, onto the line that touches
+        the shape at the entry: a point that crossed a thin wall lands on it, and one sliding
+        along the shape keeps its tangential motion. On a convex shape that line is outside
+        it; the point is left :data:`SKIN` further out. A start within half a skin of a wall
+        of radius 0 is on neither side: its motion into the wall decides, unless ``settled``
+        (a later pass, whose start another pass may have put there), when it is not caught."""
         (p0, r0), (p1, r1) = self._start_pose, self._end_pose
         s, e = (start - p0) @ r0, (end - p1) @ r1
-        t, normal = self.geometry.first_entry(s, e, self.skin)
+        t, normal = self.geometry.first_entry(s, e, self.skin, settled)
         hit = np.isfinite(t)
         if hit.any():
             hit[hit] = self.geometry.query(s[hit])[0] >= 0    # a path that starts inside is pushed out
@@ -266,7 +272,7 @@ class ShapeObstacle:
         entry = s + t[:, None] * (e - s)
         depth = np.einsum("ij,ij->i", e - entry, normal)           # <= 0: how far past the tangent line
         placed = e - (depth - self.skin)[:, None] * normal
-        return hit, placed @ r1.T + p1, normal @ r1.T
+        return hit, placed @ r1.T + p1, normal @ r1.T, t
 
     def velocity(self, points: np.ndarray) -> np.ndarray:
         """The body's velocity at ``points`` (k, 2) [m/s]: ``v + w x (p - centre of gravity)``."""

@@ -12,14 +12,16 @@
   sticking point does not creep. Relative velocity is only ever removed, so contact with a
   resting solid never injects kinetic energy.
 
-Obstacles speak the :class:`~sim3d.obstacles.Obstacle` protocol, in any dimension. Four
-optional abilities are used when an obstacle has them (2D pymunk shapes have all four):
+Obstacles speak the :class:`~sim3d.obstacles.Obstacle` protocol, in any dimension. These
+optional abilities are used when an obstacle has them (2D pymunk shapes have them all):
 
-- ``sweep(start, end)``: where a point's path over the step first enters the solid. A point
-  that would cross a thin wall within one step is caught at the wall, not let through.
+- ``sweep(start, end, settled)``: where a point's path over the step first enters the solid.
+  A point that would cross a thin wall within one step is caught at the wall, not let
+  through. (``settled``: the path's start is not ambiguous, see :mod:`sim2d.rigid`.)
 - ``velocity(points)``: the solid's surface velocity there (a moving paddle pushes the cloth).
 - ``skin``: a distance [m] outside the surface where points are left, so that the next test
   finds them unambiguously outside (and a point between two solids is settled in one pass).
+- ``moves``: true for a body that moves (then the fixed solids have the last word).
 - ``rigid_body``: a body that takes the reaction of the contact impulses (two-way coupling).
   The normal impulses on all the points touching it are solved together with its mass
   (:func:`_coupled_normal_impulses`), so a light ball is not flung back by a heavy net: the
@@ -63,6 +65,9 @@ class Contacts:
         self.free = ~surface.held.reshape(-1)
         self.mass = surface.mass.reshape(-1)
         self._sweeps = any(hasattr(o, "sweep") for o in self.obstacles)
+        # later passes end with the solids that do not move: squeezed between a body and a
+        # fixed wall, a point is left on the wall's side
+        self._settling_order = sorted(self.obstacles, key=lambda o: not getattr(o, "moves", False))
         self._previous = self._previous_t = None
 
     def reset(self, x: np.ndarray, t: float = 0.0) -> None:
@@ -76,29 +81,51 @@ class Contacts:
         x, v: positions and velocities (vector fields, (rows, cols, dim)), changed in place;
         dt: the step [s]; t: the time at its end [s], which tells whether the positions
         remembered by the last call are this step's start (else they are taken as ``x - v dt``).
-        A point pushed out of one obstacle into another (a corner between two solids) is
-        handled by further passes over the points moved, up to :data:`MAX_PASSES`: exact where
-        the solids meet at right angles (a floor and a wall), while in a narrow wedge each
-        pass only shrinks what is left inside (by 0.66 a pass for a 33 degree wedge).
+        In the first pass each point goes to the obstacle its motion met first. A point pushed
+        out of one obstacle into (or, past a thin wall, through) another is handled by further
+        passes over the points moved, up to :data:`MAX_PASSES`, each looking along the path
+        from the step's start to where the last pass left the point: exact where solids meet
+        at right angles (a floor and a wall), while in a narrow wedge each pass only shrinks
+        what is left inside (by 0.66 a pass for a 33 degree wedge).
         """
         points, velocities = planes(x).T, planes(v).T      # (n, dim) views: writes go through
         start = self._start(points, velocities, dt, t)
         if start is not None:                               # each path's box, (dim, n), for every obstacle
             self._path_low, self._path_high = np.minimum(start.T, points.T), np.maximum(start.T, points.T)
-        candidates = None                                   # first pass: every free point
-        for _ in range(MAX_PASSES):
-            moved = []
-            for obstacle in self.obstacles:
-                index, closest, normal = self._touching(obstacle, points, start, candidates)
+        moved = self._first_pass(points, velocities, start, dt)
+        for _ in range(MAX_PASSES - 1):
+            if moved.size == 0 or len(self.obstacles) == 1:
+                break
+            touched = []
+            for obstacle in self._settling_order:
+                index, closest, normal, _ = self._touching(obstacle, points, start, moved, settled=True)
                 if index.size:
                     self._respond(obstacle, index, closest, normal, points, velocities, dt)
-                    moved.append(index)
-            start = None                                    # later passes: positions only
-            if not moved or len(self.obstacles) == 1:
-                break
-            candidates = np.unique(np.concatenate(moved))
+                    touched.append(index)
+            moved = np.unique(np.concatenate(touched)) if touched else np.empty(0, int)
         if self._sweeps:
             self.reset(x, t)
+
+    def _first_pass(self, points, velocities, start, dt) -> np.ndarray:
+        """Every obstacle looks at every point's own motion over the step, and each point goes
+        to the obstacle it met first along it; returns the points met (for the next passes,
+        which look again at them, their paths now ending where this pass put them)."""
+        found = [self._touching(obstacle, points, start, None) for obstacle in self.obstacles]
+        met = [index for index, *_ in found if index.size]
+        if not met:
+            return np.empty(0, int)
+        index = np.concatenate([f[0] for f in found])
+        when = np.concatenate([f[3] for f in found])
+        first = np.zeros(index.size, bool)
+        order = np.lexsort((when, index))                   # by point, then by when it met the obstacle
+        first[order[np.r_[True, index[order][1:] != index[order][:-1]]]] = True
+        offset = 0
+        for obstacle, (mine, closest, normal, _) in zip(self.obstacles, found):
+            keep = first[offset:offset + mine.size]
+            offset += mine.size
+            if keep.any():
+                self._respond(obstacle, mine[keep], closest[keep], normal[keep], points, velocities, dt)
+        return np.unique(index)
 
     def starting_inside(self, x: np.ndarray) -> list[tuple[str, int]]:
         """(obstacle name, how many free points) for each obstacle that points start inside."""
@@ -114,20 +141,22 @@ class Contacts:
             return self._previous
         return points - velocities * dt
 
-    def _touching(self, obstacle, points, start, candidates):
-        """(indices, surface points, outward normals) of the points that end this step inside
-        ``obstacle`` or whose path crossed into it."""
+    def _touching(self, obstacle, points, start, candidates, settled=False):
+        """(indices, surface points, outward normals, path fractions) of the points that end
+        this step inside ``obstacle`` (fraction 1) or whose path from ``start`` entered it
+        (the fraction of the path where). ``candidates``: the points to look at (None: all).
+        ``settled``: the starts are positions a pass already settled (see ``sweep``)."""
         skin = getattr(obstacle, "skin", 0.0)
         if start is None or not hasattr(obstacle, "sweep"):
             index = self._inside(obstacle, points, candidates)
             if index.size == 0:
-                return index, None, None
+                return index, None, None, np.empty(0)
             _, closest, normal = obstacle.query(points[index])
-            return index, closest + skin * normal, normal
-        index = self._near(obstacle)
+            return index, closest + skin * normal, normal, np.ones(index.size)
+        index = self._near(obstacle, start, points, candidates)
         if index.size == 0:
-            return index, None, None
-        hit, closest, normal = obstacle.sweep(start[index], points[index])
+            return index, None, None, np.empty(0)
+        hit, closest, normal, when = obstacle.sweep(start[index], points[index], settled=settled)
         rest = index[~hit]
         if rest.size:
             distance, pushed, pushed_normal = obstacle.query(points[rest])
@@ -135,16 +164,23 @@ class Contacts:
             rest, pushed, pushed_normal = rest[inside], pushed[inside], pushed_normal[inside]
             closest = np.concatenate([closest, pushed + skin * pushed_normal])
             normal = np.concatenate([normal, pushed_normal])
-        return np.concatenate([index[hit], rest]), closest, normal
+            when = np.concatenate([when, np.ones(rest.size)])
+        return np.concatenate([index[hit], rest]), closest, normal, when
 
-    def _near(self, obstacle) -> np.ndarray:
-        """Indices of the free points whose path's box meets the obstacle's box over the step."""
+    def _near(self, obstacle, start, points, candidates) -> np.ndarray:
+        """Indices of the free points (or of ``candidates``) whose path's box meets the
+        obstacle's box over the step."""
         low, high = obstacle.bounds()
-        meets = self.free.copy()
+        if candidates is None:
+            meets, path_low, path_high = self.free.copy(), self._path_low, self._path_high
+        else:
+            meets = np.ones(candidates.size, bool)
+            path_low = np.minimum(start[candidates], points[candidates]).T
+            path_high = np.maximum(start[candidates], points[candidates]).T
         for k in range(len(low)):
-            meets &= self._path_low[k] <= high[k]
-            meets &= self._path_high[k] >= low[k]
-        return np.flatnonzero(meets)
+            meets &= path_low[k] <= high[k]
+            meets &= path_high[k] >= low[k]
+        return np.flatnonzero(meets) if candidates is None else candidates[meets]
 
     def _inside(self, obstacle, points, candidates) -> np.ndarray:
         """Indices of the free points (or of ``candidates``) strictly inside ``obstacle``."""
@@ -155,20 +191,17 @@ class Contacts:
 
     def _respond(self, obstacle, index, closest, normal, points, velocities, dt) -> None:
         """Place the points ``index`` on the surface and apply the contact impulses."""
-        moving = hasattr(obstacle, "velocity")
-        surface_velocity = obstacle.velocity(closest) if moving else 0.0
+        surface_velocity = obstacle.velocity(closest) if hasattr(obstacle, "velocity") else 0.0
         relative = velocities[index] - surface_velocity
         body = getattr(obstacle, "rigid_body", None)
-        mass = self.mass[index]
         if body is None:
             stopped = -np.minimum(np.einsum("ij,ij->i", relative, normal), 0.0)
+            relative, slip = _contact_velocity(relative, normal, stopped, obstacle.friction)
+            velocities[index] = relative + surface_velocity
         else:
-            stopped = _coupled_normal_impulses(body, closest, normal, relative, mass) / mass
-        relative, slip = _contact_velocity(relative, normal, stopped, obstacle.friction)
-        new = relative + surface_velocity
-        if body is not None:   # the reaction: what the points gained, the body loses
-            body.apply_impulse(-body.generalized(closest, mass[:, None] * (new - velocities[index])).sum(axis=0))
-        velocities[index] = new
+            change, slip = _coupled_velocity_change(body, closest, normal, relative, self.mass[index],
+                                                    obstacle.friction)
+            velocities[index] += change
         points[index] = closest + slip * dt
 
 
@@ -185,6 +218,43 @@ def _contact_velocity(v: np.ndarray, n: np.ndarray, stopped: np.ndarray, frictio
     keep = np.clip(1.0 - friction * stopped / np.maximum(speed, 1e-300), 0.0, 1.0)
     change = (keep - 1.0)[:, None] * tangential
     return v + change, change
+
+
+def _coupled_velocity_change(body, points, normals, relative, mass, friction):
+    """The velocity changes (k, dim) of points touching a free rigid body, and the part of them
+    friction made (for the positions), after the body has taken the opposite impulses.
+
+    First the normal impulses (:func:`_coupled_normal_impulses`). Then friction: the impulses
+    that would stop every point's sliding relative to the body, solved with the body's mass
+    the same way, all scaled by one factor so that none exceeds ``friction`` times its point's
+    normal impulse. Scaling the exact solution by a factor in [0, 1] only ever removes
+    kinetic energy, which clipping each impulse on its own would not guarantee (a light body
+    could be flung by the sum of impulses each computed as if it were immovable).
+    """
+    lam = _coupled_normal_impulses(body, points, normals, relative, mass)
+    impulse = lam[:, None] * normals
+    reaction = -body.generalized(points, impulse).sum(axis=0)
+    body.apply_impulse(reaction)
+    slip = np.zeros_like(impulse)
+    if friction > 0 and lam.any():
+        turned = np.linalg.solve(body.mass_matrix, reaction)      # the body's change of velocity
+        surface_change = np.column_stack([body.generalized(points, np.broadcast_to(axis, points.shape)) @ turned
+                                          for axis in np.eye(points.shape[1])])
+        after = relative + impulse / mass[:, None] - surface_change
+        sliding = after - np.einsum("ij,ij->i", after, normals)[:, None] * normals
+        speed = np.linalg.norm(sliding, axis=1)
+        moving = speed > 1e-12 * max(float(speed.max()), 1e-300)
+        if moving.any():
+            direction = sliding[moving] / speed[moving, None]
+            G = body.generalized(points[moving], direction)
+            stop = _woodbury_solve(mass[moving], G, body.mass_matrix, -speed[moving])
+            limit = friction * lam[moving]
+            scale = min(1.0, float(np.min(np.where(stop < 0, limit / np.maximum(-stop, 1e-300), np.inf))))
+            tangential = scale * stop[:, None] * direction
+            body.apply_impulse(-body.generalized(points[moving], tangential).sum(axis=0))
+            slip[moving] = tangential / mass[moving, None]
+            impulse[moving] += tangential
+    return impulse / mass[:, None], slip
 
 
 def _coupled_normal_impulses(body, points, normals, relative, mass) -> np.ndarray:

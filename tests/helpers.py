@@ -38,3 +38,20 @@ def numerical_gradient(f, x, h=1e-6):
         xm[index] -= h
         g[index] = (f(xp) - f(xm)) / (2 * h)
     return g
+
+
+def thin_wall_crossings(model, before, after) -> int:
+    """How many times a point went from one side of a wall of radius 0 to the other between two
+    ends of steps, through the wall itself: a thin wall has no inside in which to find it."""
+    count = 0
+    for o in model.contacts.obstacles:
+        if len(o.geometry.vertices) != 2 or o.geometry.radius > 0:
+            continue
+        position, rotation = o._end_pose
+        a, b = o.geometry.vertices @ rotation.T + position
+        normal = np.array([a[1] - b[1], b[0] - a[0]]) / np.linalg.norm(b - a)
+        h0, h1 = (before - a) @ normal, (after - a) @ normal
+        crossed = np.flatnonzero(np.sign(h0) * np.sign(h1) < 0)
+        for k in crossed:               # pymunk decides whether the straight move met the segment
+            count += o.shape.segment_query(tuple(before[k]), tuple(after[k])) is not None
+    return count

@@ -92,7 +92,7 @@ def test_a_swept_point_is_put_just_outside_on_the_side_it_came_from(shape):
     start = rng.uniform(-2.5, 2.5, (3000, 2))
     start = start[obstacle.query(start)[0] > 0]
     end = start + rng.normal(0.0, 1.5, start.shape)
-    hit, placed, normal = obstacle.sweep(start, end)
+    hit, placed, normal, _ = obstacle.sweep(start, end)
     distance = obstacle.query(placed)[0]
     assert hit.sum() > 100
     assert distance.min() > 0 and distance.max() < 1e-8 * (1 + np.abs(end).max()) + np.abs(end - start).max()
@@ -118,9 +118,9 @@ def test_a_point_moving_with_a_rotating_body_is_not_caught():
     world.advance(0.01)
     c, s = math.cos(0.02), math.sin(0.02)
     carried = near @ np.array([[c, s], [-s, c]])
-    hit, _, _ = obstacle.sweep(near, carried)
+    hit, _, _, _ = obstacle.sweep(near, carried)
     assert not hit.any()
-    hit, placed, normal = obstacle.sweep(near, near)      # left behind: the paddle turned into both
+    hit, placed, normal, _ = obstacle.sweep(near, near)   # left behind: the paddle turned into both
     assert hit.all()
     assert np.all(obstacle.query(placed)[0] > 0) and normal[0, 1] > 0.99 and normal[1, 1] < -0.99
 

@@ -16,6 +16,8 @@ from sim3d.integrators import make_integrator
 from sim3d.scene import parse_scene
 from sim3d.simulate import MAX_STRETCH
 
+from helpers import thin_wall_crossings
+
 
 def _scene(**values):
     base = dict(rows=2, cols=8, spacing=0.05, mass=0.01, km=300.0, kc=0.0, damping=0.0, dt=0.0005,
@@ -260,3 +262,64 @@ def test_a_users_own_space_is_used_and_its_shapes_are_drawn(tmp_path):
     run.save(tmp_path / "run.npz")
     again = sim2d.load_trajectory(tmp_path / "run.npz")
     np.testing.assert_array_equal(again.poses, run.poses)
+
+
+@pytest.mark.parametrize("body_mass", [10.0, 0.01, 0.001])
+@pytest.mark.parametrize("friction", [1.0, 100.0])
+def test_friction_with_a_light_dynamic_body_takes_energy_out_and_never_puts_it_in(body_mass, friction):
+    """A cloth slides hard onto a free box, lighter than the cloth or much heavier. Friction
+    impulses are solved with the box's mass and scaled as one to the Coulomb limit: the total
+    energy of cloth and box only falls, and their momentum is kept (no gravity here)."""
+    box = {"shape": "box", "center": [0.0, 0.0], "size": [1.0, 0.2], "body": "dynamic", "mass": body_mass,
+           "friction": friction}
+    scene = _scene(rows=2, cols=10, km=50.0, gravity=[0.0, 0.0], origin=[-0.2, 0.151], obstacles=[box])
+    energies, momenta = [], []
+    for model, state in _steps(scene, 100, v0=np.array([2.0, -2.0])):
+        body = model.world.obstacles[0].body
+        energies.append(_total_energy(model, state))
+        momenta.append(np.einsum("ij,ijk->k", model.surface.mass, state.v) + body.mass * np.array(tuple(body.velocity)))
+    start = 0.5 * model.surface.mass.sum() * 8.0
+    assert max(energies) <= start * (1 + 1e-9) and energies[-1] < (1 - 1e-4) * start
+    p0 = model.surface.mass.sum() * np.array([2.0, -2.0])
+    np.testing.assert_allclose(momenta, np.broadcast_to(p0, (len(momenta), 2)), rtol=0, atol=1e-12)
+
+
+def _run_counting_crossings(scene):
+    previous, crossings = None, 0
+    for model, state in _steps(scene, scene.step_count):
+        points = state.x.reshape(-1, 2).copy()
+        if previous is not None:
+            crossings += thin_wall_crossings(model, previous, points)
+        previous = points
+    return model, state, crossings
+
+
+def test_a_strip_dropped_into_a_v_of_two_thin_walls_stays_in_it():
+    """A point sliding down one wall past the apex is pushed onto the other, not through it."""
+    walls = [{"shape": "segment", "start": [-1.0, 0.5], "end": [0.0, 0.0]},
+             {"shape": "segment", "start": [0.0, 0.0], "end": [1.0, 0.5]}]
+    scene = _scene(cols=12, kc=0.003, damping=0.002, origin=[-0.275, 1.0], duration=1.5, obstacles=walls)
+    _, state, crossings = _run_counting_crossings(scene)
+    assert crossings == 0
+    assert np.all(state.x[..., 1] >= 0.5 * np.abs(state.x[..., 0]) - 1e-9), "all of it above the V"
+
+
+def test_a_ball_pressing_a_cloth_onto_a_thin_floor_does_not_push_it_through():
+    """Squeezed between a falling dynamic ball and a fixed wall of radius 0, a point is left on
+    the wall's side (the fixed solids have the last word), and the ball is held up."""
+    floor = {"shape": "segment", "start": [-2.0, 0.0], "end": [2.0, 0.0], "friction": 0.3}
+    ball = {"shape": "circle", "center": [0.0, 0.6], "radius": 0.15, "body": "dynamic", "mass": 1.0, "friction": 0.3}
+    scene = _scene(cols=21, km=400.0, kc=0.001, damping=0.01, origin=[-0.5, 0.06], obstacles=[floor, ball],
+                   duration=1.5)
+    model, state, crossings = _run_counting_crossings(scene)
+    assert crossings == 0 and state.x[..., 1].min() > 0
+    assert model.world.obstacles[1].body.position.y > 0.15, "the ball rests on the cloth, above the floor"
+
+
+@pytest.mark.parametrize("joint", [0.1, 0.3, 0.35])
+def test_a_cloth_lying_across_the_joint_of_two_thin_floor_segments_stays_on_them(joint):
+    floor = [{"shape": "segment", "start": [joint - 1.0, 0.0], "end": [joint, 0.0], "friction": 1.0},
+             {"shape": "segment", "start": [joint, 0.0], "end": [joint + 1.0, 0.0], "friction": 1.0}]
+    scene = _scene(cols=5, damping=0.01, origin=[joint - 0.1, 0.05], duration=0.5, obstacles=floor)
+    _, state, crossings = _run_counting_crossings(scene)
+    assert crossings == 0 and state.x[..., 1].min() >= 0

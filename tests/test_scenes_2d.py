@@ -6,6 +6,8 @@ import pytest
 import sim2d
 from sim3d.integrators import make_integrator
 
+from helpers import thin_wall_crossings
+
 RIGID_SCENES = ["drape-ball", "net-catch", "stairs", "paddle"]
 
 
@@ -20,23 +22,27 @@ def _run(runs, name):
     return runs[name]
 
 
-def _deepest_over_run(name, steps=None) -> float:
-    """The deepest any point is inside any obstacle at the end of any step [m]."""
+def _deepest_over_run(name, steps=None) -> tuple[float, int]:
+    """The deepest any point is inside any obstacle at the end of any step [m], and how many
+    times a point went through a wall of radius 0 (which has no inside to be found in)."""
     scene = sim2d.load_scene(name)
     model = sim2d.build_model(scene)
     state = model.initial_state()
     integrator = make_integrator(scene.integrator, model)
-    deepest = 0.0
+    deepest, crossings, previous = 0.0, 0, state.x.reshape(-1, 2).copy()
     for _ in range(steps or scene.step_count):
         integrator.step(state, scene.dt)
         points = state.x.reshape(-1, 2)
         deepest = max(deepest, *(-o.query(points)[0].min() for o in model.contacts.obstacles))
-    return deepest
+        crossings += thin_wall_crossings(model, previous, points)
+        previous = points.copy()
+    return deepest, crossings
 
 
 @pytest.mark.parametrize("name", RIGID_SCENES)
 def test_no_point_of_a_shipped_scene_ends_a_step_inside_an_obstacle(name):
-    assert _deepest_over_run(name, 2000) < 1e-12
+    deepest, crossings = _deepest_over_run(name, 2000)
+    assert deepest < 1e-12 and crossings == 0
 
 
 def test_drape_ball_drapes_over_the_ball_and_hangs_down_both_sides(runs):
