@@ -335,6 +335,11 @@ class PymunkWorld:
             total -= b.mass * float(gravity @ cog)
         return total
 
+    def energy_scale(self, size: float) -> float:
+        g = float(np.linalg.norm(tuple(self.space.gravity)))
+        return sum(b.mass * g * size + 0.5 * b.mass * float(np.dot(v, v)) + 0.5 * b.moment * w * w
+                   for b, _, _, v, w in self._initial if b.body_type == pymunk.Body.DYNAMIC)
+
     def poses(self) -> np.ndarray:
         return np.array([(*o.body.position, o.body.angle) for o in self.obstacles], float).reshape(-1, 3)
 

@@ -289,4 +289,4 @@ def _woodbury_solve(mass, G, mass_matrix, b):
     ``D b - D G (M + G^T D G)^-1 G^T D b``."""
     Db = mass * b
     small = mass_matrix + G.T @ (mass[:, None] * G)
-    return Db - mass * (G @ np.linalg.solve(small, G.T @ Db))
+    return Db - mass * (G @ np.linalg.lstsq(small, G.T @ Db, rcond=None)[0])

@@ -65,7 +65,9 @@ class RigidWorld(Protocol):
     ``reset()`` puts them back where they started; ``poses()`` is (n_obstacles, 3): each
     obstacle's body position and angle [m, m, rad] now; ``specs()``: the ``[[obstacles]]``
     tables that describe them at the start, so that a saved run can be drawn again;
-    ``energy()``: the kinetic and gravitational energy of its free (dynamic) bodies [J];
+    ``energy()``: the kinetic and gravitational energy of its free (dynamic) bodies [J], and
+    ``energy_scale(size)`` a size of it [J] (their weight times ``size`` [m], plus their
+    kinetic energy at the start);
     ``driven``: whether the scene moves some of them (kinematic bodies), feeding energy in.
     """
 
@@ -73,6 +75,8 @@ class RigidWorld(Protocol):
     driven: bool
 
     def energy(self) -> float: ...
+
+    def energy_scale(self, size: float) -> float: ...
 
     def advance(self, dt: float) -> None: ...
 

@@ -316,15 +316,20 @@ class _Reader:
         if len(value) < 3:
             self.fail(key, f"must have at least 3 points (a polygon), got {len(value)}")
         points = np.array([self._point(key, p) for p in value])
-        edges = np.roll(points, -1, axis=0) - points
-        turns = _cross(edges, np.roll(edges, -1, axis=0))         # at each corner, in order
-        area = 0.5 * float(np.sum(_cross(points, np.roll(points, -1, axis=0))))
         size = float(np.max(np.ptp(points, axis=0)))
+        if size < MIN_SIZE:
+            self.fail(key, f"spans less than {MIN_SIZE:g} m: it has no area")
         tolerance = 1e-12 * size * size
-        if abs(area) <= tolerance:
+        if np.all(np.abs(_cross(points - points[0], points - points[np.argmax(np.abs(points - points[0]).sum(1))]))
+                  <= tolerance):
             self.fail(key, f"has no area: the points {value} are on one line")
-        if np.any(turns * np.sign(area) < -tolerance):
-            self.fail(key, f"must be a convex polygon with its points in order, got {value}")
+        edges = np.roll(points, -1, axis=0) - points
+        following = np.roll(edges, -1, axis=0)
+        turns = _cross(edges, following)                          # at each corner, in order
+        winding = np.sum(np.arctan2(turns, np.einsum("ij,ij->i", edges, following))) / (2 * np.pi)
+        area = 0.5 * float(np.sum(_cross(points, np.roll(points, -1, axis=0))))
+        if abs(abs(winding) - 1) > 1e-6 or np.any(turns * np.sign(area) < -tolerance) or abs(area) <= tolerance:
+            self.fail(key, f"must be a convex polygon with its points in order round it, got {value}")
         return points.tolist()
 
     def _point(self, key, p) -> tuple[float, float]:
@@ -420,6 +425,9 @@ def parse_scene(data: dict, source: str = "<scene>") -> Scene:
 
 #: Limits that keep a typo from asking for a run of hours or gigabytes, or from overflowing.
 MAX_STEPS, MAX_POINTS, MAX_SAVED_BYTES, MAX_LENGTH = 10**8, 10**6, 4 * 2**30, 1e9
+#: ... and that keep a rigid body's numbers where pymunk's and the contact solve's arithmetic
+#: hold: sizes [m], speeds [m/s or deg/s], masses [kg].
+MIN_SIZE, MAX_SPEED, MIN_BODY_MASS, MAX_BODY_MASS = 1e-9, 1e6, 1e-9, 1e9
 
 
 def _check_size(r: _Reader, scene: dict) -> None:
@@ -492,6 +500,13 @@ def _check_body(o: _Reader, spec: dict) -> None:
     for key in ("velocity", "angular_velocity"):
         if body == "static" and np.any(spec[key]):
             o.fail(key, "needs body = \"kinematic\" or \"dynamic\": a static body does not move")
+        if np.max(np.abs(spec[key])) > MAX_SPEED:
+            o.fail(key, f"must be at most {MAX_SPEED:g} in size (m/s, deg/s), got {spec[key]}")
+    if "mass" in spec and not MIN_BODY_MASS <= spec["mass"] <= MAX_BODY_MASS:
+        o.fail("mass", f"must be between {MIN_BODY_MASS:g} and {MAX_BODY_MASS:g} kg, got {spec['mass']:g}")
+    sizes = {"circle": ("radius", [spec.get("radius")]), "box": ("size", spec.get("size"))}.get(spec["shape"])
+    if sizes and min(sizes[1]) < MIN_SIZE:
+        o.fail(sizes[0], f"must be at least {MIN_SIZE:g} m: a smaller {spec['shape']} has no area")
 
 
 def scene_names(scene_dir: Path) -> list[str]:

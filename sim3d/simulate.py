@@ -127,6 +127,9 @@ class _Guard:
         self.start = sum(model.energies(model.surface.positions, np.zeros_like(model.surface.positions)).values())
         self.start += model.world.energy() if model.world is not None else 0.0
         self.scale = model.energy_scale()
+        if model.world is not None:     # the bodies' own energy, which pymunk integrates to first order
+            x = model.surface.positions.reshape(-1, model.surface.dim)
+            self.scale += model.world.energy_scale(float(np.linalg.norm(np.ptp(x, axis=0))))
         # wind and bodies that the scene moves feed energy in
         self.energy_can_grow = (any(term.name == "wind" for term in model.terms)
                                 or (model.world is not None and model.world.driven))
