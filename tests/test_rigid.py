@@ -95,7 +95,14 @@ def test_a_swept_point_is_put_just_outside_on_the_side_it_came_from(shape):
     hit, placed, normal, _ = obstacle.sweep(start, end)
     distance = obstacle.query(placed)[0]
     assert hit.sum() > 100
-    assert distance.min() > 0 and distance.max() < 1e-8 * (1 + np.abs(end).max()) + np.abs(end - start).max()
+    # at least the skin out; on the line touching the entry, so no further out than a tangent
+    # of the path's length reaches from a round part (or, past a sharp corner, than that length)
+    length = np.linalg.norm(end[hit] - start[hit], axis=1)
+    reach = length**2 / (2 * shape.radius) if shape.radius > 0 else length
+    assert distance.min() >= 0.999 * obstacle.skin
+    assert np.all(distance <= obstacle.skin * 1.001 + reach)
+    if not isinstance(shape, pymunk.Circle):
+        assert (distance <= obstacle.skin * 1.001).mean() > 0.3, "on a straight part: right at the skin"
     # on the entry's side: the placed point and the start are on the same side of the tangent line
     assert np.all(np.einsum("ij,ij->i", start[hit] - placed, normal) > -1e-12)
 
