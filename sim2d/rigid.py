@@ -21,30 +21,22 @@ import numpy as np
 import pymunk
 
 from sim3d.errors import SceneError
+from sim3d.shapes2d import cross, rotation
 
-__all__ = ["PymunkWorld", "ShapeObstacle"]
+__all__ = ["BODY_KINDS", "PymunkWorld", "ShapeObstacle"]
 
 #: A point caught by a swept test is left this far (relative to the shape's size) on the side
 #: it came from, so that the next step's test starts unambiguously outside, even on a wall of
 #: radius 0, whatever the round-off.
 SKIN = 1e-9
 
-_BODY_TYPES = {pymunk.Body.STATIC: "static", pymunk.Body.KINEMATIC: "kinematic", pymunk.Body.DYNAMIC: "dynamic"}
-
-
-def _cross(a, b):
-    """z component of the cross product of 2D vectors (..., 2)."""
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+#: The scene files' name of each kind of pymunk body.
+BODY_KINDS = {pymunk.Body.STATIC: "static", pymunk.Body.KINEMATIC: "kinematic", pymunk.Body.DYNAMIC: "dynamic"}
 
 
 def _perpendicular(a):
     """``a`` turned by +90 degrees, (..., 2)."""
     return np.stack([-a[..., 1], a[..., 0]], axis=-1)
-
-
-def _rotation(angle: float) -> np.ndarray:
-    c, s = math.cos(angle), math.sin(angle)
-    return np.array([[c, -s], [s, c]])
 
 
 def local_vertices(shape) -> np.ndarray:
@@ -56,7 +48,7 @@ def local_vertices(shape) -> np.ndarray:
         return np.array([tuple(shape.a), tuple(shape.b)], float)
     if isinstance(shape, pymunk.Poly):
         vertices = np.array([tuple(v) for v in shape.get_vertices()], float)
-        area = 0.5 * np.sum(_cross(vertices, np.roll(vertices, -1, axis=0)))
+        area = 0.5 * np.sum(cross(vertices, np.roll(vertices, -1, axis=0)))
         return vertices if area >= 0 else vertices[::-1]
     raise SceneError(f"pymunk shape {type(shape).__name__} is not supported: use Circle, Segment or Poly")
 
@@ -174,7 +166,7 @@ class _RigidBody2D:
         """Impulses ``vectors`` (k, 2) at ``points`` (k, 2) as (k, 3): linear, angular about the
         centre of gravity."""
         cog = np.array(tuple(self.body.local_to_world(self.body.center_of_gravity)))
-        return np.column_stack([vectors, _cross(points - cog, vectors)])
+        return np.column_stack([vectors, cross(points - cog, vectors)])
 
     def apply_impulse(self, impulse: np.ndarray) -> None:
         b = self.body
@@ -200,14 +192,14 @@ class ShapeObstacle:
                 len(self.geometry.vertices) == 2 and shape.radius == 0 and not self.geometry.edge_length2.any()):
             raise SceneError(f"{name}: a shape of no size (radius 0 and no length) cannot be touched")
         self.friction = float(shape.friction)
-        self.kind = _BODY_TYPES[self.body.body_type]
+        self.kind = BODY_KINDS[self.body.body_type]
         self.moves = self.kind != "static"
         self.rigid_body = _RigidBody2D(self.body) if self.kind == "dynamic" else None
         self.skin = SKIN * self.geometry.extent
         self.settle()
 
     def _pose(self):
-        return np.array(tuple(self.body.position), float), _rotation(self.body.angle)
+        return np.array(tuple(self.body.position), float), rotation(self.body.angle)
 
     def settle(self) -> None:
         """Take the body's pose now as both the start and the end of a step (at rest)."""

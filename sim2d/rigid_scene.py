@@ -16,11 +16,11 @@ from sim3d.errors import SceneError
 from sim3d.scene import RIGID_SHAPES, Scene
 from sim3d.shapes2d import centroid, shape_vertices
 
-from .rigid import PymunkWorld
+from .rigid import BODY_KINDS, PymunkWorld
 
 __all__ = ["build_space", "build_world"]
 
-_BODY_TYPES = {"static": pymunk.Body.STATIC, "kinematic": pymunk.Body.KINEMATIC, "dynamic": pymunk.Body.DYNAMIC}
+_BODY_TYPES = {name: kind for kind, name in BODY_KINDS.items()}
 
 
 def _shape(spec: dict, body: pymunk.Body, local: np.ndarray):

@@ -14,7 +14,7 @@ from matplotlib.patches import Polygon
 
 from .grid import spring_families
 from .obstacles import HalfPlane
-from .shapes2d import outline, shape_vertices
+from .shapes2d import outline, rotation, shape_vertices
 
 __all__ = ["BodyDrawing", "Frame2D", "draw_obstacle_2d"]
 
@@ -87,9 +87,7 @@ class BodyDrawing:
 
     def moved(self, points: np.ndarray, pose: np.ndarray) -> np.ndarray:
         """``points`` (m, 2) carried by the body from its first pose to ``pose`` (x, y, angle)."""
-        turn = pose[2] - self.start[2]
-        c, s = np.cos(turn), np.sin(turn)
-        return (points - self.start[:2]) @ np.array([[c, s], [-s, c]]) + pose[:2]
+        return (points - self.start[:2]) @ rotation(pose[2] - self.start[2]).T + pose[:2]
 
     def draw(self, ax):
         """Add it to ``ax``; returns the function that moves it to a pose."""

@@ -16,6 +16,7 @@ import numpy as np
 
 from .errors import SceneError
 from .integrators import INTEGRATORS
+from .shapes2d import cross
 
 __all__ = ["KEYS", "OBSTACLE_SHAPES", "RIGID_SHAPES", "Scene", "did_you_mean", "load_scene", "obstacle_keys",
            "parse_scene", "parse_value", "scene_names"]
@@ -320,14 +321,14 @@ class _Reader:
         if size < MIN_SIZE:
             self.fail(key, f"spans less than {MIN_SIZE:g} m: it has no area")
         tolerance = 1e-12 * size * size
-        if np.all(np.abs(_cross(points - points[0], points - points[np.argmax(np.abs(points - points[0]).sum(1))]))
+        if np.all(np.abs(cross(points - points[0], points - points[np.argmax(np.abs(points - points[0]).sum(1))]))
                   <= tolerance):
             self.fail(key, f"has no area: the points {value} are on one line")
         edges = np.roll(points, -1, axis=0) - points
         following = np.roll(edges, -1, axis=0)
-        turns = _cross(edges, following)                          # at each corner, in order
+        turns = cross(edges, following)                          # at each corner, in order
         winding = np.sum(np.arctan2(turns, np.einsum("ij,ij->i", edges, following))) / (2 * np.pi)
-        area = 0.5 * float(np.sum(_cross(points, np.roll(points, -1, axis=0))))
+        area = 0.5 * float(np.sum(cross(points, np.roll(points, -1, axis=0))))
         if abs(abs(winding) - 1) > 1e-6 or np.any(turns * np.sign(area) < -tolerance) or abs(area) <= tolerance:
             self.fail(key, f"must be a convex polygon with its points in order round it, got {value}")
         return points.tolist()
@@ -442,10 +443,6 @@ def _check_size(r: _Reader, scene: dict) -> None:
     if saved > MAX_SAVED_BYTES:
         r.fail("sample_every", f"keeps {samples} samples ({saved / 2**30:.1f} GiB of positions and velocities): "
                                "sample less often")
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
 
 
 def did_you_mean(key: str, known) -> str:

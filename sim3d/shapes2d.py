@@ -9,7 +9,18 @@ import math
 
 import numpy as np
 
-__all__ = ["centroid", "outline", "shape_vertices"]
+__all__ = ["centroid", "cross", "outline", "rotation", "shape_vertices"]
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The z component of the cross products of 2D vectors a and b, (..., 2) -> (...)."""
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def rotation(angle: float) -> np.ndarray:
+    """The 2 x 2 matrix turning vectors counterclockwise by ``angle`` [rad]."""
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s], [s, c]])
 
 
 def shape_vertices(spec: dict) -> np.ndarray:
@@ -22,8 +33,7 @@ def shape_vertices(spec: dict) -> np.ndarray:
         return np.array([spec["start"], spec["end"]], float)
     if shape == "box":
         corners = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]) * np.array(spec["size"]) / 2
-        a = math.radians(spec["angle"])
-        return corners @ np.array([[math.cos(a), math.sin(a)], [-math.sin(a), math.cos(a)]]) + spec["center"]
+        return corners @ rotation(math.radians(spec["angle"])).T + spec["center"]
     return np.array(spec["vertices"], float)
 
 
@@ -32,8 +42,8 @@ def centroid(vertices: np.ndarray) -> np.ndarray:
     if len(vertices) < 3:
         return vertices.mean(axis=0)
     following = np.roll(vertices, -1, axis=0)
-    cross = vertices[:, 0] * following[:, 1] - vertices[:, 1] * following[:, 0]
-    return ((vertices + following) * cross[:, None]).sum(axis=0) / (3 * cross.sum())
+    twice_areas = cross(vertices, following)
+    return ((vertices + following) * twice_areas[:, None]).sum(axis=0) / (3 * twice_areas.sum())
 
 
 def outline(vertices: np.ndarray, radius: float, arc_points: int = 48) -> np.ndarray:
