@@ -5,7 +5,8 @@ drape-ball, net-catch, stairs and paddle (``sim2d list``), each run with its shi
 (four moments). For each scene it also prints, over every step of the run, the deepest any
 point was inside an obstacle when the step's motion was done (before the contact pass) and
 the deepest after it (what the run keeps). A wall of radius 0 has no inside: there, "before"
-is how far past it a point's motion took it within the step, which the swept test undid.
+is how far past it a point's motion took it within the step, which the swept test undid, and
+the last column counts the points that went through one from the end of a step to the next.
 
 Run:  python figures/scenes2d.py                  (about a minute)
       python figures/scenes2d.py stairs --outdir /tmp --duration 1
@@ -30,6 +31,9 @@ class DepthMeter:
     def __init__(self, model):
         self.contacts = model.contacts
         self.before = self.after = 0.0
+        self.through = 0
+        self._walls = [o for o in self.contacts.obstacles if len(o.geometry.vertices) == 2 and o.geometry.radius == 0]
+        self._last = None
         self._apply = self.contacts.apply
         self.contacts.apply = self
 
@@ -47,7 +51,24 @@ class DepthMeter:
         points = planes(x).T.copy()
         self.before = max(self.before, self._deepest(self.contacts._start(points, planes(v).T, dt, t), points))
         self._apply(x, v, dt, t)
-        self.after = max(self.after, self._deepest(None, planes(x).T))
+        now = planes(x).T.copy()
+        self.after = max(self.after, self._deepest(None, now))
+        if self._last is not None:
+            self.through += sum(_through(wall, self._last, now) for wall in self._walls)
+        self._last = now
+
+
+def _through(wall, before, after) -> int:
+    """How many points went from one side of a thin wall to the other, through it."""
+    position, rotation = wall._end_pose
+    a, b = wall.geometry.vertices @ rotation.T + position
+    normal = np.array([a[1] - b[1], b[0] - a[0]])
+    h0, h1 = (before - a) @ normal, (after - a) @ normal
+    crossing = h0 * h1 < 0
+    t = h0[crossing] / (h0[crossing] - h1[crossing])
+    where = before[crossing] + t[:, None] * (after[crossing] - before[crossing])
+    along = (where - a) @ (b - a) / ((b - a) @ (b - a))
+    return int(np.sum((along >= 0) & (along <= 1)))
 
 
 def main(argv=None) -> int:
@@ -60,8 +81,8 @@ def main(argv=None) -> int:
     try:
         if not args.outdir.is_dir():
             raise sim2d.SimulationError(f"--outdir {args.outdir} is not a directory")
-        print("| scene | steps | deepest before contact [m] | deepest after [m] |")
-        print("|---|---:|---:|---:|")
+        print("| scene | steps | deepest before contact [m] | deepest after [m] | through a thin wall |")
+        print("|---|---:|---:|---:|---:|")
         for name in args.scenes:
             scene = sim2d.load_scene(name)
             scene = scene.replace(duration=args.duration) if args.duration else scene
@@ -73,7 +94,7 @@ def main(argv=None) -> int:
             sim2d.save_png(run, args.outdir / f"{name}.png", times, size=3.2, dpi=80)
             sim2d.save_gif(run, args.outdir / f"{name}.gif", fps=15, max_frames=args.frames, size=4.0, dpi=70,
                            colors=32)
-            print(f"| `{name}` | {scene.step_count} | {meter.before:.2g} | {meter.after:.2g} |")
+            print(f"| `{name}` | {scene.step_count} | {meter.before:.2g} | {meter.after:.2g} | {meter.through} |")
         print(f"\nwrote {', '.join(args.scenes)} (.png and .gif) in {args.outdir}")
     except sim2d.SimulationError as error:
         print(f"scenes2d: error: {error}", file=sys.stderr)

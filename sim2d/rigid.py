@@ -112,14 +112,17 @@ class _Geometry:
         A straight part of the boundary is met by a path that moves towards it and ends less
         than ``skin`` above it (a point resting there is left at ``skin``), from a start at
         most ``skin / 2`` behind it (on a wall of radius 0, a point that starts exactly on it,
-        to round-off, has no side, and its motion decides), or, if ``settled``, from a start at
-        least ``skin / 2`` in front of it."""
+        to round-off, has no side, and its motion decides); if ``settled``, by a path from at
+        least ``skin / 2`` in front of it to behind it."""
         d = e - s
         best = np.full(len(s), np.inf)
         normal = np.zeros_like(s)
         for a, b, n in self._walls():
             before, after = (s - a) @ n, (e - a) @ n            # heights above the wall's line
-            crossing = (before >= (0.5 if settled else -0.5) * skin) & (after < skin) & (after < before)
+            if settled:     # a start already put at the skin: only a crossing of the line itself counts
+                crossing = (before >= 0.5 * skin) & (after < 0)
+            else:
+                crossing = (before >= -0.5 * skin) & (after < skin) & (after < before)
             with np.errstate(divide="ignore", invalid="ignore"):
                 t = np.clip(np.maximum(before, 0.0) / (before - after), 0.0, 1.0)
             f = b - a

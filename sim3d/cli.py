@@ -206,6 +206,7 @@ def _run(args, scene: Scene, prog: str) -> None:
 def _write(trajectory, outputs: dict, times, say, labels=None) -> None:
     """Write the requested outputs, all or none."""
     from .render import save_gif, save_png
+    details = {"save": f"{trajectory.t.size} samples", "png": f"t = {', '.join(f'{t:g}' for t in times or [])} s"}
     try:
         with atomic_paths(outputs) as staged:
             if "save" in staged:
@@ -213,12 +214,11 @@ def _write(trajectory, outputs: dict, times, say, labels=None) -> None:
             if "png" in staged:
                 save_png(trajectory, staged["png"], times, labels=labels)
             if "gif" in staged:
-                save_gif(trajectory, staged["gif"])
+                details["gif"] = f"{save_gif(trajectory, staged['gif'])} frames"
     except OSError as error:
         raise SimulationError(f"cannot write {error.filename or 'an output'}: {error.strerror}") from None
     for option, path in outputs.items():
-        detail = f"t = {', '.join(f'{t:g}' for t in times)} s" if option == "png" else f"{trajectory.t.size} samples"
-        say(f"wrote {path} ({detail})")
+        say(f"wrote {path} ({details[option]})")
 
 
 def _run_static(args, scene: Scene, model, outputs: dict, say) -> None:

@@ -67,7 +67,7 @@ class Contacts:
         self._sweeps = any(hasattr(o, "sweep") for o in self.obstacles)
         # later passes end with the solids that do not move: squeezed between a body and a
         # fixed wall, a point is left on the wall's side
-        self._settling_order = sorted(self.obstacles, key=lambda o: not getattr(o, "moves", False))
+        self._settling_order = sorted(enumerate(self.obstacles), key=lambda item: not getattr(item[1], "moves", False))
         self._previous = self._previous_t = None
 
     def reset(self, x: np.ndarray, t: float = 0.0) -> None:
@@ -92,21 +92,24 @@ class Contacts:
         start = self._start(points, velocities, dt, t)
         if start is not None:                               # each path's box, (dim, n), for every obstacle
             self._path_low, self._path_high = np.minimum(start.T, points.T), np.maximum(start.T, points.T)
-        moved = self._first_pass(points, velocities, start, dt)
+        placed_by = np.full(points.shape[0], -1)           # which obstacle last put each point
+        moved = self._first_pass(points, velocities, start, dt, placed_by)
         for _ in range(MAX_PASSES - 1):
             if moved.size == 0 or len(self.obstacles) == 1:
                 break
             touched = []
-            for obstacle in self._settling_order:
-                index, closest, normal, _ = self._touching(obstacle, points, start, moved, settled=True)
+            for number, obstacle in self._settling_order:
+                others = moved[placed_by[moved] != number]     # what it put, it need not look at again
+                index, closest, normal, _ = self._touching(obstacle, points, start, others, settled=True)
                 if index.size:
                     self._respond(obstacle, index, closest, normal, points, velocities, dt)
+                    placed_by[index] = number
                     touched.append(index)
             moved = np.unique(np.concatenate(touched)) if touched else np.empty(0, int)
         if self._sweeps:
             self.reset(x, t)
 
-    def _first_pass(self, points, velocities, start, dt) -> np.ndarray:
+    def _first_pass(self, points, velocities, start, dt, placed_by) -> np.ndarray:
         """Every obstacle looks at every point's own motion over the step, and each point goes
         to the obstacle it met first along it; returns the points met (for the next passes,
         which look again at them, their paths now ending where this pass put them)."""
@@ -120,11 +123,12 @@ class Contacts:
         order = np.lexsort((when, index))                   # by point, then by when it met the obstacle
         first[order[np.r_[True, index[order][1:] != index[order][:-1]]]] = True
         offset = 0
-        for obstacle, (mine, closest, normal, _) in zip(self.obstacles, found):
+        for number, (obstacle, (mine, closest, normal, _)) in enumerate(zip(self.obstacles, found)):
             keep = first[offset:offset + mine.size]
             offset += mine.size
             if keep.any():
                 self._respond(obstacle, mine[keep], closest[keep], normal[keep], points, velocities, dt)
+                placed_by[mine[keep]] = number
         return np.unique(index)
 
     def starting_inside(self, x: np.ndarray) -> list[tuple[str, int]]:

@@ -87,8 +87,9 @@ def save_png(trajectory: Trajectory, path, times, *, size=4.0, dpi=100, title=No
 
 
 def save_gif(trajectory: Trajectory, path, *, fps=20.0, speed=1.0, max_frames=300, size=4.0, dpi=80,
-             colors=256) -> None:
-    """An animated GIF of the run, played ``speed`` times faster than real time.
+             colors=256) -> int:
+    """An animated GIF of the run, played ``speed`` times faster than real time; returns how
+    many frames it has.
 
     Frames are samples of the run, at most ``fps`` per second of playback (fewer when the run
     is sampled more coarsely) and at most ``max_frames`` in all; ``colors`` (a power of 2,
@@ -109,5 +110,6 @@ def save_gif(trajectory: Trajectory, path, *, fps=20.0, speed=1.0, max_frames=30
         with atomic_path(path) as tmp:
             iio.imwrite(tmp, np.stack(images), extension=".gif", duration=1000 * every * period / speed, loop=0,
                         bits=int(np.log2(colors)))
+        return len(images)
     finally:
         plt.close(fig)

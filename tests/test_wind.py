@@ -1,7 +1,6 @@
 """Wind drag depends on the relative velocity and the surface normal, as its formula says."""
 
 import numpy as np
-import pytest
 
 from sim3d.forces.wind import Wind, area_vectors, patch_weights
 from sim3d.model import Model
