@@ -25,9 +25,9 @@ from sim3d.shapes2d import cross, rotation
 
 __all__ = ["BODY_KINDS", "PymunkWorld", "ShapeObstacle"]
 
-#: A point caught by a swept test is left this far (relative to the shape's size) on the side
-#: it came from, so that the next step's test starts unambiguously outside, even on a wall of
-#: radius 0, whatever the round-off.
+#: A point the contact puts on a shape is left this far outside it (relative to the shape's
+#: size), on the side it came from, so that the next step's test starts unambiguously
+#: outside, even on a wall of radius 0, whatever the round-off.
 SKIN = 1e-9
 
 #: The scene files' name of each kind of pymunk body.
