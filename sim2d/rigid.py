@@ -25,9 +25,10 @@ from sim3d.shapes2d import cross, rotation
 
 __all__ = ["BODY_KINDS", "PymunkWorld", "ShapeObstacle"]
 
-#: A point the contact puts on a shape is left this far outside it (relative to the shape's
-#: size), on the side it came from, so that the next step's test starts unambiguously
-#: outside, even on a wall of radius 0, whatever the round-off.
+#: A point the contact puts on a shape is left this far outside it [m], on the side it came
+#: from, so that the next step's test starts unambiguously outside, even on a wall of radius
+#: 0, whatever the round-off: SKIN for shapes a metre across or more, less for smaller ones
+#: (down to a thousandth of it, for a millimetre), never so much that it shows.
 SKIN = 1e-9
 
 #: The scene files' name of each kind of pymunk body.
@@ -198,7 +199,7 @@ class ShapeObstacle:
         self.kind = BODY_KINDS[self.body.body_type]
         self.moves = self.kind != "static"
         self.rigid_body = _RigidBody2D(self.body) if self.kind == "dynamic" else None
-        self.skin = SKIN * self.geometry.extent
+        self.skin = SKIN * min(max(self.geometry.extent, 1e-3), 1.0)
         self.settle()
 
     def _pose(self):

@@ -16,7 +16,7 @@ import numpy as np
 
 from .errors import SceneError
 from .integrators import INTEGRATORS
-from .shapes2d import cross
+from .shapes2d import cross, shape_vertices
 
 __all__ = ["KEYS", "OBSTACLE_SHAPES", "RIGID_SHAPES", "Scene", "did_you_mean", "load_scene", "obstacle_keys",
            "parse_scene", "parse_value", "scene_names"]
@@ -303,6 +303,8 @@ class _Reader:
         if kind == "vertices":
             return self.vertices(key)
         value = list(self.vector(key, default, 3 if key == "angles" else dim))
+        if kind != "direction" and key != "velocity" and max(map(abs, value)) > MAX_LENGTH:
+            self.fail(key, f"must be at most {MAX_LENGTH:g} in size, got {value}")
         if kind == "direction" and math.hypot(*value) < 1e-9:
             self.fail(key, f"must not be zero (its length must be at least 1e-9), got {value}")
         if kind == "positive vector" and min(value) <= 0:
@@ -336,6 +338,8 @@ class _Reader:
     def _point(self, key, p) -> tuple[float, float]:
         if any(isinstance(c, bool) or not isinstance(c, (int, float)) or not math.isfinite(c) for c in p):
             self.fail(key, f"must be a list of [x, y] points of finite numbers, got {p!r}")
+        if max(abs(p[0]), abs(p[1])) > MAX_LENGTH:
+            self.fail(key, f"must have coordinates of at most {MAX_LENGTH:g}, got {p!r}")
         return float(p[0]), float(p[1])
 
     def unit_vector(self, key, default, dim) -> tuple[float, ...]:
@@ -504,6 +508,13 @@ def _check_body(o: _Reader, spec: dict) -> None:
     sizes = {"circle": ("radius", [spec.get("radius")]), "box": ("size", spec.get("size"))}.get(spec["shape"])
     if sizes and min(sizes[1]) < MIN_SIZE:
         o.fail(sizes[0], f"must be at least {MIN_SIZE:g} m: a smaller {spec['shape']} has no area")
+    if body != "static":        # the fastest point of the body, turning about its pivot or centre
+        vertices = shape_vertices(spec)
+        centre = np.array(spec.get("pivot", vertices.mean(axis=0)))
+        reach = float(np.max(np.linalg.norm(vertices - centre, axis=1))) + spec.get("radius", 0.0)
+        tip = math.hypot(*spec["velocity"]) + math.radians(abs(spec["angular_velocity"])) * reach
+        if tip > MAX_SPEED:
+            o.fail("angular_velocity", f"turns its farthest point at {tip:.3g} m/s: more than {MAX_SPEED:g} m/s")
 
 
 def scene_names(scene_dir: Path) -> list[str]:

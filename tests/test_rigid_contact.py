@@ -323,3 +323,15 @@ def test_a_cloth_lying_across_the_joint_of_two_thin_floor_segments_stays_on_them
     scene = _scene(cols=5, damping=0.01, origin=[joint - 0.1, 0.05], duration=0.5, obstacles=floor)
     _, state, crossings = _run_counting_crossings(scene)
     assert crossings == 0 and state.x[..., 1].min() >= 0
+
+
+@pytest.mark.parametrize("half_length", [1.0, 1e4, 1e8])
+def test_a_cloth_rests_at_the_same_height_on_a_thin_floor_however_long(half_length):
+    """The skin a point is left at does not grow with the shape: 1e-9 m for a floor of a metre
+    or of a hundred thousand kilometres."""
+    floor = {"shape": "segment", "start": [-half_length, 0.0], "end": [half_length, 0.0], "friction": 0.5}
+    scene = _scene(cols=4, origin=[0.0, 0.1], damping=0.05, duration=0.5, obstacles=[floor])
+    for model, state in _steps(scene, 1000):
+        pass
+    assert model.world.obstacles[0].skin == 1e-9
+    assert state.x[..., 1].min() == pytest.approx(1e-9, abs=1e-12)
