@@ -335,3 +335,11 @@ def test_a_cloth_rests_at_the_same_height_on_a_thin_floor_however_long(half_leng
         pass
     assert model.world.obstacles[0].skin == 1e-9
     assert state.x[..., 1].min() == pytest.approx(1e-9, abs=1e-12)
+
+
+def test_a_heavy_ball_falling_past_the_net_is_not_taken_for_a_blow_up():
+    """The guard's energy scale counts the dynamic bodies' weight: pymunk's own first-order
+    energy error on a 1e6 kg ball dwarfs the net's energy but is no divergence."""
+    ball = {"shape": "circle", "center": [1.0, 0.8], "radius": 0.15, "body": "dynamic", "mass": 1e6}
+    run = sim2d.simulate(_net_catch(obstacles=[ball], duration=0.2))
+    assert run.poses[-1, 0, 1] == pytest.approx(0.8 - 0.5 * 9.81 * 0.2**2, abs=0.01)
