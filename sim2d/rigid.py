@@ -55,7 +55,8 @@ def local_vertices(shape) -> np.ndarray:
 
 
 def shape_kind(shape) -> str:
-    return {pymunk.Circle: "circle", pymunk.Segment: "segment", pymunk.Poly: "poly"}[type(shape)]
+    """"circle", "segment" or "poly" ("shape" for a kind that :func:`local_vertices` refuses)."""
+    return {pymunk.Circle: "circle", pymunk.Segment: "segment", pymunk.Poly: "poly"}.get(type(shape), "shape")
 
 
 class _Geometry:
@@ -297,7 +298,7 @@ class PymunkWorld:
         counts = {}
         self.obstacles = []
         for n, shape in enumerate(shapes):
-            kind = shape_kind(shape) if type(shape) in (pymunk.Circle, pymunk.Segment, pymunk.Poly) else "shape"
+            kind = shape_kind(shape)
             counts[kind] = counts.get(kind, 0) + 1
             self.obstacles.append(ShapeObstacle(shape, f"{kind} {counts[kind]}"))
         bodies = {id(o.body): o.body for o in self.obstacles if o.kind != "static"}
@@ -308,12 +309,13 @@ class PymunkWorld:
         self._specs += [describe_shape(o) for o in self.obstacles[len(self._specs):]]
 
     def advance(self, dt: float) -> None:
+        if not self._moving:           # nothing moves: every pose stays what settle() made it
+            return
         for obstacle in self.obstacles:
             obstacle.begin_step()
-        if self._moving:
-            self.space.step(dt)
-            for obstacle in self.obstacles:
-                obstacle.end_step()
+        self.space.step(dt)
+        for obstacle in self.obstacles:
+            obstacle.end_step()
 
     def reset(self) -> None:
         for body, position, angle, velocity, angular_velocity in self._initial:

@@ -57,14 +57,15 @@ _HALF_PLANE = {
     "point": ("vector", "m", REQUIRED, "a point on its boundary (line in 2D, plane in 3D)"),
     "normal": ("direction", "", REQUIRED, "outward normal, pointing out of the solid (normalised)"),
 }
+_ROUND = {   # a disc in 2D, a ball in 3D
+    "center": ("vector", "m", REQUIRED, "centre"),
+    "radius": ("positive", "m", REQUIRED, "radius"),
+}
 #: Obstacle shapes of each dimension: {dim: {shape: {key: (kind, unit, default, meaning)}}}.
 OBSTACLE_SHAPES = {
     2: {
         "half-plane": _HALF_PLANE,
-        "circle": {
-            "center": ("vector", "m", REQUIRED, "centre"),
-            "radius": ("positive", "m", REQUIRED, "radius"),
-        },
+        "circle": _ROUND,
         "segment": {
             "start": ("vector", "m", REQUIRED, "one end"),
             "end": ("vector", "m", REQUIRED, "the other end"),
@@ -83,10 +84,7 @@ OBSTACLE_SHAPES = {
     },
     3: {
         "half-plane": _HALF_PLANE,
-        "sphere": {
-            "center": ("vector", "m", REQUIRED, "centre"),
-            "radius": ("positive", "m", REQUIRED, "radius"),
-        },
+        "sphere": _ROUND,
         "box": {
             "center": ("vector", "m", REQUIRED, "centre"),
             "size": ("positive vector", "m", REQUIRED, "edge lengths along the box's own axes"),

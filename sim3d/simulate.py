@@ -106,10 +106,17 @@ def simulate(scene: Scene, model: Model | None = None) -> Trajectory:
 
 
 def _sample(model: Model, state: State):
-    energies, poses = model.energies(state.x, state.v), None
+    poses = model.world.poses() if model.world is not None else None
+    return (state.t, np.ascontiguousarray(state.x), np.ascontiguousarray(state.v),
+            _energies(model, state.x, state.v), poses)
+
+
+def _energies(model: Model, x: np.ndarray, v: np.ndarray) -> dict[str, float]:
+    """The surface's energies at (x, v) and the world's bodies' energy now [J]."""
+    energies = model.energies(x, v)
     if model.world is not None:
-        energies["bodies"], poses = model.world.energy(), model.world.poses()
-    return state.t, np.ascontiguousarray(state.x), np.ascontiguousarray(state.v), energies, poses
+        energies["bodies"] = model.world.energy()
+    return energies
 
 
 def _with_world(scene: Scene, world) -> Scene:
@@ -124,12 +131,12 @@ class _Guard:
 
     def __init__(self, model: Model, scene: Scene):
         self.model, self.scene = model, scene
-        self.start = sum(model.energies(model.surface.positions, np.zeros_like(model.surface.positions)).values())
-        self.start += model.world.energy() if model.world is not None else 0.0
+        x = model.surface.positions
+        self.start = sum(_energies(model, x, np.zeros_like(x)).values())
         self.scale = model.energy_scale()
         if model.world is not None:     # the bodies' own energy, which pymunk integrates to first order
-            x = model.surface.positions.reshape(-1, model.surface.dim)
-            self.scale += model.world.energy_scale(float(np.linalg.norm(np.ptp(x, axis=0))))
+            size = float(np.linalg.norm(np.ptp(x.reshape(-1, model.surface.dim), axis=0)))
+            self.scale += model.world.energy_scale(size)
         # wind and bodies that the scene moves feed energy in
         self.energy_can_grow = (any(term.name == "wind" for term in model.terms)
                                 or (model.world is not None and model.world.driven))
@@ -139,9 +146,7 @@ class _Guard:
             problem = "positions or velocities are no longer finite"
         else:
             stretch = self.model.max_stretch(state.x)
-            if energies is None:
-                energies = self.model.energies(state.x, state.v)
-                energies["bodies"] = self.model.world.energy() if self.model.world is not None else 0.0
+            energies = energies or _energies(self.model, state.x, state.v)
             growth = 0.0 if self.energy_can_grow else (sum(energies.values()) - self.start) / self.scale
             if stretch <= MAX_STRETCH and growth <= ENERGY_GROWTH:
                 return

@@ -8,6 +8,17 @@ from sim3d.surface import Surface, grid_positions
 DIMS = [2, 3]
 
 
+def run_scene_file(main, text: str, folder):
+    """Write ``text`` as a scene file in ``folder`` and run it with a CLI's ``main``, asking for
+    an .npz and a GIF in an empty folder; returns (exit status, the scene's path, that folder)."""
+    path = folder / "bad.toml"
+    path.write_text(text + "\n")
+    out = folder / "out"
+    out.mkdir()
+    status = main(["run", str(path), "--save", str(out / "a.npz"), "--gif", str(out / "a.gif")])
+    return status, path, out
+
+
 def flat_grid(rows, cols, dim, spacing=1.0):
     """A rows x cols grid in the x-y plane, row 0 on top (z = 0 in 3D)."""
     down, right = np.zeros(dim), np.zeros(dim)

@@ -13,6 +13,8 @@ import sim2d.__main__
 from sim3d.scene import parse_scene
 from sim2d.rigid_scene import build_space
 
+from helpers import run_scene_file
+
 BASE = "rows = 3\ncols = 3\nduration = 0.1\n\n[[obstacles]]\n"
 
 BAD = {
@@ -46,24 +48,23 @@ BAD = {
     "shape = 'circle'\ncenter = [0, -2]\nradius = 1\nangular_velocity = nan\nbody = 'kinematic'": "obstacle 1: 'angular_velocity' must be finite",
     "shape = 'sphere'\ncenter = [0, -2]\nradius = 1": "obstacle 1: 'shape' 'sphere' is a 3D obstacle, not a 2D one",
     "shape = 'box'\ncenter = [0, -2]\nsize = [1, 1]\nangles = [0, 0, 10]": "obstacle 1: 'angles' is not a key of a 2D box (did you mean 'angle'?)",
-    "shape = 'segment'\nstart = [0, -2]\nend = [1, -2]\nbody = 'dynamic'\nmass = 1\nradius = 0": None,
 }
 
 
 @pytest.mark.parametrize("text", BAD, ids=list(BAD))
 def test_a_bad_rigid_body_gives_one_line_exit_2_and_no_output(text, tmp_path, capsys):
-    path = tmp_path / "bad.toml"
-    path.write_text(BASE + text + "\n")
-    out = tmp_path / "out"
-    out.mkdir()
-    status = sim2d.__main__.main(["run", str(path), "--save", str(out / "a.npz"), "--gif", str(out / "a.gif")])
+    status, path, out = run_scene_file(sim2d.__main__.main, BASE + text, tmp_path)
     err = capsys.readouterr().err
-    if BAD[text] is None:     # a thin rod: a dynamic body may be a segment of radius 0 (it has a moment)
-        assert status == 0, err
-        return
     assert status == 2 and err.count("\n") == 1 and err.startswith("sim2d: error: "), err
     assert str(path) in err and BAD[text] in err, err
     assert list(out.iterdir()) == []
+
+
+def test_a_dynamic_rod_of_radius_0_is_accepted(tmp_path, capsys):
+    """A thin rod has no area but has a moment of inertia: a dynamic body may be one."""
+    rod = "shape = 'segment'\nstart = [0, -2]\nend = [1, -2]\nbody = 'dynamic'\nmass = 1\nradius = 0"
+    status, _, _ = run_scene_file(sim2d.__main__.main, BASE + rod, tmp_path)
+    assert status == 0, capsys.readouterr().err
 
 
 def _scene(obstacle: dict):

@@ -9,6 +9,8 @@ import sim3d.__main__
 from sim3d.errors import SceneError
 from sim3d.scene import KEYS, OBSTACLE_SHAPES, load_scene, obstacle_keys, parse_scene, parse_value
 
+from helpers import run_scene_file
+
 
 def test_defaults_of_a_minimal_scene():
     scene = parse_scene({"rows": 3, "cols": 4}, "minimal.toml")
@@ -157,11 +159,7 @@ BAD_3D = {
 
 @pytest.mark.parametrize("text", BAD_3D, ids=list(BAD_3D))
 def test_bad_3d_scene_gives_one_line_exit_2_and_no_output(text, tmp_path, capsys):
-    path = tmp_path / "bad.toml"
-    path.write_text(BASE_3D + text + "\n")
-    out = tmp_path / "out"
-    out.mkdir()
-    status = sim3d.__main__.main(["run", str(path), "--save", str(out / "a.npz"), "--gif", str(out / "a.gif")])
+    status, path, out = run_scene_file(sim3d.__main__.main, BASE_3D + text, tmp_path)
     err = capsys.readouterr().err
     assert status == 2 and err.count("\n") == 1 and err.startswith("sim3d: error: ")
     assert str(path) in err and BAD_3D[text] in err
