@@ -21,9 +21,8 @@ import time
 import numpy as np
 
 import sim2d
-from sim3d.integrators import make_integrator
-from sim3d.profile import Timed
-from sim3d.scene import parse_scene
+from sim3d.core.integrators import make_integrator
+from sim3d.core.profile import Timers, force_seconds
 
 OBSTACLES = [
     {"shape": "circle", "center": [-0.5, -1.2], "radius": 0.3, "friction": 0.3},
@@ -40,7 +39,7 @@ def cloth(n: int):
     stable limit of its stiffest springs (which shrinks as the grid is refined)."""
     spacing, mass, km = 2.0 / (n - 1), 1.0 / n**2, 50.0
     dt = 0.25 * 2.0 / np.sqrt(12.0 * km / mass)
-    return parse_scene({
+    return sim2d.parse_scene({
         "name": f"obstacles-{n}", "rows": n, "cols": n, "spacing": spacing, "mass": mass, "km": km,
         "damping": 0.01 * mass, "origin": [-1.0, -0.9], "dt": dt, "duration": 1.0, "obstacles": OBSTACLES},
         f"<{n} x {n}>")
@@ -50,26 +49,26 @@ def measure(n: int, steps: int, warmup: int = 5) -> dict:
     scene = cloth(n)
     model = sim2d.build_model(scene)
     state = model.initial_state()
-    integrator = make_integrator(scene.integrator, model)
+    timers = Timers()
+    integrator = make_integrator(scene.integrator, model, timers)
     for _ in range(warmup):
         integrator.step(state, scene.dt)
-    forces = model.resultant = Timed(model.resultant)
-    contact = model.contacts.apply = Timed(model.contacts.apply)
-    world = model.world.advance = Timed(model.world.advance)
+    timers.clear()
     touching = 0
     start = time.perf_counter()
     for _ in range(steps):
         integrator.step(state, scene.dt)
         points = state.x.reshape(-1, 2)
-        touching += sum(int((o.query(points)[0] < 2 * o.skin).sum()) for o in model.contacts.obstacles)
+        touching += sum(int((o.query(points)[0] < 2 * o.skin).sum()) for o in state.contact.obstacles)
     total = time.perf_counter() - start
     start = time.perf_counter()
-    for o in model.contacts.obstacles:
+    for o in state.contact.obstacles:
         for p in points:
             o.shape.point_query((p[0], p[1]))
     naive = time.perf_counter() - start
-    return {"n": n, "forces": forces.total / steps, "contact": contact.total / steps, "world": world.total / steps,
-            "touching": touching / steps, "step": total / steps, "naive": naive}
+    return {"n": n, "forces": force_seconds(timers) / steps, "contact": timers["contact"].total / steps,
+            "world": timers["rigid bodies"].total / steps, "touching": touching / steps, "step": total / steps,
+            "naive": naive}
 
 
 def main(argv=None) -> int:

@@ -16,10 +16,10 @@ import time
 
 import numpy as np
 
-from sim3d.bench import machine
-from sim3d.integrators import make_integrator
-from sim3d.model import Model
-from sim3d.surface import Surface, grid_positions
+from sim3d.core.bench import machine
+from sim3d.core.integrators import make_integrator
+from sim3d.core.model import Model
+from sim3d.core.surface import Surface, grid_positions
 
 SIZES = (16, 32, 64, 128, 256)
 

@@ -16,9 +16,9 @@ import time
 from pathlib import Path
 
 import sim3d
-from sim3d import render
-from sim3d.profile import Timed
-from sim3d.simulate import build_model
+from sim3d.core import render
+from sim3d.core.profile import Timers, force_seconds
+from sim3d.core.simulate import build_model
 
 
 def refined(scene, n: int):
@@ -32,20 +32,17 @@ def refined(scene, n: int):
 
 def measure(scene, steps: int, frames: int) -> dict:
     model = build_model(scene)
-    forces = model.resultant = Timed(model.resultant)
-    contacts = None
-    if model.contacts is not None:
-        contacts = model.contacts.apply = Timed(model.contacts.apply)
+    timers = Timers()
     run_scene = scene.replace(duration=steps * scene.dt, sample_every=steps * scene.dt / frames)
     start = time.perf_counter()
-    run = sim3d.simulate(run_scene, model)
+    run = sim3d.simulate(run_scene, model, timers)
     total = time.perf_counter() - start
     with tempfile.TemporaryDirectory() as folder:
         start = time.perf_counter()
         render.save_gif(run, Path(folder) / "cost.gif", fps=1e9, max_frames=frames)
         rendering = (time.perf_counter() - start) / run.t.size
-    return {"points": scene.rows * scene.cols, "step": total / steps, "forces": forces.total / steps,
-            "contacts": (contacts.total if contacts else 0.0) / steps, "frame": rendering}
+    return {"points": scene.rows * scene.cols, "step": total / steps, "forces": force_seconds(timers) / steps,
+            "contacts": (timers["contact"].total if "contact" in timers else 0.0) / steps, "frame": rendering}
 
 
 def main(argv=None) -> int:

@@ -19,27 +19,25 @@ from pathlib import Path
 import numpy as np
 
 import sim2d
-from sim3d.grid import planes
+from sim3d.core.constraints import Contacts
+from sim3d.core.grid import planes
 
 SCENES = ("drape-ball", "net-catch", "stairs", "paddle")
 HERE = Path(__file__).resolve().parent
 
 
-class DepthMeter:
-    """Wraps a model's contact pass to measure how deep points are before and after it."""
+class DepthMeter(Contacts):
+    """A model's contact pass that measures how deep points are before and after it."""
 
-    def __init__(self, model):
-        self.contacts = model.contacts
+    def __init__(self, contacts: Contacts):
+        vars(self).update(vars(contacts))
         self.before = self.after = 0.0
         self.through = 0
-        self._walls = [o for o in self.contacts.obstacles if len(o.geometry.vertices) == 2 and o.geometry.radius == 0]
         self._last = None
-        self._apply = self.contacts.apply
-        self.contacts.apply = self
 
-    def _deepest(self, start, points) -> float:
+    def _deepest(self, obstacles, start, points) -> float:
         deepest = 0.0
-        for o in self.contacts.obstacles:
+        for o in obstacles:
             deepest = max(deepest, -o.query(points)[0].min())
             if start is not None:        # past a thin wall: how far the end is behind where it entered
                 hit, placed, normal, _ = o.sweep(start, points)
@@ -47,14 +45,15 @@ class DepthMeter:
                     deepest = max(deepest, float(np.max(np.einsum("ij,ij->i", placed - points[hit], normal))) - o.skin)
         return deepest
 
-    def __call__(self, x, v, dt, t=None):
-        points = planes(x).T.copy()
-        self.before = max(self.before, self._deepest(self.contacts._start(points, planes(v).T, dt, t), points))
-        self._apply(x, v, dt, t)
+    def apply(self, x, v, dt, t, contact):
+        points, obstacles = planes(x).T.copy(), contact.obstacles
+        self.before = max(self.before, self._deepest(obstacles, self._start(points, planes(v).T, dt, t, contact), points))
+        super().apply(x, v, dt, t, contact)
         now = planes(x).T.copy()
-        self.after = max(self.after, self._deepest(None, now))
+        self.after = max(self.after, self._deepest(obstacles, None, now))
         if self._last is not None:
-            self.through += sum(_through(wall, self._last, now) for wall in self._walls)
+            walls = [o for o in obstacles if len(o.geometry.vertices) == 2 and o.geometry.radius == 0]
+            self.through += sum(_through(wall, self._last, now) for wall in walls)
         self._last = now
 
 
@@ -87,7 +86,7 @@ def main(argv=None) -> int:
             scene = sim2d.load_scene(name)
             scene = scene.replace(duration=args.duration) if args.duration else scene
             model = sim2d.build_model(scene)
-            meter = DepthMeter(model)
+            meter = model.contacts = DepthMeter(model.contacts)      # measures as it goes
             run = sim2d.simulate(scene, model)
             end = run.t[-1]
             times = [0.0, end / 4, end / 2, end]

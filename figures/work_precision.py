@@ -23,9 +23,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 import sim2d  # noqa: E402
 import sim3d  # noqa: E402
-from sim3d.atomic import atomic_path  # noqa: E402
-from sim3d.bench import format_table, ladder, machine, work_precision  # noqa: E402
-from sim3d.integrators import INTEGRATORS  # noqa: E402
+from sim3d.core.atomic import atomic_path  # noqa: E402
+from sim3d.core.bench import format_table, ladder, machine, work_precision  # noqa: E402
+from sim3d.core.integrators import INTEGRATORS  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 #: scene, loader, coarsest dt, rungs

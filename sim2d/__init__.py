@@ -1,16 +1,17 @@
-"""sim2d: the paper's validation in two dimensions, on the shared core of :mod:`sim3d`.
+"""sim2d: the paper's validation in two dimensions, on the shared core of :mod:`sim3d.core`.
 
-The forces, constraints, integrators, scene files and rendering are sim3d's, written once
-for any dimension; sim2d adds its shipped 2D scenes and pymunk shapes as obstacles
-(:mod:`sim2d.rigid`): static, kinematic and dynamic bodies, from a scene file's
-``[[obstacles]]`` tables or from a ``pymunk.Space`` of your own.
+The forces, constraints, integrators, scene files and rendering are the core's, written once
+for any dimension; sim2d is a front end (:data:`sim2d.frontend.FRONT_END`): its shipped 2D
+scenes, and pymunk shapes as obstacles (:mod:`sim2d.rigid`): static, kinematic and dynamic
+bodies, from a scene file's ``[[obstacles]]`` tables or from a ``pymunk.Space`` of your own.
 
     >>> import sim2d
     >>> run = sim2d.simulate(sim2d.load_scene("paper-5x5").replace(duration=1.0))
     >>> run.x.shape
     (11, 5, 5, 2)
 
-Your own space: every shape in it is an obstacle, and pymunk moves its bodies.
+Your own space: every shape in it is an obstacle, and pymunk moves its bodies (each run moves
+a copy of them: your space is left as it was).
 
     >>> import pymunk
     >>> space = pymunk.Space()
@@ -21,40 +22,47 @@ Your own space: every shape in it is an obstacle, and pymunk moves its bodies.
     -1.2
 """
 
-from pathlib import Path
+from sim3d import BlowUpError, Scene, SceneError, SimulationError, Trajectory, save_gif, save_png, solve_static
+from sim3d.core import scene as _scene
+from sim3d.core import simulate as _simulate
+from sim3d.core import trajectory as _trajectory
 
-from sim3d import (BlowUpError, Scene, SceneError, SimulationError, Trajectory, load_trajectory, parse_scene,
-                   save_gif, save_png, solve_static)
-from sim3d import simulate as _simulate
-from sim3d.scene import load_scene as _load_scene
-from sim3d.simulate import WORLD_BUILDERS
-from sim3d.simulate import build_model as _build_model
-
+from .frontend import FRONT_END
 from .rigid_scene import build_world
 
 __all__ = [
-    "SCENE_DIR", "BlowUpError", "Scene", "SceneError", "SimulationError", "Trajectory",
+    "FRONT_END", "SCENE_DIR", "BlowUpError", "Scene", "SceneError", "SimulationError", "Trajectory",
     "build_model", "build_world", "load_scene", "load_trajectory", "parse_scene", "save_gif", "save_png",
     "simulate", "solve_static",
 ]
 
 #: The scenes that ship with sim2d.
-SCENE_DIR = Path(__file__).parent / "scenes"
-
-WORLD_BUILDERS[2] = build_world
+SCENE_DIR = FRONT_END.scene_dir
 
 
 def load_scene(scene) -> Scene:
     """A shipped 2D scene by name (see ``sim2d list``), or a scene file by path."""
-    return _load_scene(scene, SCENE_DIR)
+    return _scene.load_scene(scene, FRONT_END)
+
+
+def parse_scene(data: dict, source: str = "<scene>") -> Scene:
+    """A 2D scene from its values, as read from TOML (see :func:`sim3d.core.scene.parse_scene`)."""
+    return _scene.parse_scene(data, source, FRONT_END)
+
+
+def load_trajectory(path) -> Trajectory:
+    """A saved run of a 2D scene (see :meth:`Trajectory.save`)."""
+    return _trajectory.load_trajectory(path, FRONT_END)
 
 
 def build_model(scene: Scene, space=None):
-    """The model of a 2D scene; its rigid bodies are added to ``space`` (a ``pymunk.Space``,
-    whose own shapes are obstacles too), or to a new space with the scene's gravity."""
-    return _build_model(scene, build_world(scene, space) if space is not None else None)
+    """The model of a 2D scene; with ``space`` (a ``pymunk.Space``), its shapes are obstacles
+    too, and each run moves a copy of its bodies along with the scene's."""
+    return _simulate.build_model(scene, build_world(scene, space) if space is not None else None)
 
 
-def simulate(scene: Scene, model=None, space=None) -> Trajectory:
-    """Run a 2D scene (see :func:`sim3d.simulate`), with the shapes of ``space`` as obstacles."""
-    return _simulate(scene, model or build_model(scene, space))
+def simulate(scene: Scene, model=None, space=None, timers=None) -> Trajectory:
+    """Run a 2D scene (see :func:`sim3d.core.simulate.simulate`), with the shapes of ``space``
+    as obstacles."""
+    return _simulate.simulate(scene, model or build_model(scene, space), timers)
+

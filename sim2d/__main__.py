@@ -2,13 +2,13 @@
 
 import sys
 
-from sim3d.cli import main as _main
+from sim3d.core.cli import main as _main
 
-from . import SCENE_DIR
+from .frontend import FRONT_END
 
 
 def main(argv=None) -> int:
-    return _main(argv, prog="sim2d", dim=2, scene_dir=SCENE_DIR)
+    return _main(argv, FRONT_END)
 
 
 if __name__ == "__main__":

@@ -6,13 +6,15 @@ signed distance serves all three, evaluated from the shape's geometry in its bod
 (position and angle): many points at once, where pymunk's ``point_query`` answers one point
 per call. pymunk stays the oracle, in the tests.
 
-:class:`ShapeObstacle` adapts one shape to the obstacle protocol with all the optional
-abilities of :mod:`sim3d.constraints`: ``bounds`` (a box around the shape over the step, to
-cull), ``sweep`` (where a path over the step first enters the shape, in the body's frame, so
-that a fast point is caught by a thin wall and a moving paddle sweeps up the points in its
-way), ``velocity`` (the body's surface velocity) and, on a dynamic body, ``rigid_body``
-(which takes the reaction impulses). :class:`PymunkWorld` holds the space, steps it once a
-step of the surface, and records the bodies' poses.
+:class:`ShapeObstacle` adapts one shape to the obstacle protocols of :mod:`sim3d.core.obstacles`:
+``bounds`` (a box around the shape over the step, to cull) and ``sweep`` (where a path over
+the step first enters the shape, in the body's frame, so that a fast point is caught by a thin
+wall and a moving paddle sweeps up the points in its way); on a kinematic or dynamic body
+(:class:`MovingShapeObstacle`) ``velocity``, the body's surface velocity, and on a dynamic
+one (:class:`CoupledShapeObstacle`) ``rigid_body``, which takes the reaction impulses
+(which takes the reaction impulses). :class:`PymunkWorld` holds one run's space, steps it
+once a step of the surface, and records the bodies' poses: each run gets a world of its own
+(:class:`~sim2d.rigid_scene.WorldRecipe`), so that two runs never share a moving body.
 """
 
 import math
@@ -20,10 +22,12 @@ import math
 import numpy as np
 import pymunk
 
-from sim3d.errors import SceneError
-from sim3d.shapes2d import cross, rotation
+from sim3d.core.errors import SceneError
 
-__all__ = ["BODY_KINDS", "PymunkWorld", "ShapeObstacle"]
+from .shapes import CircleBody, PolyBody, SegmentBody, cross, rotation
+
+__all__ = ["BODY_TYPE_NAMES", "CoupledShapeObstacle", "MovingShapeObstacle", "PymunkWorld", "ShapeObstacle",
+           "shape_obstacle"]
 
 #: A point the contact puts on a shape is left this far outside it [m], on the side it came
 #: from, so that the next step's test starts unambiguously outside, even on a wall of radius
@@ -31,8 +35,8 @@ __all__ = ["BODY_KINDS", "PymunkWorld", "ShapeObstacle"]
 #: (down to a thousandth of it, for a millimetre), never so much that it shows.
 SKIN = 1e-9
 
-#: The scene files' name of each kind of pymunk body.
-BODY_KINDS = {pymunk.Body.STATIC: "static", pymunk.Body.KINEMATIC: "kinematic", pymunk.Body.DYNAMIC: "dynamic"}
+#: The scene files' name of each type of pymunk body.
+BODY_TYPE_NAMES = {pymunk.Body.STATIC: "static", pymunk.Body.KINEMATIC: "kinematic", pymunk.Body.DYNAMIC: "dynamic"}
 
 
 def _perpendicular(a):
@@ -197,9 +201,7 @@ class ShapeObstacle:
                 len(self.geometry.vertices) == 2 and shape.radius == 0 and not self.geometry.edge_length2.any()):
             raise SceneError(f"{name}: a shape of no size (radius 0 and no length) cannot be touched")
         self.friction = float(shape.friction)
-        self.kind = BODY_KINDS[self.body.body_type]
-        self.moves = self.kind != "static"
-        self.rigid_body = _RigidBody2D(self.body) if self.kind == "dynamic" else None
+        self.kind = BODY_TYPE_NAMES[self.body.body_type]
         self.skin = SKIN * min(max(self.geometry.extent, 1e-3), 1.0)
         self.settle()
 
@@ -271,42 +273,60 @@ class ShapeObstacle:
         placed = e - (depth - self.skin)[:, None] * normal
         return hit, placed @ r1.T + p1, normal @ r1.T, t
 
+
+
+class MovingShapeObstacle(ShapeObstacle):
+    """A shape on a kinematic or dynamic body: it moves, and pushes the points in its way."""
+
     def velocity(self, points: np.ndarray) -> np.ndarray:
         """The body's velocity at ``points`` (k, 2) [m/s]: ``v + w x (p - centre of gravity)``."""
         b = self.body
-        if self.kind == "static":
-            return np.zeros_like(points)
         cog = np.array(tuple(b.local_to_world(b.center_of_gravity)))
         return np.array(tuple(b.velocity)) + b.angular_velocity * _perpendicular(points - cog)
 
 
+class CoupledShapeObstacle(MovingShapeObstacle):
+    """A shape on a dynamic body, which takes the reaction of the contact impulses."""
+
+    def __init__(self, shape, name: str):
+        super().__init__(shape, name)
+        self.rigid_body = _RigidBody2D(self.body)
+
+
+def shape_obstacle(shape, name: str) -> ShapeObstacle:
+    """The obstacle of a pymunk shape, with the abilities its body's type gives it."""
+    cls = {pymunk.Body.STATIC: ShapeObstacle, pymunk.Body.KINEMATIC: MovingShapeObstacle}.get(
+        shape.body.body_type, CoupledShapeObstacle)
+    return cls(shape, name)
+
+
 class PymunkWorld:
-    """A ``pymunk.Space`` whose shapes are the obstacles of a 2D surface.
+    """A ``pymunk.Space`` whose shapes are the obstacles of a 2D surface, for one run.
 
     ``advance(dt)`` steps the space (only if a body in it moves), so pymunk moves kinematic
     and dynamic bodies, with its own gravity and its own collisions between them; the
     surface's contact then pushes back on dynamic bodies through impulses.
-    ``specs``: the ``[[obstacles]]`` tables of the first shapes, which came from a scene file;
+    ``tables``: the ``[[obstacles]]`` tables of the first shapes, which came from a scene file;
     the others (a user's) are described from their geometry. ``shapes``: the order of the
     obstacles (default: ``space.shapes``).
     """
 
-    def __init__(self, space: pymunk.Space, specs=None, shapes=None):
+    def __init__(self, space: pymunk.Space, tables=None, shapes=None):
         self.space = space
         shapes = list(space.shapes if shapes is None else shapes)
-        self._specs = list(specs or [])
+        self._tables = list(tables or [])
         counts = {}
         self.obstacles = []
         for n, shape in enumerate(shapes):
             kind = shape_kind(shape)
             counts[kind] = counts.get(kind, 0) + 1
-            self.obstacles.append(ShapeObstacle(shape, f"{kind} {counts[kind]}"))
+            self.obstacles.append(shape_obstacle(shape, f"{kind} {counts[kind]}"))
         bodies = {id(o.body): o.body for o in self.obstacles if o.kind != "static"}
         self._moving = list(bodies.values())
         self._dynamic = [b for b in self._moving if b.body_type == pymunk.Body.DYNAMIC]
         self.driven = any(b.body_type == pymunk.Body.KINEMATIC for b in self._moving)
-        self._initial = [(b, tuple(b.position), b.angle, tuple(b.velocity), b.angular_velocity) for b in self._moving]
-        self._specs += [describe_shape(o) for o in self.obstacles[len(self._specs):]]
+        self._initial = [(b, tuple(b.velocity), b.angular_velocity) for b in self._dynamic]
+        self._tables += [describe_shape(o) for o in self.obstacles[len(self._tables):]]
 
     def advance(self, dt: float) -> None:
         if not self._moving:           # nothing moves: every pose stays what settle() made it
@@ -316,13 +336,6 @@ class PymunkWorld:
         self.space.step(dt)
         for obstacle in self.obstacles:
             obstacle.end_step()
-
-    def reset(self) -> None:
-        for body, position, angle, velocity, angular_velocity in self._initial:
-            body.position, body.angle = position, angle
-            body.velocity, body.angular_velocity = velocity, angular_velocity
-        for obstacle in self.obstacles:
-            obstacle.settle()
 
     def energy(self) -> float:
         gravity = np.array(tuple(self.space.gravity))
@@ -336,32 +349,31 @@ class PymunkWorld:
     def energy_scale(self, size: float) -> float:
         g = float(np.linalg.norm(tuple(self.space.gravity)))
         return sum(b.mass * g * size + 0.5 * b.mass * float(np.dot(v, v)) + 0.5 * b.moment * w * w
-                   for b, _, _, v, w in self._initial if b.body_type == pymunk.Body.DYNAMIC)
+                   for b, v, w in self._initial)
 
     def poses(self) -> np.ndarray:
         return np.array([(*o.body.position, o.body.angle) for o in self.obstacles], float).reshape(-1, 3)
 
-    def specs(self) -> list[dict]:
-        return list(self._specs)
+    def tables(self) -> list:
+        return list(self._tables)
 
 
-def describe_shape(obstacle: ShapeObstacle) -> dict:
+def describe_shape(obstacle: ShapeObstacle):
     """The ``[[obstacles]]`` table of a shape where it is now, moving as it is now (for a
     user's space, described before the run)."""
     position, rotation = obstacle._end_pose
     world = obstacle.geometry.vertices @ rotation.T + position
-    radius, body = obstacle.geometry.radius, obstacle.body
-    if isinstance(obstacle.shape, pymunk.Circle):
-        spec = {"shape": "circle", "center": world[0].tolist(), "radius": radius}
-    elif isinstance(obstacle.shape, pymunk.Segment):
-        spec = {"shape": "segment", "start": world[0].tolist(), "end": world[1].tolist(), "radius": radius}
-    else:
-        spec = {"shape": "poly", "vertices": world.tolist(), "radius": radius}
-    spec.update(friction=obstacle.friction, body=obstacle.kind)
+    body = obstacle.body
+    moves = {"friction": obstacle.friction, "body": obstacle.kind, "radius": obstacle.geometry.radius}
     if obstacle.kind != "static":
-        spec.update(velocity=list(tuple(body.velocity)), angular_velocity=math.degrees(body.angular_velocity))
+        moves.update(velocity=tuple(body.velocity), angular_velocity=math.degrees(body.angular_velocity))
     if obstacle.kind == "kinematic":
-        spec["pivot"] = list(tuple(body.position))
+        moves["pivot"] = tuple(body.position)
     if obstacle.kind == "dynamic":
-        spec["mass"] = float(body.mass)
-    return spec
+        moves["mass"] = float(body.mass)
+    points = [tuple(p) for p in world.tolist()]
+    if isinstance(obstacle.shape, pymunk.Circle):
+        return CircleBody(center=points[0], **moves)
+    if isinstance(obstacle.shape, pymunk.Segment):
+        return SegmentBody(start=points[0], end=points[1], **moves)
+    return PolyBody(vertices=tuple(points), **moves)

@@ -1,48 +1,60 @@
-"""sim3d: mass-spring simulation of deformable surfaces, after Nedel's paper.
+"""sim3d: mass-spring simulation of deformable surfaces in 3D, after Nedel's paper.
 
-This package owns the dimension-generic core that ``sim2d`` builds on: the surface model
-(:mod:`.surface`, :mod:`.grid`), the force terms (:mod:`.forces`), the constraints
-(:mod:`.constraints`, :mod:`.obstacles`), the integrators, scene files, the run loop,
-rendering and the command line. Nothing in it depends on the dimension; ``sim3d`` itself
-runs ``dim = 3`` scenes.
+The package holds the dimension-free core that both front ends build on (:mod:`sim3d.core`:
+the surface, the force terms, the constraints, the integrators, scene files, the run loop,
+rendering and the command line) and, beside it, the 3D front end: its solids
+(:mod:`sim3d.solids`), its wind (:mod:`sim3d.wind`) and its pictures (:mod:`sim3d.render3d`),
+handed to the core in :data:`sim3d.frontend.FRONT_END`. ``sim2d`` is the other front end.
 
     >>> import sim3d
     >>> run = sim3d.simulate(sim3d.load_scene("paper-5x5-3d").replace(duration=1.0))
     >>> run.x.shape
     (11, 5, 5, 3)
+
+Drawing loads matplotlib and imageio only when a picture is made.
 """
 
-from pathlib import Path
-
-from .errors import BlowUpError, SceneError, SimulationError
-from .scene import Scene, parse_scene
-from .scene import load_scene as _load_scene
-from .simulate import build_model, simulate
-from .static import solve_static
-from .trajectory import Trajectory, load_trajectory
+from .core import scene as _scene
+from .core import trajectory as _trajectory
+from .core.errors import BlowUpError, SceneError, SimulationError
+from .core.scene import Scene
+from .core.simulate import build_model, simulate
+from .core.static import solve_static
+from .core.trajectory import Trajectory
+from .frontend import FRONT_END
 
 __all__ = [
-    "SCENE_DIR", "BlowUpError", "Scene", "SceneError", "SimulationError", "Trajectory",
+    "FRONT_END", "SCENE_DIR", "BlowUpError", "Scene", "SceneError", "SimulationError", "Trajectory",
     "build_model", "load_scene", "load_trajectory", "parse_scene", "save_gif", "save_png", "simulate",
     "solve_static",
 ]
 
 #: The scenes that ship with sim3d.
-SCENE_DIR = Path(__file__).parent / "scenes"
+SCENE_DIR = FRONT_END.scene_dir
 
 
 def load_scene(scene) -> Scene:
     """A shipped 3D scene by name (see ``sim3d list``), or a scene file by path."""
-    return _load_scene(scene, SCENE_DIR)
+    return _scene.load_scene(scene, FRONT_END)
 
 
-def save_png(trajectory, path, times, **options):
-    """Panels of the run at ``times`` [s], side by side (see :func:`sim3d.render.save_png`)."""
-    from .render import save_png
-    save_png(trajectory, path, times, **options)
+def parse_scene(data: dict, source: str = "<scene>") -> Scene:
+    """A 3D scene from its values, as read from TOML (see :func:`sim3d.core.scene.parse_scene`)."""
+    return _scene.parse_scene(data, source, FRONT_END)
+
+
+def load_trajectory(path) -> Trajectory:
+    """A saved run of a 3D scene (see :meth:`Trajectory.save`)."""
+    return _trajectory.load_trajectory(path, FRONT_END)
+
+
+def save_png(trajectory, path, times=None, **options):
+    """Panels of the run at ``times`` [s], side by side (see :func:`sim3d.core.render.save_png`)."""
+    from .core import render      # matplotlib loads only when a picture is drawn
+    render.save_png(trajectory, path, times, **options)
 
 
 def save_gif(trajectory, path, **options):
-    """An animated GIF of the run (see :func:`sim3d.render.save_gif`)."""
-    from .render import save_gif
-    save_gif(trajectory, path, **options)
+    """An animated GIF of the run (see :func:`sim3d.core.render.save_gif`)."""
+    from .core import render      # matplotlib loads only when a picture is drawn
+    return render.save_gif(trajectory, path, **options)

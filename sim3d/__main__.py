@@ -2,12 +2,12 @@
 
 import sys
 
-from . import SCENE_DIR
-from .cli import main as _main
+from .core.cli import main as _main
+from .frontend import FRONT_END
 
 
 def main(argv=None) -> int:
-    return _main(argv, prog="sim3d", dim=3, scene_dir=SCENE_DIR)
+    return _main(argv, FRONT_END)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """3D pictures: the surface as shaded quadrilaterals, solids as translucent meshes.
 
-Each cell of the grid is a quad shaded by how much it faces a fixed light (both sides lit
+The 3D front end's drawing module (see :mod:`sim3d.core.render`). Each cell of the grid is a quad shaded by how much it faces a fixed light (both sides lit
 alike, as cloth is); fixed points are red triangles. The world's ``y`` axis is drawn up:
 plot axes (x, z, y), with the z axis reversed so that the picture is not mirrored. The camera
 is the scene's ``view = [elevation, azimuth]``.
@@ -11,10 +11,13 @@ import functools
 import numpy as np
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-from .obstacles import HalfPlane
+from .core.obstacles import HalfPlane
+from .core.render import padded, surface_points
 from .solids import Box, Capsule, Cylinder, Sphere, perpendicular
 
-__all__ = ["Frame3D", "obstacle_meshes"]
+__all__ = ["PROJECTION", "Frame", "limits", "obstacle_meshes"]
+
+PROJECTION = "3d"
 
 CLOTH = np.array([0.25, 0.45, 0.80])
 SOLID, SOLID_EDGE = (0.55, 0.55, 0.55, 0.35), (0.3, 0.3, 0.3, 0.25)
@@ -28,11 +31,29 @@ def _plot(points: np.ndarray) -> np.ndarray:
     return points[..., [0, 2, 1]]
 
 
-class Frame3D:
-    """One 3D axes showing a surface; ``show(x)`` draws it at positions x (rows, cols, 3)."""
+def limits(trajectory):
+    """Axis limits holding every point of every sample and every finite solid, and the part of
+    a floor (or wall) right under the surface, if near."""
+    obstacles = trajectory.scene.solids()
+    points = [surface_points(trajectory)]
+    points += [mesh.reshape(-1, 3) for o in obstacles if not isinstance(o, HalfPlane) for mesh in obstacle_meshes(o, None)]
+    points = np.concatenate(points)
+    low, high = points.min(axis=0), points.max(axis=0)
+    middle, size = (low + high) / 2, float(np.max(high - low))
+    for o in obstacles:
+        if isinstance(o, HalfPlane) and abs((middle - o.point) @ o.normal) < size:
+            foot = middle - ((middle - o.point) @ o.normal) * o.normal
+            low, high = np.minimum(low, foot), np.maximum(high, foot)
+    return padded(low, high, trajectory.scene.spacing)
 
-    def __init__(self, ax, scene, obstacles, limits):
-        self.ax = ax
+
+class Frame:
+    """One 3D axes showing a run's surface and solids; ``show(k)`` draws sample k."""
+
+    def __init__(self, ax, trajectory, limits):
+        self.ax, self.trajectory = ax, trajectory
+        scene = trajectory.scene
+        obstacles = scene.solids()
         present, self.fixed = scene.point_masks()
         self.cells = present[:-1, :-1] & present[1:, :-1] & present[:-1, 1:] & present[1:, 1:]
         # solids and cloth in one collection, so that matplotlib sorts all their faces by depth
@@ -52,7 +73,8 @@ class Frame3D:
         ax.set_zlabel("y")
         ax.view_init(elev=scene.view[0], azim=scene.view[1])
 
-    def show(self, x: np.ndarray) -> None:
+    def show(self, k: int) -> None:
+        x = self.trajectory.x[k]
         corners = np.stack([x[:-1, :-1], x[:-1, 1:], x[1:, 1:], x[1:, :-1]], axis=2)[self.cells]   # (cells, 4, 3)
         normal = np.cross(corners[:, 2] - corners[:, 0], corners[:, 3] - corners[:, 1])
         normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)

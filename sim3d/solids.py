@@ -1,19 +1,24 @@
-"""3D rigid solids for the obstacle protocol of :mod:`sim3d.obstacles`, vectorised over points.
+"""3D rigid solids for the obstacle protocol of :mod:`sim3d.core.obstacles`, vectorised over points.
 
 Each solid answers ``query(points) -> (distance, closest, normal)`` for ``points`` (n, 3):
 signed distance (negative inside), nearest point of its surface, outward unit normal there —
 exactly, in closed form (no sampling, no iteration). Where the normal is undefined (the centre
 of a sphere, the axis of a capsule) a fixed direction is chosen, so every answer is finite.
 Each solid has a Coulomb ``friction`` coefficient, and a cheap ``contains(points)`` test that
-:class:`~sim3d.constraints.Contacts` runs first, so that the full query is made only for the
-few points that are inside.
+:class:`~sim3d.core.constraints.Contacts` runs first, so that the full query is made only for
+the few points that are inside. Each solid is also the typed object of its ``[[obstacles]]``
+table: its fields are the table's keys (:data:`SOLIDS` lists the tables).
 """
 
 from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Box", "Capsule", "Cylinder", "Sphere", "perpendicular", "rotation"]
+from .core.frontend import ObstacleKind
+from .core.keys import REQUIRED, Key
+from .core.obstacles import unit
+
+__all__ = ["SOLIDS", "Box", "Capsule", "Cylinder", "Sphere", "perpendicular", "rotation"]
 
 
 def _unit(vectors: np.ndarray, fallback) -> np.ndarray:
@@ -29,9 +34,9 @@ def perpendicular(axis: np.ndarray) -> np.ndarray:
     return p / np.linalg.norm(p)
 
 
-def rotation(angles_deg) -> np.ndarray:
-    """The rotation by ``angles_deg = [ax, ay, az]`` about x, then y, then z (fixed axes)."""
-    ax, ay, az = np.radians(angles_deg)
+def rotation(angles) -> np.ndarray:
+    """The rotation by ``angles = [ax, ay, az]`` [rad] about x, then y, then z (fixed axes)."""
+    ax, ay, az = angles
     cx, sx, cy, sy, cz, sz = np.cos(ax), np.sin(ax), np.cos(ay), np.sin(ay), np.cos(az), np.sin(az)
     rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
     ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
@@ -52,10 +57,10 @@ class Sphere:
     radius: float
     friction: float = 0.0
     name: str = field(default="sphere", init=False)
+    shape = "sphere"
 
     def __post_init__(self):
         _array(self, "center")
-
 
     def contains(self, points):
         offset = points - self.center
@@ -74,10 +79,10 @@ class Capsule:
     radius: float
     friction: float = 0.0
     name: str = field(default="capsule", init=False)
+    shape = "capsule"
 
     def __post_init__(self):
         _array(self, "start", "end")
-
 
     def _nearest_on_axis(self, points):
         axis = self.end - self.start
@@ -107,18 +112,18 @@ def _around_points(points, centres, radius, fallback=np.array([0.0, 1.0, 0.0])):
 @dataclass(frozen=True, eq=False)
 class Box:
     """An oriented box: center [m] (3,), size [m] (3,) (full edge lengths along its own axes),
-    angles [deg] (3,) rotating it about x, then y, then z."""
+    angles [deg] (3,) rotating it about x, then y, then z (degrees, as in its table)."""
 
     center: np.ndarray
     size: np.ndarray
     angles: np.ndarray = (0.0, 0.0, 0.0)
     friction: float = 0.0
     name: str = field(default="box", init=False)
+    shape = "box"
 
     def __post_init__(self):
         _array(self, "center", "size", "angles")
-        object.__setattr__(self, "axes", rotation(self.angles))   # columns: the box's axes
-
+        object.__setattr__(self, "axes", rotation(np.radians(self.angles)))   # columns: the box's axes
 
     def contains(self, points):
         return np.all(np.abs((points - self.center) @ self.axes) < self.size / 2, axis=1)
@@ -157,11 +162,11 @@ class Cylinder:
     axis: np.ndarray = (0.0, 1.0, 0.0)
     friction: float = 0.0
     name: str = field(default="cylinder", init=False)
+    shape = "cylinder"
 
     def __post_init__(self):
-        _array(self, "center", "axis")
-        object.__setattr__(self, "axis", self.axis / np.linalg.norm(self.axis))
-
+        _array(self, "center")
+        object.__setattr__(self, "axis", unit(self.axis))
 
     def contains(self, points):
         offset = points - self.center
@@ -194,3 +199,26 @@ class Cylinder:
         closest = self.center + closest_r[:, None] * e_r + closest_z[:, None] * self.axis
         normal = n_r[:, None] * e_r + n_z[:, None] * self.axis
         return distance, closest, normal
+
+
+_CENTRE = Key("center", "vector", "m", REQUIRED, "centre")
+#: The 3D solids' ``[[obstacles]]`` tables (the half-plane's is shared with 2D).
+SOLIDS = (
+    ObstacleKind("sphere", (_CENTRE, Key("radius", "positive", "m", REQUIRED, "radius")), Sphere),
+    ObstacleKind("box", (
+        _CENTRE,
+        Key("size", "positive vector", "m", REQUIRED, "edge lengths along the box's own axes"),
+        Key("angles", "vector", "deg", [0.0, 0.0, 0.0], "rotation about x, then y, then z"),
+    ), Box),
+    ObstacleKind("cylinder", (
+        _CENTRE,
+        Key("radius", "positive", "m", REQUIRED, "radius"),
+        Key("height", "positive", "m", REQUIRED, "length along the axis, centred on center"),
+        Key("axis", "direction", "", [0.0, 1.0, 0.0], "direction of the axis (normalised)"),
+    ), Cylinder),
+    ObstacleKind("capsule", (
+        Key("start", "vector", "m", REQUIRED, "one end of its axis segment"),
+        Key("end", "vector", "m", REQUIRED, "the other end"),
+        Key("radius", "positive", "m", REQUIRED, "radius about the segment"),
+    ), Capsule),
+)

@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from sim3d.model import Model
-from sim3d.surface import Surface, grid_positions
+from sim3d.core.model import Model
+from sim3d.core.surface import Surface, grid_positions
 
 DIMS = [2, 3]
 
@@ -51,11 +51,11 @@ def numerical_gradient(f, x, h=1e-6):
     return g
 
 
-def thin_wall_crossings(model, before, after) -> int:
+def thin_wall_crossings(state, before, after) -> int:
     """How many times a point went from one side of a wall of radius 0 to the other between two
     ends of steps, through the wall itself: a thin wall has no inside in which to find it."""
     count = 0
-    for o in model.contacts.obstacles:
+    for o in state.contact.obstacles:
         if len(o.geometry.vertices) != 2 or o.geometry.radius > 0:
             continue
         position, rotation = o._end_pose

@@ -5,18 +5,17 @@ import pytest
 
 import sim2d
 import sim3d
-from sim3d.scene import parse_scene
 
 
 def _in_3d(scene):
     """The same scene in the z = 0 plane of 3D space."""
     data = scene.to_dict()
-    for key in ("gravity", "origin", "row_dir", "col_dir", "wind"):
+    for key in ("gravity", "origin", "row_dir", "col_dir"):
         data[key] = list(data[key]) + [0.0]
     for obstacle in data["obstacles"]:
         obstacle["point"], obstacle["normal"] = obstacle["point"] + [0.0], obstacle["normal"] + [0.0]
     data["dim"] = 3
-    return parse_scene(data, scene.source)
+    return sim3d.parse_scene(data, scene.source)
 
 
 def _compare(scene2d, scene3d):
@@ -44,7 +43,7 @@ def _hanging_cloth(dim, col_dir, kc=0.0):
     data = dict(rows=8, cols=8, spacing=0.05, mass=0.01, km=50.0, kc=kc, damping=0.05, dim=dim,
                 fixed=[[0, 0], [0, 7]], dt=1e-3, duration=10.0, sample_every=10.0,
                 gravity=[0.0, -9.81, 0.0][:dim], row_dir=[0.0, -1.0, 0.0][:dim], col_dir=col_dir)
-    return parse_scene(data, "hanging cloth")
+    return (sim3d if dim == 3 else sim2d).parse_scene(data, "hanging cloth")
 
 
 def test_the_same_hanging_cloth_reaches_the_same_equilibrium_in_2d_and_3d():
@@ -62,7 +61,7 @@ def test_the_same_hanging_cloth_reaches_the_same_equilibrium_in_2d_and_3d():
 
 
 def _flat_sheet(kc, gravity=(0.0, 0.0, 0.0), fixed=()):
-    return parse_scene(dict(rows=7, cols=7, spacing=0.1, mass=0.01, km=20.0, kc=kc, dim=3, gravity=list(gravity),
+    return sim3d.parse_scene(dict(rows=7, cols=7, spacing=0.1, mass=0.01, km=20.0, kc=kc, dim=3, gravity=list(gravity),
                             fixed=[list(p) for p in fixed], dt=1e-3, duration=3.0, sample_every=0.01))
 
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import sim2d
-import sim3d.render
-from sim3d.atomic import atomic_path
+import sim3d.core.render
+from sim3d.core.atomic import atomic_path
 
 
 def test_a_failed_write_leaves_nothing(tmp_path):
@@ -35,7 +35,7 @@ def test_an_interrupted_gif_leaves_no_file(tmp_path, monkeypatch):
             f.write(b"GIF89a")
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(sim3d.render.iio, "imwrite", write_half_then_fail)
+    monkeypatch.setattr(sim3d.core.render.iio, "imwrite", write_half_then_fail)
     with pytest.raises(KeyboardInterrupt):
         sim2d.save_gif(run, tmp_path / "run.gif")
     assert list(tmp_path.iterdir()) == []

@@ -10,7 +10,7 @@ import pytest
 
 import sim2d
 import sim2d.__main__
-from sim3d.bench import ladder, work_precision
+from sim3d.core.bench import ladder, work_precision
 
 ROOT = Path(__file__).resolve().parents[1]
 

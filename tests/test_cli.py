@@ -9,7 +9,6 @@ import pytest
 
 import sim2d.__main__
 import sim3d.__main__
-from sim3d.trajectory import load_trajectory
 
 
 def run2d(*argv):
@@ -37,7 +36,7 @@ def test_describe_shows_what_is_modelled_and_what_is_not_evaluated(capsys):
 def test_describe_follows_set_overrides(capsys):
     assert run2d("describe", "paper-5x5", "--set", "kc=0.5", "--set", "gravity=[0, -1]", "--integrator", "explicit-euler") == 0
     out = capsys.readouterr().out
-    assert "kc = 0.5 N m/rad^2" in out and "g = [0, -1] m/s^2" in out and "explicit-euler" in out
+    assert "kc = 0.5 N·m/rad²" in out and "g = [0, -1] m/s²" in out and "explicit-euler" in out
 
 
 def test_run_writes_npz_png_and_gif(tmp_path, capsys):
@@ -47,7 +46,7 @@ def test_run_writes_npz_png_and_gif(tmp_path, capsys):
     assert status == 0
     out = capsys.readouterr().out
     assert "400 steps of semi-implicit-euler" in out and f"wrote {npz}" in out
-    run = load_trajectory(npz)
+    run = sim2d.load_trajectory(npz)
     assert run.t.shape == (41,) and run.t[0] == 0.0 and run.t[-1] == pytest.approx(4.0)
     assert run.x.shape == run.v.shape == (41, 5, 5, 2)
     assert run.scene.km == 2.0 and run.scene.duration == 4.0
@@ -63,14 +62,14 @@ def test_run_writes_npz_png_and_gif(tmp_path, capsys):
 def test_final_time_is_sampled_even_off_the_sampling_grid(tmp_path):
     npz = tmp_path / "run.npz"
     assert run2d("run", "paper-5x5", "--duration", "1.05", "--save", npz, "--quiet") == 0
-    t = load_trajectory(npz).t
+    t = sim2d.load_trajectory(npz).t
     assert t[-1] == pytest.approx(1.05) and t[-2] == pytest.approx(1.0)
 
 
 def test_sim3d_runs_a_3d_scene_file_through_the_same_code(tmp_path, capsys):
     npz = tmp_path / "run.npz"
     assert sim3d.__main__.main(["run", "paper-5x5-3d", "--duration", "2", "--save", str(npz)]) == 0
-    assert load_trajectory(npz).x.shape == (21, 5, 5, 3)
+    assert sim3d.load_trajectory(npz).x.shape == (21, 5, 5, 3)
 
 
 def test_a_3d_scene_given_to_sim2d_is_refused_with_a_hint(capsys):
@@ -122,11 +121,11 @@ def test_an_output_path_that_is_a_directory_is_refused_before_the_run(tmp_path, 
 
 def test_outputs_are_all_written_or_none(tmp_path, monkeypatch, capsys):
     """If the last picture fails, the run's .npz and .png are not left behind either."""
-    import sim3d.render
+    import sim3d.core.render
 
     def fail(*args, **kwargs):
         raise OSError(28, "No space left on device", str(tmp_path / "run.gif"))
-    monkeypatch.setattr(sim3d.render, "save_gif", fail)
+    monkeypatch.setattr(sim3d.core.render, "save_gif", fail)
     status = run2d("run", "paper-5x5", "--duration", "1", "--save", tmp_path / "run.npz",
                    "--png", tmp_path / "run.png", "--gif", tmp_path / "run.gif")
     assert status == 2 and "No space left on device" in capsys.readouterr().err

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from sim3d.integrators import INTEGRATORS, make_integrator
-from sim3d.model import Model
-from sim3d.obstacles import HalfPlane
-from sim3d.surface import Surface
+from sim3d.core.integrators import INTEGRATORS, make_integrator
+from sim3d.core.model import Model
+from sim3d.core.obstacles import HalfPlane
+from sim3d.core.surface import Surface
 
 from helpers import flat_grid, perturbed
 
@@ -116,7 +116,7 @@ def test_a_point_in_a_corner_ends_outside_both_solids(dim):
     floor, wall = HalfPlane(np.zeros(dim), up), HalfPlane(np.zeros(dim), right)
     m = Model(Surface(x), km=1.0, obstacles=[floor, wall])
     state = m.initial_state()
-    m.constrain(state, 1e-3)
+    m.dynamics().constrain(state, 1e-3)
     for solid in (floor, wall):
         assert solid.query(state.x.reshape(-1, dim))[0].min() >= 0.0
     np.testing.assert_allclose(state.x[0, 0], 0.0, atol=1e-15)

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from sim3d.model import Model
-from sim3d.surface import MIN_LENGTH_FRACTION, Surface
+from sim3d.core.model import Model
+from sim3d.core.surface import MIN_LENGTH_FRACTION, Surface
 
 KC = 2.0
 

@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from sim3d.integrators import make_integrator
-from sim3d.model import Model
-from sim3d.obstacles import HalfPlane
-from sim3d.surface import Surface
+from sim3d.core.integrators import make_integrator
+from sim3d.core.model import Model
+from sim3d.core.obstacles import HalfPlane
+from sim3d.core.surface import Surface
 
 G, DT, T = 9.81, 1e-3, 1.0
 

@@ -5,7 +5,7 @@ import itertools
 import numpy as np
 import pytest
 
-from sim3d.surface import Surface
+from sim3d.core.surface import Surface
 
 from helpers import flat_grid
 

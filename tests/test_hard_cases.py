@@ -8,12 +8,11 @@ import pytest
 
 import sim2d
 import sim3d
-from sim3d.integrators import INTEGRATORS, make_integrator
-from sim3d.model import Model
-from sim3d.obstacles import HalfPlane
-from sim3d.scene import parse_scene
-from sim3d.stability import stability
-from sim3d.surface import Surface
+from sim3d.core.integrators import INTEGRATORS, make_integrator
+from sim3d.core.model import Model
+from sim3d.core.obstacles import HalfPlane
+from sim3d.core.stability import stability
+from sim3d.core.surface import Surface
 
 from helpers import flat_grid
 
@@ -50,7 +49,7 @@ def test_mass_ratios_of_1e3_between_neighbours(integrator):
     """A checkerboard of 1 kg and 1 g points, at half the predicted stable dt (implicit Euler:
     at 20 times it, as it can): stays bounded."""
     mass = np.where(np.add.outer(np.arange(8), np.arange(8)) % 2 == 0, 1.0, 1e-3).tolist()
-    scene = parse_scene(dict(rows=8, cols=8, spacing=0.1, mass=mass, km=1000.0, kc=1e-3, gravity=[0.0, -9.81],
+    scene = sim2d.parse_scene(dict(rows=8, cols=8, spacing=0.1, mass=mass, km=1000.0, kc=1e-3, gravity=[0.0, -9.81],
                              fixed=[[0, 0], [0, 7]], duration=2.0, integrator=integrator))
     bound = stability(sim2d.build_model(scene)).max_dt("semi-implicit-euler")
     dt = 20 * bound if integrator == "implicit-euler" else bound / 2
@@ -117,7 +116,7 @@ def test_1e5_steps_of_the_undamped_paper_scene_keep_the_energy_bounded(integrato
 def test_a_256x256_grid_for_a_few_steps(capsys):
     """Memory and time are reported (run pytest with -s to see them), not asserted."""
     tracemalloc.start()
-    scene = parse_scene(dict(dim=3, rows=256, cols=256, spacing=0.01, mass=1e-4, km=10.0, kc=1e-5,
+    scene = sim3d.parse_scene(dict(dim=3, rows=256, cols=256, spacing=0.01, mass=1e-4, km=10.0, kc=1e-5,
                              gravity=[0.0, -9.81, 0.0], fixed=[[0, 0], [0, 255]], dt=1e-4, duration=5e-4,
                              sample_every=5e-4))
     start = time.perf_counter()

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 import sim2d
-from sim3d.integrators import INTEGRATORS, make_integrator
-from sim3d.model import Model
-from sim3d.surface import Surface
+from sim3d.core.integrators import INTEGRATORS, make_integrator
+from sim3d.core.model import Dynamics, Model
+from sim3d.core.surface import Surface
 
 EXPECTED_ORDER = {"explicit-euler": 1, "semi-implicit-euler": 1, "velocity-verlet": 2, "rk4": 4, "implicit-euler": 1}
 
@@ -47,12 +47,12 @@ def test_velocity_verlet_is_second_order_in_a_gusting_wind():
     np.testing.assert_allclose(np.log2(np.array(errors[:-1]) / errors[1:]), 2.0, atol=0.2)
 
 
-def test_velocity_verlet_evaluates_forces_once_a_step_without_velocity_dependent_forces():
+def test_velocity_verlet_evaluates_forces_once_a_step_without_velocity_dependent_forces(monkeypatch):
     scene = sim2d.load_scene("paper-5x5").replace(duration=1.0, integrator="velocity-verlet")
     model = sim2d.build_model(scene)
     calls = []
-    original = model.acceleration
-    model.acceleration = lambda *a: calls.append(1) or original(*a)
+    original = Dynamics.acceleration
+    monkeypatch.setattr(Dynamics, "acceleration", lambda *a: calls.append(1) or original(*a))
     sim2d.simulate(scene, model)
     assert len(calls) == scene.step_count + 1
 

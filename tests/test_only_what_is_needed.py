@@ -3,8 +3,8 @@
 import pytest
 
 import sim2d
-from sim3d.constraints import Contacts
-from sim3d.forces import Curvature, Damping
+from sim3d.core.constraints import Contacts
+from sim3d.core.forces import Curvature, Damping
 
 
 def _forbid(monkeypatch, cls, method):

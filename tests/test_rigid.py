@@ -6,8 +6,8 @@ import numpy as np
 import pymunk
 import pytest
 
-from sim3d.errors import SceneError
-from sim2d.rigid import PymunkWorld, ShapeObstacle
+from sim3d.core.errors import SceneError
+from sim2d.rigid import PymunkWorld, ShapeObstacle, shape_obstacle
 
 POINTS = 5000
 
@@ -140,7 +140,7 @@ def test_body_velocity_at_points_matches_pymunk():
     space.add(body, shape)
     points = np.random.default_rng(5).uniform(-1, 1, (20, 2))
     expected = [tuple(body.velocity_at_world_point(tuple(p))) for p in points]
-    np.testing.assert_allclose(ShapeObstacle(shape, "ball").velocity(points), expected, atol=1e-12)
+    np.testing.assert_allclose(shape_obstacle(shape, "ball").velocity(points), expected, atol=1e-12)
 
 
 @pytest.mark.parametrize("make, problem", [

@@ -12,9 +12,9 @@ import pymunk
 import pytest
 
 import sim2d
-from sim3d.integrators import make_integrator
-from sim3d.scene import parse_scene
-from sim3d.simulate import MAX_STRETCH
+from sim3d.core.integrators import make_integrator
+from sim3d.core.scene import table_of
+from sim3d.core.simulate import MAX_STRETCH
 
 from helpers import thin_wall_crossings
 
@@ -22,7 +22,7 @@ from helpers import thin_wall_crossings
 def _scene(**values):
     base = dict(rows=2, cols=8, spacing=0.05, mass=0.01, km=300.0, kc=0.0, damping=0.0, dt=0.0005,
                 duration=1.0, gravity=[0.0, -9.81])
-    return parse_scene({**base, **values}, "<test>")
+    return sim2d.parse_scene({**base, **values}, "<test>")
 
 
 def _steps(scene, steps, space=None, v0=None):
@@ -40,12 +40,12 @@ def _steps(scene, steps, space=None, v0=None):
 def _deepest(model, state) -> float:
     """The largest depth [m] of a point inside any obstacle (0 if none is inside)."""
     points = state.x.reshape(-1, 2)
-    return max(0.0, *(-o.query(points)[0].min() for o in model.contacts.obstacles))
+    return max(0.0, *(-o.query(points)[0].min() for o in state.contact.obstacles))
 
 
 def _total_energy(model, state) -> float:
     e = model.energies(state.x, state.v)
-    return sum(e.values()) + model.world.energy()
+    return sum(e.values()) + state.world.energy()
 
 
 BOX = {"shape": "box", "center": [0.2, -0.25], "size": [1.0, 0.4]}
@@ -177,7 +177,7 @@ def _pushed_by_the_only_body(scene, steps):
     moving into it; returns the body's obstacle, the last state and how many point-steps touched."""
     touched = 0
     for model, state in _steps(scene, steps):
-        (obstacle,) = model.world.obstacles
+        (obstacle,) = state.world.obstacles
         assert _deepest(model, state) < 1e-12
         assert _moving_into(obstacle, state) < 1e-6
         touched += int((obstacle.query(state.x.reshape(-1, 2))[0] < 1e-6).sum())
@@ -211,7 +211,7 @@ def _net_catch(**changes):
 def test_a_dropped_ball_sags_the_net_and_is_caught():
     run = sim2d.simulate(_net_catch())
     ball = run.poses[:, 0, :2]
-    radius = run.scene.obstacles[0]["radius"]
+    radius = run.scene.obstacles[0].radius
     net_line = run.x[0][..., 1].max()
     after = run.t >= 1.0
     assert ball[:, 1].min() < net_line - 0.1, "the net sagged under the ball"
@@ -233,16 +233,16 @@ def test_net_and_ball_conserve_momentum_along_free_directions_when_nothing_is_fi
     """Every contact impulse on the net goes back, opposite, to the ball: along a direction that
     gravity does not act in, the total momentum stays what it was (to round-off)."""
     scene = _net_catch(fixed=[], damping=0.0, gravity=gravity, duration=1.0)
-    ball = dict(scene.obstacles[0], velocity=[1.5, -3.0])
+    ball = dict(table_of(scene.obstacles[0]), velocity=[1.5, -3.0])
     scene = scene.replace(obstacles=[ball])
     momentum = []
     for model, state in _steps(scene, 2000):
-        body = model.world.obstacles[0].body
+        body = state.world.obstacles[0].body
         net = np.einsum("ij,ijk->k", model.surface.mass, state.v)
         momentum.append(net + body.mass * np.array(tuple(body.velocity)))
     momentum = np.array(momentum)
     free = [0, 1] if not any(gravity) else [0]
-    p0 = scene.obstacles[0]["mass"] * np.array(ball["velocity"])
+    p0 = scene.obstacles[0].mass * np.array(ball["velocity"])
     np.testing.assert_allclose(momentum[:, free], np.broadcast_to(p0[free], (len(momentum), len(free))),
                                rtol=0, atol=1e-12 * np.abs(p0).max())
     assert np.abs(state.v).max() > 0.1, "the ball did hit the net"
@@ -255,8 +255,8 @@ def test_a_users_own_space_is_used_and_its_shapes_are_drawn(tmp_path):
     ramp.friction = 0.2
     space.add(ramp)
     run = sim2d.simulate(_scene(origin=[0.0, 0.0], duration=0.5), space=space)
-    assert [o["shape"] for o in run.scene.obstacles] == ["segment"]
-    assert run.scene.obstacles[0]["friction"] == 0.2
+    assert [o.shape for o in run.scene.obstacles] == ["segment"]
+    assert run.scene.obstacles[0].friction == 0.2
     assert run.x[-1][..., 1].max() < -0.2, "it fell onto the ramp"
     sim2d.save_png(run, tmp_path / "run.png", [0.0, 0.5])
     run.save(tmp_path / "run.npz")
@@ -275,7 +275,7 @@ def test_friction_with_a_light_dynamic_body_takes_energy_out_and_never_puts_it_i
     scene = _scene(rows=2, cols=10, km=50.0, gravity=[0.0, 0.0], origin=[-0.2, 0.151], obstacles=[box])
     energies, momenta = [], []
     for model, state in _steps(scene, 100, v0=np.array([2.0, -2.0])):
-        body = model.world.obstacles[0].body
+        body = state.world.obstacles[0].body
         energies.append(_total_energy(model, state))
         momenta.append(np.einsum("ij,ijk->k", model.surface.mass, state.v) + body.mass * np.array(tuple(body.velocity)))
     start = 0.5 * model.surface.mass.sum() * 8.0
@@ -289,7 +289,7 @@ def _run_counting_crossings(scene):
     for model, state in _steps(scene, scene.step_count):
         points = state.x.reshape(-1, 2).copy()
         if previous is not None:
-            crossings += thin_wall_crossings(model, previous, points)
+            crossings += thin_wall_crossings(state, previous, points)
         previous = points
     return model, state, crossings
 
@@ -313,7 +313,7 @@ def test_a_ball_pressing_a_cloth_onto_a_thin_floor_does_not_push_it_through():
                    duration=1.5)
     model, state, crossings = _run_counting_crossings(scene)
     assert crossings == 0 and state.x[..., 1].min() > 0
-    assert model.world.obstacles[1].body.position.y > 0.15, "the ball rests on the cloth, above the floor"
+    assert state.world.obstacles[1].body.position.y > 0.15, "the ball rests on the cloth, above the floor"
 
 
 @pytest.mark.parametrize("joint", [0.1, 0.3, 0.35])
@@ -333,7 +333,7 @@ def test_a_cloth_rests_at_the_same_height_on_a_thin_floor_however_long(half_leng
     scene = _scene(cols=4, origin=[0.0, 0.1], damping=0.05, duration=0.5, obstacles=[floor])
     for model, state in _steps(scene, 1000):
         pass
-    assert model.world.obstacles[0].skin == 1e-9
+    assert state.world.obstacles[0].skin == 1e-9
     assert state.x[..., 1].min() == pytest.approx(1e-9, abs=1e-12)
 
 

@@ -10,7 +10,6 @@ import pytest
 
 import sim2d
 import sim2d.__main__
-from sim3d.scene import parse_scene
 from sim2d.rigid_scene import build_space
 
 from helpers import run_scene_file
@@ -68,7 +67,7 @@ def test_a_dynamic_rod_of_radius_0_is_accepted(tmp_path, capsys):
 
 
 def _scene(obstacle: dict):
-    return parse_scene({"rows": 2, "cols": 2, "obstacles": [obstacle]}, "<test>")
+    return sim2d.parse_scene({"rows": 2, "cols": 2, "obstacles": [obstacle]}, "<test>")
 
 
 def test_a_dynamic_body_gets_its_mass_moment_centre_and_velocity():

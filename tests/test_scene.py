@@ -1,23 +1,27 @@
 """Scene files: defaults, round trips, and a clear error naming the key for every bad value."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 import sim2d
 import sim2d.__main__
 import sim3d.__main__
-from sim3d.errors import SceneError
-from sim3d.scene import KEYS, OBSTACLE_SHAPES, load_scene, obstacle_keys, parse_scene, parse_value
+from sim3d.core.errors import SceneError
+import sim3d
+from sim3d.core.keys import FRICTION, SCENE_KEYS, markdown_table
+from sim3d.core.scene import parse_value
 
 from helpers import run_scene_file
 
 
 def test_defaults_of_a_minimal_scene():
-    scene = parse_scene({"rows": 3, "cols": 4}, "minimal.toml")
+    scene = sim2d.parse_scene({"rows": 3, "cols": 4}, "minimal.toml")
     assert (scene.name, scene.dim, scene.spacing, scene.km, scene.kc, scene.damping) == ("minimal", 2, 1.0, 1.0, 0.0, 0.0)
     assert scene.gravity == (0.0, -9.81) and scene.row_dir == (0.0, -1.0) and scene.col_dir == (1.0, 0.0)
     assert scene.integrator == "semi-implicit-euler" and scene.fixed == () and scene.obstacles == ()
-    three = parse_scene({"rows": 3, "cols": 4, "dim": 3}, "minimal.toml")
+    three = sim3d.parse_scene({"rows": 3, "cols": 4, "dim": 3}, "minimal.toml")
     assert three.gravity == (0.0, -9.81, 0.0) and three.origin == (0.0, 0.0, 0.0)
 
 
@@ -25,7 +29,7 @@ def test_to_toml_reads_back_to_the_same_scene(tmp_path):
     scene = sim2d.load_scene("floor-drop").replace(mass=np.full((10, 10), 0.05).tolist(), absent=[[9, 9]])
     path = tmp_path / "copy.toml"
     path.write_text(scene.to_toml())
-    again = load_scene(path)
+    again = sim2d.load_scene(path)
     assert again.to_dict() == scene.to_dict()
 
 
@@ -39,7 +43,7 @@ def test_replace_validates_like_a_file_and_says_what_changed():
 def test_a_surface_with_every_point_absent_is_refused():
     every = [[i, j] for i in range(3) for j in range(3)]
     with pytest.raises(SceneError, match="'absent' leaves no point of the surface"):
-        parse_scene({"rows": 3, "cols": 3, "absent": every})
+        sim2d.parse_scene({"rows": 3, "cols": 3, "absent": every})
 
 
 def test_a_directory_is_not_a_scene(tmp_path):
@@ -53,7 +57,7 @@ def test_set_values_are_toml_or_bare_strings():
 
 
 def test_every_shipped_scene_loads_and_says_what_it_is():
-    for package in (sim2d, __import__("sim3d")):
+    for package in (sim2d, sim3d):
         for path in package.SCENE_DIR.glob("*.toml"):
             scene = package.load_scene(path.stem)
             assert scene.name == path.stem and scene.description
@@ -61,7 +65,7 @@ def test_every_shipped_scene_loads_and_says_what_it_is():
 
 def test_a_per_point_mass_array():
     mass = [[1.0, 2.0], [3.0, 4.0]]
-    assert np.array_equal(parse_scene({"rows": 2, "cols": 2, "mass": mass}).mass, mass)
+    assert np.array_equal(sim2d.parse_scene({"rows": 2, "cols": 2, "mass": mass}).mass, mass)
 
 
 BAD = {
@@ -168,21 +172,35 @@ def test_bad_3d_scene_gives_one_line_exit_2_and_no_output(text, tmp_path, capsys
 
 def test_wind_in_a_2d_scene_is_refused():
     with pytest.raises(SceneError, match="'wind' needs dim = 3"):
-        parse_scene({"rows": 3, "cols": 3, "wind": [1.0, 0.0]})
+        sim2d.parse_scene({"rows": 3, "cols": 3, "wind": [1.0, 0.0]})
 
 
 def test_a_3d_solid_in_a_2d_scene_is_refused():
     with pytest.raises(SceneError, match="'sphere' is a 3D obstacle, not a 2D one"):
-        parse_scene({"rows": 3, "cols": 3, "obstacles": [{"shape": "sphere", "center": [0, 0], "radius": 1}]})
+        sim2d.parse_scene({"rows": 3, "cols": 3, "obstacles": [{"shape": "sphere", "center": [0, 0], "radius": 1}]})
+
+
+README = Path(__file__).parents[1] / "README.md"
 
 
 def test_the_readme_documents_every_scene_key():
-    from pathlib import Path
-    readme = (Path(__file__).parents[1] / "README.md").read_text()
-    for key in KEYS:
+    readme = README.read_text()
+    for key in SCENE_KEYS:
         assert f"| `{key}` |" in readme, key
-    for dim, shapes in OBSTACLE_SHAPES.items():
-        for shape in shapes:
+    for front_end in (sim2d.FRONT_END, sim3d.FRONT_END):
+        for shape, kind in front_end.obstacle_kinds.items():
             assert f"| `{shape}` |" in readme, shape
-            for key in obstacle_keys(dim, shape):
-                assert f"`{key}`" in readme, (shape, key)
+            for key in (*kind.keys, FRICTION):
+                assert f"`{key.name}`" in readme, (shape, key.name)
+
+
+def test_the_readmes_table_of_scene_keys_is_the_codes():
+    """The README's table is made by `python -m sim3d.core.keys`; the two must not drift apart."""
+    assert markdown_table() in README.read_text(), "regenerate the README's table: python -m sim3d.core.keys"
+
+
+def test_each_front_end_knows_the_other_ones_shapes_by_name():
+    """So that a 3D solid in a 2D scene (and the other way round) is named as such."""
+    shapes2d, shapes3d = set(sim2d.FRONT_END.obstacle_kinds), set(sim3d.FRONT_END.obstacle_kinds)
+    assert set(sim3d.FRONT_END.other_shapes) == shapes2d - shapes3d
+    assert set(sim2d.FRONT_END.other_shapes) == shapes3d - shapes2d

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import sim2d
-from sim3d.integrators import make_integrator
+from sim3d.core.integrators import make_integrator
 
 from helpers import thin_wall_crossings
 
@@ -33,8 +33,8 @@ def _deepest_over_run(name, steps=None) -> tuple[float, int]:
     for _ in range(steps or scene.step_count):
         integrator.step(state, scene.dt)
         points = state.x.reshape(-1, 2)
-        deepest = max(deepest, *(-o.query(points)[0].min() for o in model.contacts.obstacles))
-        crossings += thin_wall_crossings(model, previous, points)
+        deepest = max(deepest, *(-o.query(points)[0].min() for o in state.contact.obstacles))
+        crossings += thin_wall_crossings(state, previous, points)
         previous = points.copy()
     return deepest, crossings
 
@@ -49,11 +49,11 @@ def test_drape_ball_drapes_over_the_ball_and_hangs_down_both_sides(runs):
     run = _run(runs, "drape-ball")
     ball = run.scene.obstacles[0]
     x = run.x[-1]
-    top = np.hypot(*(x[-1] - ball["center"]).T)            # the lower row, on the ball
+    top = np.hypot(*(x[-1] - ball.center).T)            # the lower row, on the ball
     middle = x.shape[1] // 2
-    assert abs(top[middle] - ball["radius"]) < 1e-6, "its middle rests on the ball"
-    assert x[-1, 0, 1] < ball["center"][1] and x[-1, -1, 1] < ball["center"][1], "both ends hang below the centre"
-    assert abs(x[..., 0].mean() - ball["center"][0]) < 0.05, "symmetrically"
+    assert abs(top[middle] - ball.radius) < 1e-6, "its middle rests on the ball"
+    assert x[-1, 0, 1] < ball.center[1] and x[-1, -1, 1] < ball.center[1], "both ends hang below the centre"
+    assert abs(x[..., 0].mean() - ball.center[0]) < 0.05, "symmetrically"
 
 
 def test_net_catch_catches_the_ball(runs):
@@ -67,8 +67,8 @@ def test_stairs_slides_the_cloth_down_every_step_onto_the_floor(runs):
     run = _run(runs, "stairs")
     floor = run.scene.obstacles[-1]
     x = run.x[-1]
-    assert np.all(x[..., 0] > run.scene.obstacles[-2]["start"][0] - 0.5), "it left the steps"
-    assert x[..., 1].min() == pytest.approx(floor["start"][1], abs=1e-6), "and lies on the floor"
+    assert np.all(x[..., 0] > run.scene.obstacles[-2].start[0] - 0.5), "it left the steps"
+    assert x[..., 1].min() == pytest.approx(floor.start[1], abs=1e-6), "and lies on the floor"
     half_second = run.sample_at(run.t[-1] - 0.5)
     assert abs(run.x[-1][..., 0].mean() - run.x[half_second][..., 0].mean()) < 0.01, "stopped by the floor's friction"
 
@@ -91,7 +91,7 @@ def test_the_cli_renders_each_scene_to_a_gif_with_its_bodies_drawn(name, tmp_pat
     gif = tmp_path / f"{name}.gif"
     assert sim2d.__main__.main(["run", name, "--duration", "0.3", "--gif", str(gif), "--quiet"]) == 0
     frames = iio.imread(gif, index=None)
-    kind = sim2d.load_scene(name).rigid_bodies()[0]["body"]
+    kind = sim2d.load_scene(name).bodies()[0].body
     if kind != "static":        # (static bodies share the grey of the other solids)
         close = np.abs(frames[..., :3].astype(int) - BODY_RGB[kind]).max(axis=-1) < 12
         assert close[0].sum() > 50 and close[-1].sum() > 50, "the body is drawn in every frame"

@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 import sim3d
-from sim3d.simulate import build_obstacle
 
 
 @pytest.fixture(scope="module")
@@ -21,10 +20,9 @@ def runs():
 
 
 def _no_point_inside_any_obstacle(run):
-    for spec in run.scene.obstacles:
-        obstacle = build_obstacle(spec)
+    for obstacle in run.scene.obstacles:         # a 3D scene's obstacles are the solids themselves
         for x in run.x:
-            assert obstacle.query(x.reshape(-1, 3))[0].min() > -1e-9, spec["shape"]
+            assert obstacle.query(x.reshape(-1, 3))[0].min() > -1e-9, obstacle.shape
 
 
 def test_towel_hangs_from_its_nail(runs):
@@ -60,7 +58,7 @@ def test_the_wind_blows_the_flag_out_of_its_plane_and_makes_it_flap(runs):
 def test_tablecloth_rests_on_the_table_and_drapes_over_its_edge(runs):
     run = runs("tablecloth")
     _no_point_inside_any_obstacle(run)
-    table = build_obstacle(run.scene.obstacles[0])
+    table = run.scene.obstacles[0]
     top = table.center[1] + table.height / 2
     final = run.x[-1]
     centre = final[11:13, 11:13].reshape(-1, 3).mean(axis=0)
@@ -73,7 +71,7 @@ def test_tablecloth_rests_on_the_table_and_drapes_over_its_edge(runs):
 def test_sheet_drapes_over_the_sphere(runs):
     run = runs("sheet-on-sphere")
     _no_point_inside_any_obstacle(run)
-    sphere = build_obstacle(run.scene.obstacles[0])
+    sphere = run.scene.obstacles[0]
     final = run.x[-1]
     middle = final[11:13, 11:13].reshape(-1, 3).mean(axis=0)
     assert middle[1] == pytest.approx(sphere.center[1] + sphere.radius, abs=0.02)

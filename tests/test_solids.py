@@ -114,10 +114,10 @@ def test_degenerate_points_get_finite_answers(name):
 
 
 def test_rotation_is_orthonormal_and_composes_x_then_y_then_z():
-    r = rotation([30, 40, 50])
+    r = rotation(np.radians([30, 40, 50]))
     np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-15)
-    np.testing.assert_allclose(rotation([0, 0, 90]) @ [1, 0, 0], [0, 1, 0], atol=1e-15)
-    np.testing.assert_allclose(rotation([90, 0, 90]) @ [0, 1, 0], rotation([0, 0, 90]) @ [0, 0, 1], atol=1e-15)
+    np.testing.assert_allclose(rotation(np.radians([0, 0, 90])) @ [1, 0, 0], [0, 1, 0], atol=1e-15)
+    np.testing.assert_allclose(rotation(np.radians([90, 0, 90])) @ [0, 1, 0], rotation(np.radians([0, 0, 90])) @ [0, 0, 1], atol=1e-15)
 
 
 @pytest.mark.parametrize("name", SOLIDS)

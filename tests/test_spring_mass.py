@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from sim3d.integrators import make_integrator
-from sim3d.model import Model
-from sim3d.surface import Surface
+from sim3d.core.integrators import make_integrator
+from sim3d.core.model import Model
+from sim3d.core.surface import Surface
 
 M, K, G, L0 = 0.5, 8.0, 9.81, 1.0
 OMEGA = np.sqrt(K / M)

@@ -4,10 +4,9 @@ import numpy as np
 import pytest
 
 import sim2d
-from sim3d.model import Model
-from sim3d.scene import parse_scene
-from sim3d.stability import stability
-from sim3d.surface import Surface
+from sim3d.core.model import Model
+from sim3d.core.stability import stability
+from sim3d.core.surface import Surface
 
 K, M = 3.0, 0.5
 
@@ -35,7 +34,7 @@ def test_gershgorin_bounds_the_frequency_from_above_loosely():
 
 
 def _chain_scene(dt, integrator):
-    return parse_scene(dict(rows=2, cols=8, km=K, mass=M, gravity=[0.0, 0.0], fixed=[[0, 0], [1, 7]],
+    return sim2d.parse_scene(dict(rows=2, cols=8, km=K, mass=M, gravity=[0.0, 0.0], fixed=[[0, 0], [1, 7]],
                             dt=dt, duration=600 * dt, integrator=integrator, sample_every=10 * dt))
 
 

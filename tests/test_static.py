@@ -6,10 +6,10 @@ import pytest
 import sim2d
 import sim2d.__main__
 import sim3d
-from sim3d.model import Model
-from sim3d.static import find_equilibrium
-from sim3d.surface import Surface
-from sim3d.trajectory import load_trajectory
+from sim3d.core.model import Model
+from sim3d.core.static import find_equilibrium
+from sim3d.core.surface import Surface
+
 
 
 def test_a_mass_on_a_spring_rests_at_m_g_over_k(dim):
@@ -53,7 +53,7 @@ def test_cli_static_saves_a_one_sample_run(tmp_path, capsys):
     npz = tmp_path / "rest.npz"
     assert sim2d.__main__.main(["run", "hanging-cloth", "--static", "--save", str(npz), "--png", str(tmp_path / "r.png")]) == 0
     assert "static equilibrium in" in capsys.readouterr().out
-    saved = load_trajectory(npz)
+    saved = sim2d.load_trajectory(npz)
     assert saved.x.shape == (1, 20, 20, 2) and not saved.v.any()
     assert sim2d.__main__.main(["run", "floor-drop", "--static"]) == 2
     assert "not obstacles" in capsys.readouterr().err

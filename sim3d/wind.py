@@ -44,6 +44,8 @@ class Wind:
     energy_name = None  # the air does work on the surface: no stored energy
     uses_velocity = True
     uses_springs = False
+    feeds_energy = True
+    analytic_derivative = False     # its derivative is taken by differences of its force
 
     def __init__(self, velocity, present, *, gust=0.0, period=1.0, drag=0.6):
         self.velocity = np.asarray(velocity, dtype=float)
@@ -54,7 +56,10 @@ class Wind:
         """The wind velocity w(t) [m/s]."""
         return self.velocity * (1.0 + self.gust * np.sin(2 * np.pi * t / self.period))
 
-    def add_force(self, F, x, v, t, springs):
+    def workspace(self):
+        return None
+
+    def add_force(self, F, x, v, t, springs, work):
         a = area_vectors(x, self.weight)
         area = np.linalg.norm(a, axis=-1)
         u = self.velocity_at(t) - v
@@ -62,4 +67,13 @@ class Wind:
         F += (self.drag * normal_speed * np.abs(normal_speed))[..., None] * a
 
     def energy(self, x, v, springs) -> float:
+        return 0.0
+
+    def add_derivative(self, out, dx, dv, x, v, t, springs):
+        raise NotImplementedError("wind's derivative is taken by differences (analytic_derivative is False)")
+
+    def add_diagonal(self, stiffness, damping):
+        """Left out of the preconditioners' diagonal: the drag's stiffness depends on the flow."""
+
+    def energy_scale(self, size: float) -> float:
         return 0.0

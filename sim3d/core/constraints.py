@@ -2,7 +2,7 @@
 
 - Fixed points (4.1): the constraint force at a fixed point is minus the resultant of all
   other forces, so its acceleration is exactly zero and it never moves. Applied by
-  multiplying the resultant by :func:`free_inverse_mass`, which is zero there.
+  multiplying the resultant by :func:`inverse_mass`, which is zero there.
 - Contact (4.2): a point found inside a solid at the end of a step is brought back to the
   solid's surface and its velocity into the solid, relative to the solid's own surface
   velocity, is removed: the impulse of the force that stops it there within the step.
@@ -12,35 +12,44 @@
   sticking point does not creep. Relative velocity is only ever removed, so contact with a
   resting solid never injects kinetic energy.
 
-Obstacles speak the :class:`~sim3d.obstacles.Obstacle` protocol, in any dimension. These
-optional abilities are used when an obstacle has them (2D pymunk shapes have them all):
+Obstacles speak the protocols of :mod:`sim3d.core.obstacles`, in any dimension. What the
+optional ones add:
 
-- ``sweep(start, end, settled)``: where a point's path over the step first enters the solid.
-  A point that would cross a thin wall within one step is caught at the wall, not let
-  through. (``settled``: the path's start is not ambiguous, see :mod:`sim2d.rigid`.)
-- ``velocity(points)``: the solid's surface velocity there (a moving paddle pushes the cloth).
-- ``skin``: a distance [m] outside the surface where points are left, so that the next test
-  finds them unambiguously outside (and a point between two solids is settled in one pass).
-- ``moves``: true for a body that moves (then the fixed solids have the last word).
-- ``rigid_body``: a body that takes the reaction of the contact impulses (two-way coupling).
-  The normal impulses on all the points touching it are solved together with its mass
-  (:func:`_coupled_normal_impulses`), so a light ball is not flung back by a heavy net: the
-  collision is perfectly inelastic, and what the points gain the body loses, exactly.
+- :class:`~sim3d.core.obstacles.SweptObstacle`: where a point's path over the step first
+  enters the solid, so that a point that would cross a thin wall within one step is caught at
+  the wall, not let through; and a skin outside the surface where points are left, so that the
+  next test finds them unambiguously outside (and a point between two solids is settled in one
+  pass);
+- :class:`~sim3d.core.obstacles.MovingObstacle`: the solid's surface velocity (a moving paddle
+  pushes the cloth); moving solids go first in later passes, so that the fixed ones have the
+  last word;
+- :class:`~sim3d.core.obstacles.CoupledObstacle`: a body that takes the reaction of the contact
+  impulses (two-way coupling). The normal impulses on all the points touching it are solved
+  together with its mass (:func:`_coupled_normal_impulses`), so a light ball is not flung back
+  by a heavy net: the collision is perfectly inelastic, and what the points gain the body
+  loses, exactly.
+
+The constraint itself holds nothing that changes: what a run remembers from one step to the
+next (where the points were, for the swept tests) is its :class:`ContactState`, kept in the
+run's :class:`~sim3d.core.model.State` with the run's own moving bodies.
 """
+
+from dataclasses import dataclass
 
 import numpy as np
 
 from .grid import planes
+from .obstacles import CoupledObstacle, MovingObstacle, SweptObstacle
 from .surface import Surface
 
-__all__ = ["Contacts", "free_inverse_mass"]
+__all__ = ["ContactState", "Contacts", "inverse_mass"]
 
 
-def free_inverse_mass(surface: Surface) -> np.ndarray:
-    """``1 / m`` at free points and 0 at fixed (and absent) points, shape (rows, cols)."""
+def inverse_mass(surface: Surface) -> np.ndarray:
+    """``1 / m`` at free points and 0 at fixed (and absent) points, shape (rows, cols): the
+    fixed points' constraint force, as a factor of the resultant."""
     inverse = np.zeros_like(surface.mass)
-    free = ~surface.held
-    inverse[free] = 1.0 / surface.mass[free]
+    inverse[surface.free] = 1.0 / surface.mass[surface.free]
     return inverse
 
 
@@ -50,37 +59,67 @@ MAX_PASSES = 16
 ACTIVE_SET_PASSES = 8
 
 
+@dataclass(eq=False)
+class ContactState:
+    """The obstacles one run meets (the model's solids and the run's own moving bodies), with
+    the abilities of each, and where the points were at the end of the last step.
+
+    previous: (n, dim) positions at time ``previous_t`` [s], or None (no obstacle sweeps).
+    """
+
+    obstacles: list
+    swept: list[bool]
+    moving: list[bool]
+    coupled: list[bool]
+    settling_order: list[int]
+    previous: np.ndarray | None = None
+    previous_t: float = 0.0
+
+    @classmethod
+    def start(cls, obstacles, x: np.ndarray, t: float = 0.0) -> "ContactState":
+        """The contact state of a run that starts at ``x`` at time ``t`` among ``obstacles``."""
+        obstacles = list(obstacles)
+        moving = [isinstance(o, MovingObstacle) for o in obstacles]
+        # later passes end with the solids that do not move: squeezed between a body and a
+        # fixed wall, a point is left on the wall's side
+        order = sorted(range(len(obstacles)), key=lambda number: not moving[number])
+        state = cls(obstacles, [isinstance(o, SweptObstacle) for o in obstacles], moving,
+                    [isinstance(o, CoupledObstacle) for o in obstacles], order)
+        state.remember(x, t)
+        return state
+
+    def remember(self, x: np.ndarray, t: float) -> None:
+        """Remember ``x`` as where the points are at time ``t`` (the start of the next step)."""
+        if any(self.swept):
+            self.previous, self.previous_t = planes(x).T.copy(), t
+
+
 class Contacts:
     """Keeps every free point of a surface outside every obstacle.
 
-    An obstacle with a ``contains(points)`` test is queried only about the points inside it,
-    and one with ``bounds()`` (a box around it over the step) only about the points whose
-    path over the step meets that box: a solid that the cloth barely touches costs little.
+    Each obstacle is asked first which points it ``contains``, and a swept one only about the
+    points whose path over the step meets its ``bounds``: a solid that the cloth barely
+    touches costs little.
     """
 
     name = "contact"
 
-    def __init__(self, surface: Surface, obstacles):
-        self.obstacles = list(obstacles)
-        self.free = ~surface.held.reshape(-1)
+    def __init__(self, surface: Surface, solids):
+        """solids: the obstacles that never move; moving ones come with each run's world."""
+        self.solids = list(solids)
+        self.free = surface.free.reshape(-1)
         self.mass = surface.mass.reshape(-1)
-        self._sweeps = any(hasattr(o, "sweep") for o in self.obstacles)
-        # later passes end with the solids that do not move: squeezed between a body and a
-        # fixed wall, a point is left on the wall's side
-        self._settling_order = sorted(enumerate(self.obstacles), key=lambda item: not getattr(item[1], "moves", False))
-        self._previous = self._previous_t = None
 
-    def reset(self, x: np.ndarray, t: float = 0.0) -> None:
-        """Remember ``x`` as where the points are at time ``t`` (the start of the next step)."""
-        if self._sweeps:
-            self._previous, self._previous_t = planes(x).T.copy(), t
+    def start(self, x: np.ndarray, world=None) -> ContactState:
+        """A run's contact state at its start, with the obstacles of its ``world`` (or None)."""
+        return ContactState.start(self.solids + (list(world.obstacles) if world is not None else []), x)
 
-    def apply(self, x: np.ndarray, v: np.ndarray, dt: float, t: float | None = None) -> None:
+    def apply(self, x: np.ndarray, v: np.ndarray, dt: float, t: float, contact: ContactState) -> None:
         """Bring points inside an obstacle to its surface and stop their motion into it.
 
         x, v: positions and velocities (vector fields, (rows, cols, dim)), changed in place;
         dt: the step [s]; t: the time at its end [s], which tells whether the positions
-        remembered by the last call are this step's start (else they are taken as ``x - v dt``).
+        remembered in ``contact`` are this step's start (else they are taken as ``x - v dt``).
         In the first pass each point goes to the obstacle its motion met first. A point pushed
         out of one obstacle into (or, past a thin wall, through) another is handled by further
         passes over the points moved, up to :data:`MAX_PASSES`, each looking along the path
@@ -89,31 +128,30 @@ class Contacts:
         what is left inside (by 0.66 a pass for a 33 degree wedge).
         """
         points, velocities = planes(x).T, planes(v).T      # (n, dim) views: writes go through
-        start = self._start(points, velocities, dt, t)
-        if start is not None:                               # each path's box, (dim, n), for every obstacle
-            self._path_low, self._path_high = np.minimum(start.T, points.T), np.maximum(start.T, points.T)
+        start = self._start(points, velocities, dt, t, contact)
         placed_by = np.full(points.shape[0], -1)           # which obstacle last put each point
-        moved = self._first_pass(points, velocities, start, dt, placed_by)
+        moved = self._first_pass(points, velocities, start, dt, placed_by, contact)
         for _ in range(MAX_PASSES - 1):
-            if moved.size == 0 or len(self.obstacles) == 1:
+            if moved.size == 0 or len(contact.obstacles) == 1:
                 break
             touched = []
-            for number, obstacle in self._settling_order:
+            for number in contact.settling_order:
                 others = moved[placed_by[moved] != number]     # what it put, it need not look at again
-                index, closest, normal, _ = self._touching(obstacle, points, start, others, settled=True)
+                index, closest, normal, _ = self._touching(contact, number, points, start, others, settled=True)
                 if index.size:
-                    self._respond(obstacle, index, closest, normal, points, velocities, dt)
+                    self._respond(contact, number, index, closest, normal, points, velocities, dt)
                     placed_by[index] = number
                     touched.append(index)
             moved = np.unique(np.concatenate(touched)) if touched else np.empty(0, int)
-        if self._sweeps:
-            self.reset(x, t)
+        contact.remember(x, t)
 
-    def _first_pass(self, points, velocities, start, dt, placed_by) -> np.ndarray:
+    def _first_pass(self, points, velocities, start, dt, placed_by, contact) -> np.ndarray:
         """Every obstacle looks at every point's own motion over the step, and each point goes
         to the obstacle it met first along it; returns the points met (for the next passes,
         which look again at them, their paths now ending where this pass put them)."""
-        found = [self._touching(obstacle, points, start, None) for obstacle in self.obstacles]
+        paths = None if start is None else (np.minimum(start.T, points.T), np.maximum(start.T, points.T))
+        found = [self._touching(contact, number, points, start, None, paths=paths)
+                 for number in range(len(contact.obstacles))]
         met = [index for index, *_ in found if index.size]
         if not met:
             return np.empty(0, int)
@@ -123,41 +161,43 @@ class Contacts:
         order = np.lexsort((when, index))                   # by point, then by when it met the obstacle
         first[order[np.r_[True, index[order][1:] != index[order][:-1]]]] = True
         offset = 0
-        for number, (obstacle, (mine, closest, normal, _)) in enumerate(zip(self.obstacles, found)):
+        for number, (mine, closest, normal, _) in enumerate(found):
             keep = first[offset:offset + mine.size]
             offset += mine.size
             if keep.any():
-                self._respond(obstacle, mine[keep], closest[keep], normal[keep], points, velocities, dt)
+                self._respond(contact, number, mine[keep], closest[keep], normal[keep], points, velocities, dt)
                 placed_by[mine[keep]] = number
         return np.unique(index)
 
-    def starting_inside(self, x: np.ndarray) -> list[tuple[str, int]]:
-        """(obstacle name, how many free points) for each obstacle that points start inside."""
+    def starting_inside(self, x: np.ndarray, obstacles) -> list[tuple[str, int]]:
+        """(obstacle name, how many free points) for each of ``obstacles`` that points start inside."""
         points = planes(x).T
-        counts = [(o.name, self._inside(o, points, None).size) for o in self.obstacles]
+        counts = [(o.name, self._inside(o, points, None).size) for o in obstacles]
         return [(name, n) for name, n in counts if n]
 
-    def _start(self, points, velocities, dt, t):
+    def _start(self, points, velocities, dt, t, contact):
         """Positions (n, dim) at the start of this step, for the swept tests (None if unused)."""
-        if not self._sweeps:
+        if contact.previous is None:
             return None
-        if self._previous is not None and t is not None and abs(t - dt - self._previous_t) <= 1e-9 * dt:
-            return self._previous
+        if abs(t - dt - contact.previous_t) <= 1e-9 * dt:
+            return contact.previous
         return points - velocities * dt
 
-    def _touching(self, obstacle, points, start, candidates, settled=False):
+    def _touching(self, contact, number, points, start, candidates, settled=False, paths=None):
         """(indices, surface points, outward normals, path fractions) of the points that end
-        this step inside ``obstacle`` (fraction 1) or whose path from ``start`` entered it
-        (the fraction of the path where). ``candidates``: the points to look at (None: all).
-        ``settled``: the starts are positions a pass already settled (see ``sweep``)."""
-        skin = getattr(obstacle, "skin", 0.0)
-        if start is None or not hasattr(obstacle, "sweep"):
+        this step inside obstacle ``number`` (fraction 1) or whose path from ``start`` entered
+        it (the fraction of the path where). ``candidates``: the points to look at (None: all).
+        ``settled``: the starts are positions a pass already settled (see ``sweep``);
+        ``paths``: the box (low, high), each (dim, n), of every point's path, if made already."""
+        obstacle = contact.obstacles[number]
+        if start is None or not contact.swept[number]:
             index = self._inside(obstacle, points, candidates)
             if index.size == 0:
                 return index, None, None, np.empty(0)
             _, closest, normal = obstacle.query(points[index])
-            return index, closest + skin * normal, normal, np.ones(index.size)
-        index = self._near(obstacle, start, points, candidates)
+            return index, closest, normal, np.ones(index.size)
+        skin = obstacle.skin
+        index = self._near(obstacle, start, points, candidates, paths)
         if index.size == 0:
             return index, None, None, np.empty(0)
         hit, closest, normal, when = obstacle.sweep(start[index], points[index], settled=settled)
@@ -171,12 +211,12 @@ class Contacts:
             when = np.concatenate([when, np.ones(rest.size)])
         return np.concatenate([index[hit], rest]), closest, normal, when
 
-    def _near(self, obstacle, start, points, candidates) -> np.ndarray:
+    def _near(self, obstacle, start, points, candidates, paths) -> np.ndarray:
         """Indices of the free points (or of ``candidates``) whose path's box meets the
         obstacle's box over the step."""
         low, high = obstacle.bounds()
         if candidates is None:
-            meets, path_low, path_high = self.free.copy(), self._path_low, self._path_high
+            meets, (path_low, path_high) = self.free.copy(), paths
         else:
             meets = np.ones(candidates.size, bool)
             path_low = np.minimum(start[candidates], points[candidates]).T
@@ -188,22 +228,21 @@ class Contacts:
 
     def _inside(self, obstacle, points, candidates) -> np.ndarray:
         """Indices of the free points (or of ``candidates``) strictly inside ``obstacle``."""
-        test = obstacle.contains if hasattr(obstacle, "contains") else (lambda p: obstacle.query(p)[0] < 0)
         if candidates is None:
-            return np.flatnonzero(test(points) & self.free)
-        return candidates[test(points[candidates])]
+            return np.flatnonzero(obstacle.contains(points) & self.free)
+        return candidates[obstacle.contains(points[candidates])]
 
-    def _respond(self, obstacle, index, closest, normal, points, velocities, dt) -> None:
+    def _respond(self, contact, number, index, closest, normal, points, velocities, dt) -> None:
         """Place the points ``index`` on the surface and apply the contact impulses."""
-        surface_velocity = obstacle.velocity(closest) if hasattr(obstacle, "velocity") else 0.0
+        obstacle = contact.obstacles[number]
+        surface_velocity = obstacle.velocity(closest) if contact.moving[number] else 0.0
         relative = velocities[index] - surface_velocity
-        body = getattr(obstacle, "rigid_body", None)
-        if body is None:
+        if not contact.coupled[number]:
             stopped = -np.minimum(np.einsum("ij,ij->i", relative, normal), 0.0)
             relative, slip = _contact_velocity(relative, normal, stopped, obstacle.friction)
             velocities[index] = relative + surface_velocity
         else:
-            change, slip = _coupled_velocity_change(body, closest, normal, relative, self.mass[index],
+            change, slip = _coupled_velocity_change(obstacle.rigid_body, closest, normal, relative, self.mass[index],
                                                     obstacle.friction)
             velocities[index] += change
         points[index] = closest + slip * dt

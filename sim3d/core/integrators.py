@@ -1,8 +1,10 @@
 """Time integrators, behind one interface so that more can be added without touching forces.
 
-An integrator advances a :class:`~sim3d.model.State` by ``dt`` in place, using only
-``model.acceleration`` (forces, with fixed points held) and ``model.constrain`` (contact at
-the end of the step), so every integrator honours every constraint.
+An integrator advances a :class:`~sim3d.core.model.State` by ``dt`` in place, using only its
+:class:`~sim3d.core.model.Dynamics`: ``acceleration`` (forces, with fixed points held),
+``derivative`` (for the implicit step) and ``constrain`` (contact at the end of the step), so
+every integrator honours every constraint. Each step ends the same way, :meth:`_Buffered.finish`:
+the clock moves on (the one place it does) and the constraints are applied.
 """
 
 from typing import Protocol
@@ -10,7 +12,10 @@ from typing import Protocol
 import numpy as np
 
 from .grid import vector_field
+from .keys import INTEGRATOR_NAMES
+from .linear_solve import conjugate_gradient
 from .model import Model, State
+from .profile import Timers
 
 __all__ = ["INTEGRATORS", "RK4", "ExplicitEuler", "ImplicitEuler", "Integrator", "SemiImplicitEuler",
            "VelocityVerlet", "make_integrator"]
@@ -24,12 +29,19 @@ class Integrator(Protocol):
 
 
 class _Buffered:
-    """An integrator bound to a model, with one acceleration buffer."""
+    """An integrator bound to a model's :class:`~sim3d.core.model.Dynamics` (its own buffers),
+    with one acceleration buffer."""
 
-    def __init__(self, model: Model):
+    def __init__(self, model: Model, timers: Timers | None = None):
         self.model = model
+        self.dynamics = model.dynamics(timers)
         s = model.surface
         self._a = vector_field(s.rows, s.cols, s.dim)
+
+    def finish(self, state: State, dt: float) -> None:
+        """The end of every step: the clock moves on by dt, then the constraints act."""
+        state.tick(dt)
+        self.dynamics.constrain(state, dt)
 
 
 class SemiImplicitEuler(_Buffered):
@@ -39,33 +51,31 @@ class SemiImplicitEuler(_Buffered):
     summary = "v += a dt; x += v dt (the paper's method; symplectic, 1st order)"
 
     def step(self, state: State, dt: float) -> None:
-        a = self.model.acceleration(state.x, state.v, self._a, state.t)
+        a = self.dynamics.acceleration(state.x, state.v, self._a, state.t)
         a *= dt
         state.v += a              # v1 = v0 + a dt
         np.multiply(state.v, dt, out=a)
         state.x += a              # x1 = x0 + v1 dt
-        state.t += dt
-        self.model.constrain(state, dt)
+        self.finish(state, dt)
 
 
 class ExplicitEuler(_Buffered):
     """Forward Euler: first order, gains energy on every oscillation (kept for teaching)."""
 
-    def __init__(self, model: Model):
-        super().__init__(model)
-        s = model.surface
-        self._step = vector_field(s.rows, s.cols, s.dim)
-
     name = "explicit-euler"
     summary = "x += v dt; v += a dt (forward Euler; gains energy, 1st order)"
 
+    def __init__(self, model: Model, timers: Timers | None = None):
+        super().__init__(model, timers)
+        s = model.surface
+        self._step = vector_field(s.rows, s.cols, s.dim)
+
     def step(self, state: State, dt: float) -> None:
-        a = self.model.acceleration(state.x, state.v, self._a, state.t)
+        a = self.dynamics.acceleration(state.x, state.v, self._a, state.t)
         a *= dt
         state.x += np.multiply(state.v, dt, out=self._step)   # x1 = x0 + v0 dt
         state.v += a                                          # v1 = v0 + a(x0, v0) dt
-        state.t += dt
-        self.model.constrain(state, dt)
+        self.finish(state, dt)
 
 
 class VelocityVerlet(_Buffered):
@@ -81,28 +91,28 @@ class VelocityVerlet(_Buffered):
     name = "velocity-verlet"
     summary = "v += a dt/2; x += v dt; v += a(x) dt/2 (symplectic, 2nd order)"
 
-    def __init__(self, model: Model):
-        super().__init__(model)
+    def __init__(self, model: Model, timers: Timers | None = None):
+        super().__init__(model, timers)
         s = model.surface
         self._half = vector_field(s.rows, s.cols, s.dim)
         self._valid_for = None       # (state, t) whose acceleration is in self._a
 
     def step(self, state: State, dt: float) -> None:
-        a, model = self._a, self.model
+        a, dynamics = self._a, self.dynamics
         if not (self._valid_for and self._valid_for[0] == id(state) and abs(self._valid_for[1] - state.t) <= 1e-9 * dt):
-            model.acceleration(state.x, state.v, a, state.t)
+            dynamics.acceleration(state.x, state.v, a, state.t)
+        t1 = state.t + dt
         state.v += 0.5 * dt * a                  # v(t + dt/2)
         state.x += dt * state.v                  # x1 = x0 + v(t + dt/2) dt
-        state.t += dt
-        model.acceleration(state.x, state.v, a, state.t)
-        if model.velocity_dependent:             # predict v1, then a(x1, v1) once more
+        dynamics.acceleration(state.x, state.v, a, t1)
+        if self.model.velocity_dependent:        # predict v1, then a(x1, v1) once more
             self._half[...] = state.v
             state.v += 0.5 * dt * a
-            model.acceleration(state.x, state.v, a, state.t)
+            dynamics.acceleration(state.x, state.v, a, t1)
             state.v[...] = self._half
         state.v += 0.5 * dt * a                  # v1 = v(t + dt/2) + a(x1, v1) dt/2
-        model.constrain(state, dt)
-        self._valid_for = (id(state), state.t) if model.contacts is None else None
+        self.finish(state, dt)
+        self._valid_for = (id(state), state.t) if self.model.contacts is None else None
 
 
 class RK4(_Buffered):
@@ -112,35 +122,35 @@ class RK4(_Buffered):
     name = "rk4"
     summary = "classical Runge-Kutta (4 force evaluations a step, 4th order)"
 
-    def __init__(self, model: Model):
-        super().__init__(model)
+    def __init__(self, model: Model, timers: Timers | None = None):
+        super().__init__(model, timers)
         s = model.surface
         self._x, self._v, self._dx, self._dv = (vector_field(s.rows, s.cols, s.dim) for _ in range(4))
 
     def step(self, state: State, dt: float) -> None:
         x0, v0, t0, a = state.x, state.v, state.t, self._a
         xs, vs, dx, dv = self._x, self._v, self._dx, self._dv
-        self.model.acceleration(x0, v0, a, t0)                       # k1 = (v0, a0)
+        self.dynamics.acceleration(x0, v0, a, t0)                    # k1 = (v0, a0)
         dx[...], dv[...] = v0, a
         kx = v0
         for weight, fraction in ((2, 0.5), (2, 0.5), (1, 1.0)):      # k2, k3, k4
             np.add(x0, fraction * dt * kx, out=xs)
             np.add(v0, fraction * dt * a, out=vs)                    # the new k's position part
-            self.model.acceleration(xs, vs, a, t0 + fraction * dt)   # and its velocity part
+            self.dynamics.acceleration(xs, vs, a, t0 + fraction * dt)  # and its velocity part
             dx += weight * vs
             dv += weight * a
             kx = vs
         x0 += dt / 6 * dx                      # x1 = x0 + dt/6 (k1 + 2 k2 + 2 k3 + k4)
         v0 += dt / 6 * dv
-        state.t += dt
-        self.model.constrain(state, dt)
+        self.finish(state, dt)
 
 
 class ImplicitEuler(_Buffered):
     """Backward Euler in the manner of Baraff & Witkin (1998): solve
     ``v1 = v0 + dt a(x0 + dt v1, v1)`` by Newton's method, each Newton step by conjugate
-    gradients on ``(M - dt dF/dv - dt^2 dF/dx) dv = -(M (v1 - v0) - dt F)`` with matrix-free
-    products (:mod:`sim3d.newton`); fixed points are filtered out of the solve.
+    gradients on ``(M - dt dF/dv - dt^2 dF/dx) dv = -(M (v1 - v0) - dt F)`` with the
+    derivative's matrix-free products (:meth:`~sim3d.core.model.Dynamics.derivative`); fixed
+    points are filtered out of the solve.
 
     Stable for any dt on stiff springs, at a price it is worth knowing: it damps. An
     oscillation of angular frequency w loses a factor 1/sqrt(1 + (w dt)^2) of its amplitude
@@ -153,28 +163,24 @@ class ImplicitEuler(_Buffered):
 
     #: Newton steps at most, and the residual (relative to the first) that ends them earlier.
     #: The inexact solves (CG to 0.1 at first) shrink the residual about tenfold a Newton step,
-    #: so the budget usually ends it: measured against a tight solve, the error it leaves is
-    #: 6e-6 grid spacings on the drape, where the method's own error is 0.16.
+    #: so the budget usually ends it; the README's work-precision tables show what that costs.
     NEWTON_STEPS, NEWTON_TOLERANCE = 4, 1e-6
 
-    def __init__(self, model: Model):
-        super().__init__(model)
-        from .newton import ForceDerivative, stiffness_per_point
+    def __init__(self, model: Model, timers: Timers | None = None):
+        super().__init__(model, timers)
         s = model.surface
-        self._derivative = ForceDerivative(model)
-        self._mass = vector_field(s.rows, s.cols, s.dim)
+        stiffness, damping = model.diagonal()
+        self._mass, self._stiffness, self._damping = (vector_field(s.rows, s.cols, s.dim) for _ in range(3))
         self._mass[...] = s.mass[..., None]
-        self._stiffness = vector_field(s.rows, s.cols, s.dim)
-        self._stiffness[...] = stiffness_per_point(model)[..., None]
-        damping = sum(term.c for term in model.terms if term.name == "damping")
-        self._damping = damping
+        self._stiffness[...] = stiffness[..., None]
+        self._damping[...] = damping[..., None]
         self._x1, self._v1, self._force, self._residual = (vector_field(s.rows, s.cols, s.dim) for _ in range(4))
         self.last_newton_steps = self.last_cg_iterations = 0
 
     def step(self, state: State, dt: float) -> None:
-        from .newton import conjugate_gradient
         x0, v0, t1 = state.x, state.v, state.t + dt
         x1, v1, F, G = self._x1, self._v1, self._force, self._residual
+        free = self.model.free_filter
         v1[...] = v0                                            # start from the old velocity
         scale = None
         self.last_cg_iterations = 0
@@ -183,17 +189,17 @@ class ImplicitEuler(_Buffered):
         for newton in range(1, self.NEWTON_STEPS + 1):
             np.multiply(v1, dt, out=x1)
             x1 += x0
-            self.model.resultant(x1, v1, F, t1)
+            self.dynamics.resultant(x1, v1, F, t1)
             # G = M (v1 - v0) - dt F, on the free points
             np.subtract(v1, v0, out=G)
             G *= self._mass
             G -= dt * F
-            G *= self.model.free
+            G *= free
             norm = float(np.sqrt(np.sum(G * G)))
             scale = scale or max(norm, 1e-300)
             if norm <= self.NEWTON_TOLERANCE * scale or norm == 0.0:
                 break
-            derivative = self._derivative.at(x1, v1, t1)
+            derivative = self.dynamics.derivative(x1, v1, t1)
 
             def apply(w, out):              # (M - dt dF/dv - dt^2 dF/dx) w
                 derivative(dt * w, w, out)
@@ -203,20 +209,21 @@ class ImplicitEuler(_Buffered):
 
             # inexact Newton: solve loosely while far from the answer, tightly near it
             tolerance = min(0.1, np.sqrt(norm / scale)) if newton > 1 else 0.1
-            delta, iterations, _ = conjugate_gradient(apply, -G, self.model.free, diagonal, tolerance=tolerance)
+            delta, iterations, _ = conjugate_gradient(apply, -G, free, diagonal, tolerance=tolerance)
             self.last_cg_iterations += iterations
             v1 += delta
         self.last_newton_steps = newton
         np.multiply(v1, dt, out=x1)
         x0 += x1
         v0[...] = v1
-        state.t = t1
-        self.model.constrain(state, dt)
+        self.finish(state, dt)
 
 
 INTEGRATORS = {cls.name: cls for cls in (ExplicitEuler, SemiImplicitEuler, VelocityVerlet, RK4, ImplicitEuler)}
+assert tuple(INTEGRATORS) == INTEGRATOR_NAMES, "the scene keys' list of integrators is this one"
 
 
-def make_integrator(name: str, model: Model) -> Integrator:
-    """The integrator called ``name`` (a key of :data:`INTEGRATORS`), bound to ``model``."""
-    return INTEGRATORS[name](model)
+def make_integrator(name: str, model: Model, timers: Timers | None = None) -> Integrator:
+    """The integrator called ``name`` (a key of :data:`INTEGRATORS`), bound to ``model`` (and
+    filling ``timers``, if given, as it steps)."""
+    return INTEGRATORS[name](model, timers)

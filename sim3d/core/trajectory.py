@@ -2,8 +2,9 @@
 
 Saved as ``.npz`` (atomically) with the arrays ``t`` (T,), ``x`` and ``v`` (T, rows, cols, dim),
 ``energy_<kind>`` (T,) for kinetic, gravitational, elastic, curvature, bodies and total,
-``poses`` (T, bodies, 3) if rigid bodies move (each body's x, y and angle), and
-``scene``, the scene as TOML text, so that a saved run says what produced it.
+``poses`` (T, obstacles, k) if rigid bodies move (each one's pose, as its front end defines
+it: x, y and angle in 2D), and ``scene``, the scene as TOML text, so that a saved run says
+what produced it.
 """
 
 import tomllib
@@ -12,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .atomic import atomic_path
+from .frontend import FrontEnd
 from .scene import Scene, parse_scene
 
 __all__ = ["ENERGY_KINDS", "Trajectory", "load_trajectory"]
@@ -25,8 +27,8 @@ ENERGY_KINDS = ("kinetic", "gravitational", "elastic", "curvature", "bodies")
 class Trajectory:
     """t: times [s] (T,); x: positions [m] and v: velocities [m/s], (T, rows, cols, dim);
     energy: kind -> (T,) [J] for each of :data:`ENERGY_KINDS` and "total";
-    poses: (T, bodies, 3) [m, m, rad], the pose of each rigid body of the scene's world, in the
-    order of its rigid obstacles, or None."""
+    poses: (T, obstacles, k), the pose of each obstacle of the run's world of moving bodies,
+    in the order of the scene's body tables (2D: x, y [m] and angle [rad]), or None."""
 
     scene: Scene
     t: np.ndarray
@@ -50,10 +52,10 @@ class Trajectory:
                 np.savez_compressed(f, **arrays)
 
 
-def load_trajectory(path) -> Trajectory:
-    """Read a run written by :meth:`Trajectory.save`."""
+def load_trajectory(path, front_end: FrontEnd) -> Trajectory:
+    """Read a run of ``front_end``'s written by :meth:`Trajectory.save`."""
     with np.load(path) as data:
-        scene = parse_scene(tomllib.loads(str(data["scene"])), str(path))
+        scene = parse_scene(tomllib.loads(str(data["scene"])), str(path), front_end)
         energy = {k.removeprefix("energy_"): data[k] for k in data.files if k.startswith("energy_")}
         poses = data["poses"] if "poses" in data.files else None
         return Trajectory(scene, data["t"], data["x"], data["v"], energy, poses)

@@ -39,21 +39,24 @@ class Curvature:
     energy_name = "curvature"
     uses_velocity = False
     uses_springs = True
+    feeds_energy = False
+    analytic_derivative = False     # its derivative is taken by differences of its force
 
     def __init__(self, surface: Surface, kc: float):
         self.surface = surface
         self.kc = float(kc)
-        # per angular spring of each family: kc, and 0 where an arm is not a spring
+        #: per angular spring of each family: kc, and 0 where an arm is not a spring
         self.stiffness = [kc * mask for mask in surface.angle_present]
-        self._work = []
-        for mask in surface.angle_present:
-            n = mask.size
-            self._work.append(([np.empty(n) for _ in range(4)], [np.empty((surface.dim, n)) for _ in range(2)]))
 
-    def add_force(self, F, x, v, t, springs):
+    def workspace(self):
+        dim = self.surface.dim
+        return [([np.empty(mask.size) for _ in range(4)], [np.empty((dim, mask.size)) for _ in range(2)])
+                for mask in self.surface.angle_present]
+
+    def add_force(self, F, x, v, t, springs, work):
         F = planes(F)
         for family, k, unit, inv, ((cos, sin, scale, lever), (pull_a, pull_b)) in zip(
-            self.surface.families, self.stiffness, springs.unit, springs.inv_length, self._work,
+            self.surface.families, self.stiffness, springs.unit, springs.inv_length, work,
         ):
             if cos.size == 0:
                 continue
@@ -88,3 +91,18 @@ class Curvature:
     def energy(self, x, v, springs) -> float:
         """Curvature energy ``sum kc / 2 * phi^2`` [J]."""
         return sum(0.5 * float(np.sum(k * phi**2)) for k, phi in zip(self.stiffness, self.bend(springs)))
+
+    def add_derivative(self, out, dx, dv, x, v, t, springs):
+        raise NotImplementedError("curvature's derivative is taken by differences (analytic_derivative is False)")
+
+    def add_diagonal(self, stiffness, damping):
+        """``kc / r^2`` at each end of an angular spring and four times that at its centre,
+        with ``r`` the rest length of its first arm."""
+        for family, k, rest in zip(self.surface.families, self.stiffness, self.surface.spring_rest_length):
+            lever = 1.0 / rest[family.arm_prev] ** 2
+            stiffness[family.angle_prev] += k * lever
+            stiffness[family.angle_next] += k * lever
+            stiffness[family.angle_center] += 4 * k * lever
+
+    def energy_scale(self, size: float) -> float:
+        return 0.0

@@ -1,6 +1,6 @@
 """The command line shared by ``sim2d`` and ``sim3d``: list, describe and run scenes.
 
-Each package calls :func:`main` with its own name, dimension and folder of shipped scenes.
+Each front end calls :func:`main` with itself (its name, dimension and shipped scenes).
 Errors a user can cause (a bad scene, a bad option, a run that blows up) print one line on
 stderr and exit with status 2; no output file is written unless the run succeeds.
 """
@@ -13,10 +13,16 @@ import time
 from pathlib import Path
 
 from .atomic import atomic_paths
+from .bench import format_table, ladder, work_precision
 from .describe import describe
 from .errors import SceneError, SimulationError
-from .integrators import INTEGRATORS
-from .scene import KEYS, Scene, did_you_mean, load_scene, parse_value, scene_names
+from .frontend import FrontEnd
+from .keys import INTEGRATOR_NAMES, SCENE_KEYS
+from .profile import Timers, shares
+from .scene import Scene, did_you_mean, load_scene, parse_value, scene_names
+from .simulate import build_model, simulate
+from .stability import stability
+from .static import solve_static
 
 __all__ = ["main"]
 
@@ -49,8 +55,8 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
                               "--set gravity=[0,-1]; repeatable; the keys are the scene file's (README)")
         cmd.add_argument("--duration", type=float, metavar="S", help="simulated time [s]")
         cmd.add_argument("--dt", type=float, metavar="S", help="time step [s]")
-        cmd.add_argument("--integrator", choices=list(INTEGRATORS), metavar="NAME",
-                         help="one of: " + ", ".join(INTEGRATORS))
+        cmd.add_argument("--integrator", choices=list(INTEGRATOR_NAMES), metavar="NAME",
+                         help="one of: " + ", ".join(INTEGRATOR_NAMES))
     bench.add_argument("--rungs", type=int, default=5, metavar="N", help="dts in the ladder, halving (default 5)")
     bench.add_argument("--coarsest", type=float, metavar="S", help="largest dt of the ladder (default: 8 dt)")
     bench.add_argument("--repeat", type=int, default=3, metavar="N", help="runs timed per dt (median; default 3)")
@@ -67,26 +73,21 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
     return parser
 
 
-def _scene(args, dim: int, scene_dir: Path, prog: str) -> Scene:
-    scene = load_scene(args.scene, scene_dir)
+def _scene(args, front_end: FrontEnd) -> Scene:
+    scene = load_scene(args.scene, front_end)
     changes = {}
     for item in args.set:
         key, sep, value = item.partition("=")
         key = key.strip()
         if not sep or not key:
             raise SceneError(f"--set {item!r}: expected KEY=VALUE, e.g. --set km=2")
-        if key not in KEYS:
-            raise SceneError(f"--set: unknown key '{key}'{did_you_mean(key, KEYS)}")
+        if key not in SCENE_KEYS:
+            raise SceneError(f"--set: unknown key '{key}'{did_you_mean(key, SCENE_KEYS)}")
         changes[key] = parse_value(value.strip())
     for key in ("duration", "dt", "integrator"):
         if getattr(args, key) is not None:
             changes[key] = getattr(args, key)
-    if changes:
-        scene = scene.replace(**changes)
-    if scene.dim != dim:
-        other = "sim3d" if scene.dim == 3 else "sim2d"
-        raise SceneError(f"{scene.source}: 'dim' is {scene.dim}: this is a {scene.dim}D scene, run it with {other}")
-    return scene
+    return scene.replace(**changes) if changes else scene
 
 
 def _outputs(args) -> dict[str, Path]:
@@ -137,7 +138,6 @@ def _times(text: str | None, scene: Scene) -> list[float]:
 
 def _stability_warning(model, scene: Scene) -> str | None:
     """Why this run may blow up, if ``dt`` exceeds the integrator's stable limit."""
-    from .stability import stability
     if scene.integrator == "implicit-euler":
         return None
     limit = stability(model)
@@ -151,11 +151,10 @@ def _stability_warning(model, scene: Scene) -> str | None:
 
 
 def _bench(args, scene: Scene) -> None:
-    from .bench import format_table, ladder, work_precision
-    names = [n.strip() for n in args.integrators.split(",")] if args.integrators else list(INTEGRATORS)
-    unknown = [n for n in names if n not in INTEGRATORS]
+    names = [n.strip() for n in args.integrators.split(",")] if args.integrators else list(INTEGRATOR_NAMES)
+    unknown = [n for n in names if n not in INTEGRATOR_NAMES]
     if unknown:
-        raise SimulationError(f"--integrators: unknown {', '.join(unknown)} (known: {', '.join(INTEGRATORS)})")
+        raise SimulationError(f"--integrators: unknown {', '.join(unknown)} (known: {', '.join(INTEGRATOR_NAMES)})")
     if args.rungs < 1 or args.repeat < 1 or (args.coarsest is not None and args.coarsest <= 0):
         raise SimulationError("--rungs and --repeat must be at least 1, --coarsest positive")
     dts = ladder(scene, args.rungs, args.coarsest)
@@ -168,7 +167,7 @@ def _bench(args, scene: Scene) -> None:
 def _penetration_warning(model) -> str | None:
     """Which obstacles points start inside: they are pushed out at the first step, which
     stretches springs and so adds energy the run did not start with."""
-    inside = model.contacts.starting_inside(model.surface.positions) if model.contacts else []
+    inside = model.starting_inside()
     if not inside:
         return None
     where = ", ".join(f"{n} inside the {name}" for name, n in inside)
@@ -176,9 +175,6 @@ def _penetration_warning(model) -> str | None:
 
 
 def _run(args, scene: Scene, prog: str) -> None:
-    from .profile import profiled, shares
-    from .simulate import build_model, simulate
-
     outputs = _outputs(args)
     say = (lambda *a: None) if args.quiet else print
     model = build_model(scene)
@@ -188,9 +184,9 @@ def _run(args, scene: Scene, prog: str) -> None:
     for warning in (_stability_warning(model, scene), _penetration_warning(model)):
         if warning and not args.quiet:
             print(f"{prog}: warning: {warning}", file=sys.stderr)
-    timers = profiled(model) if args.profile else None
+    timers = Timers() if args.profile else None
     start = time.perf_counter()
-    trajectory = simulate(scene, model)
+    trajectory = simulate(scene, model, timers)
     elapsed = time.perf_counter() - start
     steps = scene.step_count
     say(f"{scene.name}: {steps} steps of {scene.integrator} (dt = {scene.dt:g} s, "
@@ -205,7 +201,7 @@ def _run(args, scene: Scene, prog: str) -> None:
 
 def _write(trajectory, outputs: dict, times, say, labels=None) -> None:
     """Write the requested outputs, all or none."""
-    from .render import save_gif, save_png
+    from .render import save_gif, save_png       # matplotlib loads only when a picture is drawn
     details = {"save": f"{trajectory.t.size} samples", "png": f"t = {', '.join(f'{t:g}' for t in times or [])} s"}
     try:
         with atomic_paths(outputs) as staged:
@@ -222,7 +218,6 @@ def _write(trajectory, outputs: dict, times, say, labels=None) -> None:
 
 
 def _run_static(args, scene: Scene, model, outputs: dict, say) -> None:
-    from .static import solve_static
     if "gif" in outputs or args.at is not None or args.profile:
         raise SimulationError("--static finds one shape: --gif, --at and --profile need a run in time")
     start = time.perf_counter()
@@ -232,16 +227,17 @@ def _run_static(args, scene: Scene, model, outputs: dict, say) -> None:
     _write(equilibrium.trajectory, outputs, [0.0], say, labels=["at rest (static equilibrium)"])
 
 
-def main(argv=None, *, prog: str = "sim2d", dim: int = 2, scene_dir: Path | None = None) -> int:
-    """Run the command line; returns the exit status (0, or 2 for a user's error)."""
-    args = _parser(prog, dim).parse_args(argv)
+def main(argv, front_end: FrontEnd) -> int:
+    """Run the command line of ``front_end``; returns the exit status (0, or 2 for a user's error)."""
+    prog = front_end.name
+    args = _parser(prog, front_end.dim).parse_args(argv)
     try:
         if args.command == "list":
-            for name in scene_names(scene_dir):
-                scene = load_scene(name, scene_dir)
+            for name in scene_names(front_end.scene_dir):
+                scene = load_scene(name, front_end)
                 print(f"{name:<16} {f'{scene.rows}x{scene.cols}':>5}  {scene.description}")
             return 0
-        scene = _scene(args, dim, scene_dir, prog)
+        scene = _scene(args, front_end)
         if args.command == "describe":
             print(describe(scene))
         elif args.command == "bench":

@@ -9,18 +9,16 @@ non-finite.
 
 import numpy as np
 
-from .errors import BlowUpError, SceneError
+from .errors import BlowUpError
 from .integrators import make_integrator
 from .model import Model, State
-from .forces import Wind
-from .obstacles import HalfPlane
-from .scene import Scene
-from .solids import Box, Capsule, Cylinder, Sphere
+from .profile import Timers
+from .scene import Scene, table_of
+from .stability import stability
 from .surface import Surface, grid_positions
 from .trajectory import ENERGY_KINDS, Trajectory
 
-__all__ = ["MAX_STRETCH", "OBSTACLE_CLASSES", "WORLD_BUILDERS", "build_model", "build_obstacle", "build_world",
-           "simulate"]
+__all__ = ["MAX_STRETCH", "build_model", "simulate"]
 
 #: A spring longer than this many rest lengths means the run has diverged...
 MAX_STRETCH = 1000.0
@@ -30,61 +28,34 @@ ENERGY_GROWTH = 100.0
 CHECK_EVERY = 25
 
 
-#: The class of each obstacle shape of a scene file; its fields are the table's keys.
-OBSTACLE_CLASSES = {"half-plane": HalfPlane, "sphere": Sphere, "box": Box, "cylinder": Cylinder, "capsule": Capsule}
-
-
-#: Builders of the rigid bodies of a scene that move or may (pymunk in 2D), by dimension:
-#: ``builder(scene) -> RigidWorld``. The package that owns them registers here on import
-#: (:mod:`sim2d` does), so that this core never imports it.
-WORLD_BUILDERS = {}
-
-
-def build_obstacle(spec: dict):
-    """The obstacle described by one validated ``[[obstacles]]`` table of a solid that never
-    moves (the shapes of :data:`OBSTACLE_CLASSES`)."""
-    keys = {key: value for key, value in spec.items() if key != "shape"}
-    return OBSTACLE_CLASSES[spec["shape"]](**keys)
-
-
-def build_world(scene: Scene):
-    """The scene's rigid bodies as a :class:`~sim3d.obstacles.RigidWorld`, or None if it has none."""
-    rigid = scene.rigid_bodies()
-    if not rigid:
-        return None
-    if scene.dim not in WORLD_BUILDERS:
-        raise SceneError(f"{scene.source}: {rigid[0]['shape']} obstacles are pymunk bodies: import sim2d to build them")
-    return WORLD_BUILDERS[scene.dim](scene)
-
-
 def build_model(scene: Scene, world=None) -> Model:
-    """The model of a scene: its surface, the force terms it uses, its constraints.
+    """The model of a scene: its surface, the force terms it uses (its front end's among them),
+    its constraints, and the recipe of its world of moving bodies.
 
-    world: the scene's rigid bodies, if already built (default: :func:`build_world`).
+    world: that recipe, if made already (default: the scene's front end makes it).
     """
     x0 = grid_positions(scene.rows, scene.cols, scene.spacing, scene.origin, scene.row_dir, scene.col_dir)
     present, fixed = scene.point_masks()
     surface = Surface(x0, scene.mass, fixed, present)
-    wind = None
-    if any(scene.wind) and scene.wind_drag > 0:
-        wind = Wind(scene.wind, present, gust=scene.wind_gust, period=scene.wind_period, drag=scene.wind_drag)
-    fixed_solids = [build_obstacle(o) for o in scene.fixed_solids()]
-    return Model(surface, km=scene.km, kc=scene.kc, damping=scene.damping, gravity=scene.gravity, wind=wind,
-                 obstacles=fixed_solids, world=world if world is not None else build_world(scene))
+    front_end = scene.front_end
+    return Model(surface, km=scene.km, kc=scene.kc, damping=scene.damping, gravity=scene.gravity,
+                 forces=front_end.forces(scene, surface), obstacles=scene.solids(),
+                 world=world if world is not None else front_end.world(scene))
 
 
-def simulate(scene: Scene, model: Model | None = None) -> Trajectory:
+def simulate(scene: Scene, model: Model | None = None, timers: Timers | None = None) -> Trajectory:
     """Run ``scene`` from rest for its duration; returns the sampled :class:`Trajectory`.
 
-    model: the scene's model, if already built (see :func:`build_model`).
+    model: the scene's model, if already built (see :func:`build_model`); timers: filled with
+    the time each part of the step takes (see :mod:`sim3d.core.profile`).
     Raises :class:`BlowUpError` (naming the step, the time and a smaller dt) if it diverges.
     """
     model = model or build_model(scene)
-    integrator = make_integrator(scene.integrator, model)
+    integrator = make_integrator(scene.integrator, model, timers)
     state = model.initial_state()
     steps, stride, dt = scene.step_count, scene.sample_stride, scene.dt
     samples = []
-    guard = _Guard(model, scene)
+    guard = _Guard(model, scene, state)
     with np.errstate(over="ignore", invalid="ignore"):
         for step in range(steps + 1):
             if step % stride == 0 or step == steps:
@@ -94,59 +65,55 @@ def simulate(scene: Scene, model: Model | None = None) -> Trajectory:
                 guard.check(state, step)
             if step < steps:
                 integrator.step(state, dt)
-                state.t = (step + 1) * dt   # no round-off drift in the clock
     t = np.array([s[0] for s in samples])
     x = np.stack([s[1] for s in samples])
     v = np.stack([s[2] for s in samples])
     energy = {kind: np.array([s[3][kind] for s in samples]) for kind in ENERGY_KINDS}
     energy["total"] = sum(energy[kind] for kind in ENERGY_KINDS)
-    if model.world is None:
+    if state.world is None:
         return Trajectory(scene, t, x, v, energy)
-    return Trajectory(_with_world(scene, model.world), t, x, v, energy, np.stack([s[4] for s in samples]))
+    return Trajectory(_with_world(scene, state.world), t, x, v, energy, np.stack([s[4] for s in samples]))
 
 
 def _sample(model: Model, state: State):
-    poses = model.world.poses() if model.world is not None else None
+    poses = state.world.poses() if state.world is not None else None
     return (state.t, np.ascontiguousarray(state.x), np.ascontiguousarray(state.v),
-            _energies(model, state.x, state.v), poses)
+            _energies(model, state), poses)
 
 
-def _energies(model: Model, x: np.ndarray, v: np.ndarray) -> dict[str, float]:
-    """The surface's energies at (x, v) and the world's bodies' energy now [J]."""
-    energies = model.energies(x, v)
-    if model.world is not None:
-        energies["bodies"] = model.world.energy()
+def _energies(model: Model, state: State) -> dict[str, float]:
+    """The surface's energies at the state and its world's bodies' energy now [J]."""
+    energies = model.energies(state.x, state.v)
+    if state.world is not None:
+        energies["bodies"] = state.world.energy()
     return energies
 
 
 def _with_world(scene: Scene, world) -> Scene:
     """The scene with its rigid bodies as the world has them (a user's own shapes included)."""
-    return scene.replace(obstacles=scene.fixed_solids() + world.specs())
+    return scene.replace(obstacles=[table_of(o) for o in scene.solids()] + [table_of(o) for o in world.tables()])
 
 
 class _Guard:
     """Stops a run that diverges: non-finite values, a spring stretched :data:`MAX_STRETCH`
-    fold, or — unless wind or kinematic bodies feed energy in — a total energy grown by
-    :data:`ENERGY_GROWTH` times the system's energy scale."""
+    fold, or — unless a force or bodies that the scene moves feed energy in — a total energy
+    grown by :data:`ENERGY_GROWTH` times the system's energy scale."""
 
-    def __init__(self, model: Model, scene: Scene):
+    def __init__(self, model: Model, scene: Scene, state: State):
         self.model, self.scene = model, scene
-        x = model.surface.positions
-        self.start = sum(_energies(model, x, np.zeros_like(x)).values())
+        self.start = sum(_energies(model, state).values())
         self.scale = model.energy_scale()
-        if model.world is not None:     # the bodies' own energy, which pymunk integrates to first order
-            size = float(np.linalg.norm(np.ptp(x.reshape(-1, model.surface.dim), axis=0)))
-            self.scale += model.world.energy_scale(size)
-        # wind and bodies that the scene moves feed energy in
-        self.energy_can_grow = (any(term.name == "wind" for term in model.terms)
-                                or (model.world is not None and model.world.driven))
+        if state.world is not None:     # the bodies' own energy, which pymunk integrates to first order
+            self.scale += state.world.energy_scale(model.size())
+        self.energy_can_grow = (any(term.feeds_energy for term in model.terms)
+                                or (state.world is not None and state.world.driven))
 
     def check(self, state: State, step: int, energies: dict | None = None) -> None:
         if not (np.isfinite(state.x).all() and np.isfinite(state.v).all()):
             problem = "positions or velocities are no longer finite"
         else:
             stretch = self.model.max_stretch(state.x)
-            energies = energies or _energies(self.model, state.x, state.v)
+            energies = energies or _energies(self.model, state)
             growth = 0.0 if self.energy_can_grow else (sum(energies.values()) - self.start) / self.scale
             if stretch <= MAX_STRETCH and growth <= ENERGY_GROWTH:
                 return
@@ -157,7 +124,6 @@ class _Guard:
 
 
 def _advice(model: Model, scene: Scene) -> str:
-    from .stability import stability   # only once something has gone wrong
     limit = stability(model)
     bound = limit.max_dt(scene.integrator)
     if bound is None:

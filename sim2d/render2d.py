@@ -1,6 +1,6 @@
 """2D pictures: the surface as its springs and points, obstacles as filled shapes.
 
-Structural springs (rows and columns) are dark, shear springs (diagonals) light, mass points
+The 2D front end's drawing module (see :mod:`sim3d.core.render`). Structural springs (rows and columns) are dark, shear springs (diagonals) light, mass points
 are dots and fixed points red triangles, like a net pinned to a board. Rigid bodies are drawn
 from their scene tables and moved to each sample's pose: static ones grey, kinematic ones
 amber, dynamic ones coral, a circle with a spoke so that its turning shows.
@@ -12,31 +12,50 @@ import numpy as np
 from matplotlib.collections import LineCollection
 from matplotlib.patches import Polygon
 
-from .grid import spring_families
-from .obstacles import HalfPlane
-from .shapes2d import outline, rotation, shape_vertices
+from sim3d.core.grid import spring_families
+from sim3d.core.obstacles import HalfPlane
+from sim3d.core.render import padded, surface_points
 
-__all__ = ["BodyDrawing", "Frame2D", "draw_obstacle_2d"]
+from .shapes import rotation
+
+__all__ = ["PROJECTION", "BodyDrawing", "Frame", "draw_obstacle", "limits"]
+
+PROJECTION = None
 
 STRUCTURAL, SHEAR, POINTS, FIXED = "#1f3b73", "#9bb0d6", "#1f3b73", "#d62728"
 SOLID, EDGE = "#cccccc", "#555555"
 BODY_COLORS = {"static": SOLID, "kinematic": "#f4c27a", "dynamic": "#e8836b"}
 
 
-class Frame2D:
-    """One axes showing a 2D surface; ``show(x, poses)`` draws it at positions x (rows, cols, 2)
-    and its rigid bodies at ``poses`` (bodies, 3)."""
+def _bodies(trajectory) -> list:
+    """A :class:`BodyDrawing` of each rigid body of the run, from its first pose."""
+    return [BodyDrawing(table, pose) for table, pose in zip(trajectory.scene.bodies(), trajectory.poses[0])] \
+        if trajectory.poses is not None else []
 
-    def __init__(self, ax, scene, obstacles, limits, bodies=()):
-        """obstacles: solids that never move; bodies: :class:`BodyDrawing` of the rigid bodies."""
-        self.ax = ax
+
+def limits(trajectory):
+    """Axis limits holding every point of every sample and every rigid body wherever it goes."""
+    points = [surface_points(trajectory)]
+    points += [body.moved(body.outline, pose) for n, body in enumerate(_bodies(trajectory))
+               for pose in trajectory.poses[:, n]]
+    points = np.concatenate(points)
+    return padded(points.min(axis=0), points.max(axis=0), trajectory.scene.spacing)
+
+
+class Frame:
+    """One axes showing a run's 2D surface, its solids and its rigid bodies; ``show(k)`` draws
+    sample k (the surface at its positions, the bodies at their poses)."""
+
+    def __init__(self, ax, trajectory, limits):
+        self.ax, self.trajectory = ax, trajectory
+        scene = trajectory.scene
         self.present, self.fixed = scene.point_masks()
         present = self.present.reshape(-1)
         self.springs = [(f, f.inside & present[f.start] & present[f.end])
                         for f in spring_families(scene.rows, scene.cols)]
-        for obstacle in obstacles:
-            draw_obstacle_2d(obstacle, ax, limits)
-        self.bodies = [body.draw(ax) for body in bodies]
+        for obstacle in scene.solids():
+            draw_obstacle(obstacle, ax, limits)
+        self.bodies = [body.draw(ax) for body in _bodies(trajectory)]
         self.shear = ax.add_collection(LineCollection([], colors=SHEAR, linewidths=0.8, zorder=2))
         self.structural = ax.add_collection(LineCollection([], colors=STRUCTURAL, linewidths=1.4, zorder=2))
         self.points = ax.plot([], [], "o", color=POINTS, ms=3.5, zorder=3)[0]
@@ -48,8 +67,9 @@ class Frame2D:
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
 
-    def show(self, x: np.ndarray, poses: np.ndarray | None = None) -> None:
-        for body, pose in zip(self.bodies, poses if poses is not None else []):
+    def show(self, k: int) -> None:
+        x, poses = self.trajectory.x[k], self.trajectory.poses
+        for body, pose in zip(self.bodies, poses[k] if poses is not None else []):
             body(pose)
         flat = x.reshape(-1, 2)
         for lines, diagonal in ((self.structural, False), (self.shear, True)):
@@ -61,12 +81,12 @@ class Frame2D:
 
 
 @functools.singledispatch
-def draw_obstacle_2d(obstacle, ax, limits) -> None:
-    """Draw a 2D obstacle on ``ax`` within ``limits``; register a function per obstacle type."""
+def draw_obstacle(obstacle, ax, limits) -> None:
+    """Draw a 2D solid on ``ax`` within ``limits``; register a function per obstacle type."""
     raise TypeError(f"no 2D drawing for obstacle {type(obstacle).__name__}")
 
 
-@draw_obstacle_2d.register
+@draw_obstacle.register
 def _(obstacle: HalfPlane, ax, limits):
     low, high = limits
     reach = 10 * float(np.max(high - low))
@@ -77,13 +97,13 @@ def _(obstacle: HalfPlane, ax, limits):
 
 
 class BodyDrawing:
-    """A rigid shape table's outline, to be drawn moved from its first pose ``start`` to later ones."""
+    """A rigid body table's outline, to be drawn moved from its first pose ``start`` to later ones."""
 
-    def __init__(self, spec: dict, start: np.ndarray):
-        self.spec, self.start = spec, np.asarray(start, float)
-        vertices = shape_vertices(spec)
-        self.outline = outline(vertices, spec.get("radius", 0.0))
-        self.spoke = vertices[0] + [[0.0, 0.0], [spec["radius"], 0.0]] if spec["shape"] == "circle" else None
+    def __init__(self, table, start: np.ndarray):
+        self.table, self.start = table, np.asarray(start, float)
+        vertices = table.shape_vertices()
+        self.outline = table.outline()
+        self.spoke = vertices[0] + [[0.0, 0.0], [table.radius, 0.0]] if table.shape == "circle" else None
 
     def moved(self, points: np.ndarray, pose: np.ndarray) -> np.ndarray:
         """``points`` (m, 2) carried by the body from its first pose to ``pose`` (x, y, angle)."""
@@ -91,7 +111,7 @@ class BodyDrawing:
 
     def draw(self, ax):
         """Add it to ``ax``; returns the function that moves it to a pose."""
-        color = BODY_COLORS[self.spec.get("body", "static")]
+        color = BODY_COLORS[self.table.body]
         patch = ax.add_patch(Polygon(self.outline, closed=True, facecolor=color, edgecolor=EDGE,
                                      linewidth=2.0 if len(self.outline) < 3 else 1.0, zorder=1))
         spoke = ax.plot(*self.spoke.T, color=EDGE, lw=1.0, zorder=1)[0] if self.spoke is not None else None

@@ -17,6 +17,8 @@ class Gravity:
     energy_name = "gravitational"
     uses_velocity = False
     uses_springs = False
+    feeds_energy = False
+    analytic_derivative = True
 
     def __init__(self, mass: np.ndarray, g):
         rows, cols = mass.shape
@@ -24,9 +26,22 @@ class Gravity:
         self.weight = vector_field(rows, cols, self.g.size)
         self.weight[...] = mass[..., None] * self.g
 
-    def add_force(self, F, x, v, t, springs):
+    def workspace(self):
+        return None
+
+    def add_force(self, F, x, v, t, springs, work):
         F += self.weight
 
     def energy(self, x, v, springs) -> float:
         """Potential energy ``-sum(m * g . x)`` [J] (zero at the origin)."""
         return -float(np.sum(self.weight * x))
+
+    def add_derivative(self, out, dx, dv, x, v, t, springs):
+        """A constant force: its derivative is zero."""
+
+    def add_diagonal(self, stiffness, damping):
+        """A constant force stiffens nothing."""
+
+    def energy_scale(self, size: float) -> float:
+        """The work of gravity over the surface's size [J]."""
+        return float(np.linalg.norm(self.weight, axis=-1).sum()) * size

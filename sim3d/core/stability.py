@@ -7,7 +7,8 @@ any dt. So the largest stable dt is that constant over the highest frequency of 
 
 We estimate ``w_max`` two ways at the initial state:
 
-- power iteration on ``M^-1 K`` (K = -dF/dx, by matrix-free products, :mod:`sim3d.newton`):
+- power iteration on ``M^-1 K`` (K = -dF/dx, by matrix-free products of the force's
+  derivative, :meth:`~sim3d.core.model.Dynamics.derivative`):
   converges to the largest eigenvalue, ``w_max^2``, from below;
 - Gershgorin's bound, ``w_max^2 <= max_i 2 k_i / m_i`` with ``k_i`` the stiffness summed at point
   ``i``: cheap and never too small, but loose (1.4 to 1.5 times ``w_max`` on the shipped scenes).
@@ -20,7 +21,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from .model import Model
-from .newton import ForceDerivative, stiffness_per_point
 
 __all__ = ["STABILITY_CONSTANT", "Stability", "stability"]
 
@@ -58,13 +58,14 @@ def _limit(dt) -> str:
 def stability(model: Model, iterations: int = 200, tolerance: float = 1e-6) -> Stability:
     """The highest natural frequency of ``model`` at its initial state."""
     s = model.surface
-    free = model.free
+    free = model.free_filter
     if not free.any():
         return Stability(0.0, 0.0)
     mass = np.where(free > 0, s.mass[..., None], 1.0)
-    stiffness = stiffness_per_point(model)[..., None] * np.ones(s.dim)
+    stiffness = model.diagonal()[0][..., None] * np.ones(s.dim)
     gershgorin = float(np.sqrt(np.max(np.where(free > 0, 2 * stiffness / mass, 0.0))))
-    derivative = ForceDerivative(model).at(model.initial_state().x, np.zeros_like(mass), 0.0)
+    x = model.surface.positions
+    derivative = model.dynamics().derivative(x, np.zeros_like(x), 0.0)
     w = np.random.default_rng(0).standard_normal(free.shape) * free
     out = np.zeros_like(w)
     eigenvalue = 0.0

@@ -4,7 +4,7 @@ The paper simulates "static and dynamic behaviour"; at rest, the net force on ev
 point is zero, which makes the resting shape a minimum of the potential energy (gravity,
 springs, curvature). We find it by Newton's method: each step solves ``K p = F`` (K = -dF/dx)
 by conjugate gradients with the same matrix-free products as the implicit integrator
-(:mod:`sim3d.newton`), then a backtracking line search on the energy keeps every step
+(:meth:`~sim3d.core.model.Dynamics.derivative`), then a backtracking line search on the energy keeps every step
 downhill, so that it converges from the flat initial grid, where K is singular (a flat sheet
 has no stiffness out of its plane). Where CG meets negative curvature it returns what it has
 (at worst the preconditioned force), and a direction that is not downhill is replaced by the
@@ -16,10 +16,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import SimulationError
-from .grid import as_vector_field
+from .forces import Elasticity
+from .grid import as_vector_field, vector_field
+from .linear_solve import conjugate_gradient
 from .model import Model
-from .newton import ForceDerivative, conjugate_gradient, stiffness_per_point
 from .scene import Scene
+from .simulate import build_model
 from .trajectory import ENERGY_KINDS, Trajectory
 
 __all__ = ["Equilibrium", "find_equilibrium", "solve_static"]
@@ -48,7 +50,7 @@ def _loose_points(model: Model) -> int:
             i = parent[i]
         return i
 
-    stiff = any(term.name == "elasticity" for term in model.terms)
+    stiff = any(isinstance(term, Elasticity) for term in model.terms)
     for family, present in zip(s.families, s.spring_present):
         for k in np.flatnonzero(present) if stiff else ():
             parent[root(k)] = root(k + family.shift)
@@ -69,11 +71,10 @@ def solve_static(scene: Scene, model: Model | None = None, *, tolerance=None, ma
     the heaviest point's weight, or of km times the spacing without gravity).
     Raises SimulationError when the scene has no equilibrium or the solve does not converge.
     """
-    from .simulate import build_model
     model = model or build_model(scene)
     if scene.obstacles:
         raise SimulationError(f"{scene.name}: --static handles fixed points and forces, not obstacles")
-    if any(scene.wind):
+    if any(term.feeds_energy for term in model.terms):
         raise SimulationError(f"{scene.name}: --static has no equilibrium with wind: it is a steady flow, not a rest")
     if any(scene.gravity) and not model.surface.fixed.any():
         raise SimulationError(f"{scene.name}: no static equilibrium: nothing is fixed and gravity pulls "
@@ -95,32 +96,33 @@ def find_equilibrium(model: Model, tolerance: float, max_iterations: int = 200, 
     """Newton's method with a line search, from the model's initial state, until the largest net
     force on a free point is at most ``tolerance`` [N]. Returns (x, residual, iterations)."""
     s = model.surface
-    free = model.free
-    derivative = ForceDerivative(model)
-    diagonal = as_vector_field(np.maximum(stiffness_per_point(model)[..., None] * np.ones(s.dim),
-                                          1e-12 * tolerance / derivative.spacing))
-    x = model.initial_state().x
+    free = model.free_filter
+    dynamics = model.dynamics()
+    diagonal = as_vector_field(np.maximum(model.diagonal()[0][..., None] * np.ones(s.dim),
+                                          1e-12 * tolerance / dynamics.spacing))
+    x = vector_field(s.rows, s.cols, s.dim)
+    x[...] = s.positions
     F = np.zeros_like(x)
     for iteration in range(max_iterations + 1):
-        model.resultant(x, np.zeros_like(x), F)
+        dynamics.resultant(x, np.zeros_like(x), F)
         F *= free
         residual = float(np.linalg.norm(F, axis=-1).max())
         if residual <= tolerance:
             return np.ascontiguousarray(x), residual, iteration
         if iteration == max_iterations:
             break
-        at = derivative.at(x, np.zeros_like(x), 0.0)
+        at = dynamics.derivative(x, np.zeros_like(x), 0.0)
 
         def apply(w, out):                     # K w, with K = -dF/dx
             return np.negative(at(w, np.zeros_like(w), out), out=out)
 
         p, _, _ = conjugate_gradient(apply, F, free, diagonal, tolerance=1e-6)
-        x, _ = _line_search(model, x, p, F)
+        x, _ = _line_search(model, dynamics, x, p, F)
     raise SimulationError(f"{name}: --static did not converge in {max_iterations} Newton steps "
                           f"(largest net force still {residual:.3g} N)")
 
 
-def _line_search(model: Model, x, p, F):
+def _line_search(model: Model, dynamics, x, p, F):
     """(x + a p, a == 1) for the largest a in 1, 1/2, 1/4, ... that lowers the energy enough (Armijo).
 
     Close to the answer the energy changes by less than its round-off; there a step is taken
@@ -128,13 +130,13 @@ def _line_search(model: Model, x, p, F):
     start, slope = _potential(model, x), float(np.sum(F * p))     # dE/da at 0 is -F.p
     if slope <= 0:                                                # not downhill: take the force itself
         p, slope = F / np.max(np.abs(F)) * model.surface.positions.std(), float(np.sum(F * F))
-    free = model.free
+    free = model.free_filter
     force = float(np.sum(F * F))
     step = 1.0
     while step > 1e-12:
         trial = as_vector_field(x + step * p)
         if step * slope < 1e-9 * max(abs(start), 1e-300):        # below the energy's round-off
-            G = model.resultant(trial, np.zeros_like(trial), np.zeros_like(trial)) * free
+            G = dynamics.resultant(trial, np.zeros_like(trial), np.zeros_like(trial)) * free
             if float(np.sum(G * G)) < force:
                 return trial, step == 1.0
         elif _potential(model, trial) <= start - 1e-4 * step * slope:

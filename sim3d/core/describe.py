@@ -8,6 +8,7 @@ the model at all.
 import numpy as np
 
 from .integrators import INTEGRATORS
+from .keys import SCENE_KEYS
 from .scene import Scene
 from .simulate import build_model
 from .stability import stability
@@ -19,26 +20,34 @@ def _vector(values) -> str:
     return "[" + ", ".join(f"{v:g}" for v in values) + "]"
 
 
+def _value(scene: Scene, key: str, symbol: str | None = None) -> str:
+    """``symbol = value unit`` of a scene key, its unit from the table of scene keys."""
+    value = getattr(scene, key)
+    unit = SCENE_KEYS[key].unit
+    shown = _vector(value) if isinstance(value, tuple) else f"{value:g}"
+    return f"{symbol or key} = {shown}" + (f" {unit}" if unit else "")
+
+
 def _wind(scene: Scene) -> str:
-    text = f"w = {_vector(scene.wind)} m/s, drag k = {scene.wind_drag:g} kg/m^3"
+    text = f"{_value(scene, 'wind', 'w')}, drag k = {scene.wind_drag:g} {SCENE_KEYS['wind_drag'].unit}"
     if scene.wind_gust:
         text += f", gusts of {scene.wind_gust:g} x every {scene.wind_period:g} s"
     return text
 
 
-def _obstacle(spec: dict) -> str:
+def _obstacle(table) -> str:
     """One obstacle in a few words: its shape, how its body moves (2D rigid bodies), its friction."""
     details = []
-    body = spec.get("body", "static")
+    body = getattr(table, "body", "static")
     if body == "dynamic":
-        details.append(f"dynamic, {spec['mass']:g} kg")
+        details.append(f"dynamic, {table.mass:g} kg")
     elif body == "kinematic":
-        motion = [f"v = {_vector(spec['velocity'])} m/s"] if any(spec["velocity"]) else []
-        motion += [f"{spec['angular_velocity']:g} deg/s"] if spec["angular_velocity"] else []
+        motion = [f"v = {_vector(table.velocity)} m/s"] if any(table.velocity) else []
+        motion += [f"{table.angular_velocity:g} deg/s"] if table.angular_velocity else []
         details.append("kinematic" + (f", {', '.join(motion)}" if motion else ""))
-    if spec["friction"]:
-        details.append(f"friction {spec['friction']:g}")
-    return spec["shape"] + (f" ({'; '.join(details)})" if details else "")
+    if table.friction:
+        details.append(f"friction {table.friction:g}")
+    return table.shape + (f" ({'; '.join(details)})" if details else "")
 
 
 def describe(scene: Scene) -> str:
@@ -65,10 +74,10 @@ def describe(scene: Scene) -> str:
         f"columns, {kinds['shear']} diagonal), rest lengths from the initial grid",
         f"  angular:     {surface.angle_count} curvature and torsion springs (rest angle 180 deg)",
         "  forces:",
-        f"    gravity      {state('gravity', f'm g, g = {_vector(scene.gravity)} m/s^2')}",
-        f"    elasticity   {state('elasticity', f'km = {scene.km:g} N/m')}",
-        f"    curvature    {state('curvature', f'kc = {scene.kc:g} N m/rad^2')}",
-        f"    damping      {state('damping', f'-c v, c = {scene.damping:g} kg/s')}",
+        f"    gravity      {state('gravity', 'm g, ' + _value(scene, 'gravity', 'g'))}",
+        f"    elasticity   {state('elasticity', _value(scene, 'km'))}",
+        f"    curvature    {state('curvature', _value(scene, 'kc'))}",
+        f"    damping      {state('damping', '-c v, ' + _value(scene, 'damping', 'c'))}",
         f"    wind         {state('wind', _wind(scene))}",
         "  constraints:",
         f"    fixed points {len(scene.fixed)}" + (f": {', '.join(f'[{i}, {j}]' for i, j in scene.fixed)}"

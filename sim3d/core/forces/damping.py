@@ -15,13 +15,28 @@ class Damping:
     energy_name = None  # it dissipates: no stored energy
     uses_velocity = True
     uses_springs = False
+    feeds_energy = False
+    analytic_derivative = True
 
     def __init__(self, surface: Surface, c: float):
+        self.surface = surface
         self.c = float(c)
-        self._drag = vector_field(surface.rows, surface.cols, surface.dim)
 
-    def add_force(self, F, x, v, t, springs):
-        F -= np.multiply(v, self.c, out=self._drag)
+    def workspace(self):
+        s = self.surface
+        return vector_field(s.rows, s.cols, s.dim)
+
+    def add_force(self, F, x, v, t, springs, drag):
+        F -= np.multiply(v, self.c, out=drag)
 
     def energy(self, x, v, springs) -> float:
+        return 0.0
+
+    def add_derivative(self, out, dx, dv, x, v, t, springs):
+        out -= self.c * dv
+
+    def add_diagonal(self, stiffness, damping):
+        damping += self.c
+
+    def energy_scale(self, size: float) -> float:
         return 0.0

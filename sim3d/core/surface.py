@@ -4,7 +4,7 @@ This is the paper's geometric model (section 2) plus what does not change during
 the rest lengths of the springs (taken from the initial configuration, so that every spring is
 at rest at ``t = 0``, as the paper requires), the mass of each point, which points are fixed
 (section 4.1) and which do not exist at all (a non-rectangular surface, section 7).
-The time-varying part — positions and velocities — lives in :class:`sim3d.model.State`.
+The time-varying part — positions and velocities — lives in :class:`sim3d.core.model.State`.
 """
 
 from dataclasses import dataclass, field
@@ -85,8 +85,13 @@ class Surface:
 
     @property
     def held(self) -> np.ndarray:
-        """Points whose acceleration is always zero: the fixed ones and the absent ones."""
+        """bool (rows, cols): points whose acceleration is always zero, the fixed and the absent ones."""
         return self.fixed | ~self.present
+
+    @property
+    def free(self) -> np.ndarray:
+        """bool (rows, cols): points that move, the present ones that are not fixed."""
+        return ~self.held
 
     @property
     def spring_count(self) -> int:

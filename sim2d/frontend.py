@@ -1,0 +1,30 @@
+"""The 2D front end: what ``sim2d`` adds to the dimension-free core (:mod:`sim3d.core`).
+
+Its obstacles are the half-plane and pymunk bodies (:mod:`sim2d.shapes` reads their tables,
+:mod:`sim2d.rigid_scene` builds them, :mod:`sim2d.rigid` adapts them to the contact code);
+each run gets a world of moving bodies of its own; its pictures are drawn by
+:mod:`sim2d.render2d`. It adds no force.
+"""
+
+from pathlib import Path
+
+from sim3d.core.frontend import FrontEnd
+from sim3d.core.obstacles import HALF_PLANE
+from sim3d.frontend import FRONT_END as FRONT_END_3D
+
+from .rigid_scene import build_world
+from .shapes import BODIES, read_vertices
+
+__all__ = ["FRONT_END"]
+
+_KINDS = {kind.shape: kind for kind in (HALF_PLANE, *BODIES)}
+
+#: sim2d: 2D scenes, the paper's validation, pymunk bodies as obstacles.
+FRONT_END = FrontEnd(
+    name="sim2d", dim=2, scene_dir=Path(__file__).parent / "scenes",
+    obstacle_kinds=_KINDS,
+    drawing="sim2d.render2d",
+    other_shapes=tuple(shape for shape in FRONT_END_3D.obstacle_kinds if shape not in _KINDS),
+    value_types={"vertices": read_vertices},
+    world=build_world,
+)

@@ -1,0 +1,82 @@
+"""Elasticity (section 3.2): Hooke springs between each point and its 8 neighbours.
+
+For a spring from ``a`` to ``b`` with ``d = x_b - x_a``, length ``l = |d|``, unit direction
+``u = d / l`` and rest length ``L0``, the force on ``a`` is ``+km * (l - L0) * u`` and on ``b``
+the opposite; the energy is ``km / 2 * (l - L0)^2``. Rest lengths come from the initial
+configuration. Its derivative along a change ``e = dx_b - dx_a`` of the spring's vector is
+
+    dF_a = km * ((1 - L0 / l) * (e - u (u.e)) + u (u.e)),
+
+the stretch along the spring and the turn of a spring under tension across it.
+"""
+
+import numpy as np
+
+from ..grid import planes
+from ..surface import Surface
+
+__all__ = ["Elasticity"]
+
+
+class Elasticity:
+    """All springs of a surface, one stiffness km [N/m]."""
+
+    name = "elasticity"
+    energy_name = "elastic"
+    uses_velocity = False
+    uses_springs = True
+    feeds_energy = False
+    analytic_derivative = True
+
+    def __init__(self, surface: Surface, km: float):
+        self.surface = surface
+        self.km = float(km)
+        #: per spring of each family: km, and 0 where the family's shift is not a spring
+        self.stiffness = [km * mask for mask in surface.spring_present]
+
+    def workspace(self):
+        rests = self.surface.spring_rest_length
+        return ([np.empty(rest.size) for rest in rests], [np.empty((self.surface.dim, rest.size)) for rest in rests])
+
+    def add_force(self, F, x, v, t, springs, work):
+        F = planes(F)
+        for family, rest, k, length, unit, tension, pull in zip(
+            self.surface.families, self.surface.spring_rest_length, self.stiffness,
+            springs.length, springs.unit, *work,
+        ):
+            np.subtract(length, rest, out=tension)
+            tension *= k
+            np.multiply(unit, tension, out=pull)
+            F[:, family.start] += pull
+            F[:, family.end] -= pull
+
+    def energy(self, x, v, springs) -> float:
+        """Elastic energy [J]."""
+        return sum(
+            0.5 * float(np.sum(k * (length - rest) ** 2))
+            for rest, k, length in zip(self.surface.spring_rest_length, self.stiffness, springs.length)
+        )
+
+    def add_derivative(self, out, dx, dv, x, v, t, springs):
+        s = self.surface
+        dx = np.reshape(dx, (-1, s.dim)).T                  # (dim, n), for any layout of dx
+        total = np.zeros_like(dx)
+        for family, rest, k, unit, inverse in zip(
+            s.families, s.spring_rest_length, self.stiffness, springs.unit, springs.inv_length,
+        ):
+            e = dx[:, family.end] - dx[:, family.start]
+            along = np.sum(unit * e, axis=0)
+            change = k * ((1.0 - rest * inverse) * (e - unit * along) + unit * along)
+            total[:, family.start] += change
+            total[:, family.end] -= change
+        out += total.T.reshape(s.rows, s.cols, s.dim)
+
+    def add_diagonal(self, stiffness, damping):
+        for family, k in zip(self.surface.families, self.stiffness):
+            stiffness[family.start] += k
+            stiffness[family.end] += k
+
+    def energy_scale(self, size: float) -> float:
+        """The energy of every spring stretched by a hundredth of its rest length [J]."""
+        return sum(0.5 * float(np.sum(k * (0.01 * rest) ** 2))
+                   for k, rest in zip(self.stiffness, self.surface.spring_rest_length))

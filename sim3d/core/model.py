@@ -1,0 +1,257 @@
+"""A simulated system (:class:`Model`), the state of one run of it (:class:`State`), and the
+model in motion (:class:`Dynamics`).
+
+- :class:`Model` is what does not change during a run: the surface, the force terms its scene
+  uses, its constraints, and the recipe of its world of moving bodies. Only what a scene needs
+  is built: a term with a zero coefficient is not in ``terms`` at all and no obstacle means no
+  contact pass, so an unused force costs nothing.
+- :class:`State` is everything that changes: time, positions, velocities and, where the scene
+  has them, the run's own moving bodies (a fresh world for every run) and its contact memory.
+  A model simulated twice gives the same run twice; two runs share nothing that changes.
+- :class:`Dynamics` evaluates a model for one run, with that run's buffers: the resultant
+  force on every point, then ``a = F / m`` (the paper's section 5, first two bullets), with
+  fixed points held by their constraint force; and, at the end of a step, the constraints:
+  the world's bodies move over the same ``dt`` first, then contact is applied against the
+  bodies where they now are, and the reaction impulses go back to them. Integrators
+  (:mod:`sim3d.core.integrators`) use a Dynamics and nothing else.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .constraints import Contacts, ContactState, inverse_mass
+from .forces import Curvature, Damping, Elasticity, ForceTerm, Gravity
+from .grid import as_vector_field, vector_field
+from .obstacles import RigidWorld
+from .profile import Timers
+from .springs import SpringGeometry
+from .surface import Surface
+
+__all__ = ["Dynamics", "Model", "State"]
+
+
+@dataclass(eq=False)
+class State:
+    """Time t [s], positions x [m] and velocities v [m/s] ((rows, cols, dim) vector fields),
+    and the run's own moving bodies (``world``) and contact memory (``contact``), or None."""
+
+    t: float
+    x: np.ndarray
+    v: np.ndarray
+    world: RigidWorld | None = None
+    contact: ContactState | None = None
+    _clock: tuple[float, float, int] = field(default=(0.0, 0.0, 0), repr=False)
+
+    def tick(self, dt: float) -> float:
+        """Advance the clock by one step of ``dt`` [s] and return the new time: the time of the
+        last change of dt plus a whole number of steps, so that no round-off accumulates."""
+        start, step, count = self._clock
+        if dt != step or self.t != start + count * step:     # a new dt, or a clock set by hand
+            start, step, count = self.t, dt, 0
+        self._clock = (start, step, count + 1)
+        self.t = start + (count + 1) * step
+        return self.t
+
+
+class Model:
+    """The surface, its force terms (only those in use), its constraints, the recipe of its world."""
+
+    def __init__(self, surface: Surface, *, km=0.0, kc=0.0, damping=0.0, gravity=None, forces=(), obstacles=(),
+                 world=None):
+        """Coefficients as in a scene file; ``forces``: more terms (a front end's, such as wind);
+        ``obstacles``: solids that never move; ``world``: a recipe that makes each run a
+        :class:`~sim3d.core.obstacles.RigidWorld` of its own (or None)."""
+        self.surface = surface
+        gravity = np.zeros(surface.dim) if gravity is None else np.asarray(gravity, dtype=float)
+        terms: list[ForceTerm] = []
+        if np.any(gravity):
+            terms.append(Gravity(surface.mass, gravity))
+        if km:
+            terms.append(Elasticity(surface, km))
+        if kc:
+            terms.append(Curvature(surface, kc))
+        if damping:
+            terms.append(Damping(surface, damping))
+        self.terms = tuple(terms) + tuple(forces)
+        self.world = world
+        self.contacts = Contacts(surface, obstacles) if obstacles or world is not None else None
+        #: whether some force depends on the velocity (integrators that split x and v care)
+        self.velocity_dependent = any(term.uses_velocity for term in self.terms)
+        #: 1 / m at free points, 0 at held ones, as a (rows, cols, dim) vector field
+        self.inverse_mass = vector_field(surface.rows, surface.cols, surface.dim)
+        self.inverse_mass[...] = inverse_mass(surface)[..., None]
+        #: 1.0 at free points, 0.0 at held ones, (rows, cols, dim): filters the implicit solves
+        self.free_filter = (self.inverse_mass > 0).astype(float)
+        # 1 / rest length of each spring, 0 where a family's shift is not a spring
+        self._inverse_rest_length = [present / rest for present, rest in
+                                     zip(surface.spring_present, surface.spring_rest_length)]
+
+    def initial_state(self) -> State:
+        """A run's start: the surface at rest in its initial configuration at ``t = 0``, with a
+        world of its own."""
+        s = self.surface
+        x = vector_field(s.rows, s.cols, s.dim)
+        x[...] = s.positions
+        world = self.world() if self.world is not None else None
+        contact = self.contacts.start(x, world) if self.contacts is not None else None
+        return State(0.0, x, vector_field(s.rows, s.cols, s.dim), world, contact)
+
+    def dynamics(self, timers: Timers | None = None) -> "Dynamics":
+        """The model in motion, with buffers of its own (and ``timers``, to profile a run)."""
+        return Dynamics(self, timers)
+
+    def force(self, x: np.ndarray, v: np.ndarray | None = None, t: float = 0.0) -> np.ndarray:
+        """The sum of the force terms [N] at any (rows, cols, dim) positions and velocities, as a
+        new array — before the fixed points' constraint force, which cancels it there. A
+        convenience for tests and notebooks (a run uses :meth:`Dynamics.resultant`)."""
+        v = np.zeros_like(x) if v is None else v
+        out = vector_field(*np.shape(x))
+        return np.array(self.dynamics().resultant(as_vector_field(x), as_vector_field(v), out, t))
+
+    def energies(self, x: np.ndarray, v: np.ndarray) -> dict[str, float]:
+        """The surface's kinetic, gravitational, elastic and curvature energy [J] (zero for unused
+        terms), and "bodies": 0 here (the world's bodies are not a function of x and v; a run
+        adds their energy, see :func:`~sim3d.core.simulate.simulate`)."""
+        x, v = as_vector_field(x), as_vector_field(v)
+        springs = SpringGeometry(self.surface).measure(x)
+        energies = {"kinetic": 0.5 * float(np.sum(self.surface.mass[..., None] * v * v)),
+                    "gravitational": 0.0, "elastic": 0.0, "curvature": 0.0, "bodies": 0.0}
+        for term in self.terms:
+            if term.energy_name:
+                energies[term.energy_name] = term.energy(x, v, springs)
+        return energies
+
+    def size(self) -> float:
+        """The size of the surface at rest [m]: the diagonal of its bounding box."""
+        x = self.surface.positions
+        return float(np.linalg.norm(np.ptp(x.reshape(-1, self.surface.dim), axis=0)))
+
+    def energy_scale(self) -> float:
+        """A size of this system's energy [J], the same wherever its origin is, to tell a blow-up
+        from ordinary motion: the largest of each term's own scale (the work of gravity over the
+        surface's size, the energy of every spring stretched by a hundredth of its rest length)
+        and the elastic and curvature energy it starts with."""
+        x = self.surface.positions
+        start = self.energies(x, np.zeros_like(x))
+        scales = [term.energy_scale(self.size()) for term in self.terms]
+        return max(*scales, start["elastic"] + start["curvature"], 1e-300)
+
+    def diagonal(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each point's estimated diagonal of ``-dF/dx`` [N/m] and of ``-dF/dv`` [kg/s], both
+        (rows, cols): the sum of the terms' (see :meth:`ForceTerm.add_diagonal`)."""
+        s = self.surface
+        stiffness, damping = np.zeros(s.rows * s.cols), np.zeros(s.rows * s.cols)
+        for term in self.terms:
+            term.add_diagonal(stiffness, damping)
+        return stiffness.reshape(s.rows, s.cols), damping.reshape(s.rows, s.cols)
+
+    def max_stretch(self, x: np.ndarray) -> float:
+        """Largest ratio of a spring's length to its rest length (1 at rest)."""
+        springs = SpringGeometry(self.surface).measure(as_vector_field(x))
+        return max([1.0] + [float(np.max(length * inverse)) for length, inverse in
+                            zip(springs.length, self._inverse_rest_length) if length.size])
+
+    def starting_inside(self) -> list[tuple[str, int]]:
+        """(obstacle name, how many free points) for each obstacle that points start inside."""
+        if self.contacts is None:
+            return []
+        state = self.initial_state()
+        return self.contacts.starting_inside(state.x, state.contact.obstacles)
+
+
+class Dynamics:
+    """A model in motion for one run: forces, accelerations, their derivative and the
+    constraints, with the run's own buffers; ``timers`` (a :class:`~sim3d.core.profile.Timers`),
+    if given, add up the time each part takes."""
+
+    def __init__(self, model: Model, timers: Timers | None = None):
+        self.model, self.timers = model, timers
+        self.springs = SpringGeometry(model.surface)
+        self.work = [term.workspace() for term in model.terms]
+        self._needs_springs = any(term.uses_springs for term in model.terms)
+        self._differenced = [n for n, term in enumerate(model.terms) if not term.analytic_derivative]
+        s = model.surface
+        present = [r[m] for r, m in zip(s.spring_rest_length, s.spring_present) if m.any()]
+        #: the shortest spring [m]: the scale of the differences' step
+        self.spacing = float(min(r.min() for r in present)) if present else 1.0
+
+    def resultant(self, x: np.ndarray, v: np.ndarray, out: np.ndarray, t: float = 0.0) -> np.ndarray:
+        """Sum of every force term at (x, v) and time t into ``out`` [N], shape (rows, cols, dim)."""
+        return self._sum(range(len(self.model.terms)), x, v, out, t, self.springs)
+
+    def _sum(self, terms, x, v, out, t, geometry) -> np.ndarray:
+        out.fill(0.0)
+        timers = self.timers
+        if self._needs_springs:
+            if timers is None:
+                springs = geometry.measure(x)
+            else:
+                with timers["spring geometry"]:
+                    springs = geometry.measure(x)
+        else:
+            springs = None
+        for n in terms:
+            term = self.model.terms[n]
+            if timers is None:
+                term.add_force(out, x, v, t, springs, self.work[n])
+            else:
+                with timers[term.name]:
+                    term.add_force(out, x, v, t, springs, self.work[n])
+        return out
+
+    def acceleration(self, x: np.ndarray, v: np.ndarray, out: np.ndarray, t: float = 0.0) -> np.ndarray:
+        """``a = F / m`` [m/s^2] into ``out``; zero at fixed points (their constraint force)."""
+        self.resultant(x, v, out, t)
+        out *= self.model.inverse_mass
+        return out
+
+    def constrain(self, state: State, dt: float) -> None:
+        """Apply the position constraints (contact) at the end of a step of ``dt`` [s], after
+        moving the run's rigid bodies over the same step."""
+        timers = self.timers
+        if state.world is not None:
+            if timers is None:
+                state.world.advance(dt)
+            else:
+                with timers["rigid bodies"]:
+                    state.world.advance(dt)
+        if state.contact is not None:
+            if timers is None:
+                self.model.contacts.apply(state.x, state.v, dt, state.t, state.contact)
+            else:
+                with timers["contact"]:
+                    self.model.contacts.apply(state.x, state.v, dt, state.t, state.contact)
+
+    def derivative(self, x: np.ndarray, v: np.ndarray, t: float):
+        """``apply(dx, dv, out)``: the directional derivative ``dF/dx dx + dF/dv dv`` [N] of the
+        resultant at (x, v, t) into ``out``. Terms with an analytic derivative give their own;
+        the others together by central differences of their force,
+        ``(F(x + h dx, v + h dv) - F(x - h dx, v - h dv)) / (2 h)``, with ``h`` such that the
+        largest displacement is 1e-6 of the shortest spring (an error O(h^2), far below the
+        solvers' tolerances). Valid until the next call of :meth:`derivative`."""
+        model, s = self.model, self.model.surface
+        analytic = [term for term in model.terms if term.analytic_derivative]
+        springs = SpringGeometry(s).measure(x) if self._needs_springs and analytic else None
+        if self._differenced:
+            shifted, plus, minus = (vector_field(s.rows, s.cols, s.dim) for _ in range(3))
+            shifted_v, geometry = vector_field(s.rows, s.cols, s.dim), SpringGeometry(s)
+
+        def apply(dx, dv, out):
+            out.fill(0.0)
+            for term in analytic:
+                term.add_derivative(out, dx, dv, x, v, t, springs)
+            if self._differenced:
+                h = 1e-6 * self.spacing / max(float(np.abs(dx).max()), 1e-300)
+                np.add(x, h * dx, out=shifted)
+                np.add(v, h * dv, out=shifted_v)
+                self._sum(self._differenced, shifted, shifted_v, plus, t, geometry)
+                np.subtract(x, h * dx, out=shifted)
+                np.subtract(v, h * dv, out=shifted_v)
+                self._sum(self._differenced, shifted, shifted_v, minus, t, geometry)
+                np.subtract(plus, minus, out=plus)
+                np.divide(plus, 2 * h, out=plus)
+                out += plus
+            return out
+
+        return apply

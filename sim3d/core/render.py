@@ -1,0 +1,99 @@
+"""Pictures of a run: a PNG of a few moments side by side, and an animated GIF.
+
+Drawing depends on the trajectory alone, never on the simulation: each front end's drawing
+module (``scene.front_end.drawing``: :mod:`sim2d.render2d`, :mod:`sim3d.render3d`) says how
+one frame shows one sample, and this module lays frames out and writes files. Every frame of
+a run shares the same axes, so that panels and frames compare. Figures are drawn on their own
+Agg canvas, without pyplot: no display is needed, and the user's matplotlib backend is left
+as it was.
+
+A drawing module has ``PROJECTION`` (None or "3d"), ``limits(trajectory) -> (low, high)`` and
+``Frame(ax, trajectory, limits)`` whose ``show(k)`` draws sample ``k``.
+"""
+
+import importlib
+
+import imageio.v3 as iio
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from .atomic import atomic_path
+from .trajectory import Trajectory
+
+__all__ = ["default_times", "padded", "save_gif", "save_png", "surface_points"]
+
+
+def surface_points(trajectory: Trajectory) -> np.ndarray:
+    """Every present point of every sample, (n, dim)."""
+    present = trajectory.scene.point_masks()[0]
+    return trajectory.x[:, present].reshape(-1, trajectory.scene.dim)
+
+
+def padded(low: np.ndarray, high: np.ndarray, spacing: float, margin: float = 0.08):
+    """Axis limits around the box (low, high), with a margin; no axis thinner than a fifth of
+    the largest, so that a flat sheet's axis stays readable."""
+    size = max(float(np.max(high - low)), spacing)
+    middle, half = (low + high) / 2, np.maximum((high - low) / 2, 0.1 * size) + margin * size
+    return middle - half, middle + half
+
+
+def _drawing(trajectory: Trajectory):
+    return importlib.import_module(trajectory.scene.front_end.drawing)
+
+
+def _figure(drawing, panels: int, size: float, dpi: int):
+    fig = Figure(figsize=(size * panels, size), dpi=dpi, layout="constrained")
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(1, panels, subplot_kw={"projection": drawing.PROJECTION}, squeeze=False)
+    return fig, list(axes[0])
+
+
+def default_times(trajectory: Trajectory) -> list[float]:
+    """The start, the middle and the end of the run [s]."""
+    end = float(trajectory.t[-1])
+    return [0.0, end / 2, end]
+
+
+def save_png(trajectory: Trajectory, path, times=None, *, size=4.0, dpi=100, title=None, labels=None) -> None:
+    """Panels side by side, one per time in ``times`` [s] (nearest sample; default: start,
+    middle and end), each titled with it (or with ``labels``); ``title`` (default: the
+    scene's name) above them."""
+    times = default_times(trajectory) if times is None else times
+    drawing = _drawing(trajectory)
+    fig, axes = _figure(drawing, len(times), size, dpi)
+    limits = drawing.limits(trajectory)
+    for n, (ax, time) in enumerate(zip(axes, times)):
+        k = trajectory.sample_at(time)
+        drawing.Frame(ax, trajectory, limits).show(k)
+        ax.set_title(labels[n] if labels else f"t = {trajectory.t[k]:g} s")
+    fig.suptitle(title or trajectory.scene.name)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png")
+
+
+def save_gif(trajectory: Trajectory, path, *, fps=20.0, speed=1.0, max_frames=300, size=4.0, dpi=80,
+             colors=256) -> int:
+    """An animated GIF of the run, played ``speed`` times faster than real time; returns how
+    many frames it has.
+
+    Frames are samples of the run, at most ``fps`` per second of playback (fewer when the run
+    is sampled more coarsely) and at most ``max_frames`` in all; ``colors`` (a power of 2,
+    at most 256) makes the file smaller.
+    """
+    period = trajectory.t[1] - trajectory.t[0] if trajectory.t.size > 1 else 1.0
+    every = max(1, round(speed / (fps * period)), int(np.ceil(trajectory.t.size / max_frames)))
+    drawing = _drawing(trajectory)
+    fig, (ax,) = _figure(drawing, 1, size, dpi)
+    frame = drawing.Frame(ax, trajectory, drawing.limits(trajectory))
+    title = ax.set_title("")
+    images = []
+    for k in range(0, trajectory.t.size, every):
+        frame.show(k)
+        title.set_text(f"{trajectory.scene.name}   t = {trajectory.t[k]:.1f} s")
+        fig.canvas.draw()
+        images.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
+    with atomic_path(path) as tmp:
+        iio.imwrite(tmp, np.stack(images), extension=".gif", duration=1000 * every * period / speed, loop=0,
+                    bits=int(np.log2(colors)))
+    return len(images)

@@ -1,0 +1,403 @@
+"""Scene files: TOML in, a validated :class:`Scene` out, with one-line errors that name the key.
+
+A scene says everything a run needs as plain top-level keys (:data:`~sim3d.core.keys.SCENE_KEYS`
+lists them with their types, units and defaults) plus ``[[obstacles]]`` tables, each read into
+the typed object of its shape (:class:`~sim3d.core.frontend.ObstacleKind`). Unknown keys, wrong
+types and impossible values are a :class:`~sim3d.core.errors.SceneError` naming the file and
+the key. Parsing needs the front end whose scene it is (its dimension, its obstacle shapes),
+and the scene keeps it, so that what is built from the scene later needs no other lookup.
+
+Nothing here depends on the integrators, forces or models: reading a file loads none of them.
+"""
+
+import dataclasses
+import difflib
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import tomli_w
+
+from .errors import SceneError
+from .frontend import FrontEnd
+from .keys import FRICTION, OPTIONAL, REQUIRED, SCENE_KEYS, Key
+
+__all__ = ["MAX_LENGTH", "Reader", "Scene", "did_you_mean", "load_scene", "parse_scene", "parse_value",
+           "scene_names", "table_of"]
+
+#: Limits that keep a typo from asking for a run of hours or gigabytes, or from overflowing.
+MAX_STEPS, MAX_POINTS, MAX_SAVED_BYTES, MAX_LENGTH = 10**8, 10**6, 4 * 2**30, 1e9
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """A validated scene. Build one with a front end's ``load_scene`` or ``parse_scene``.
+
+    obstacles: the typed objects of its ``[[obstacles]]`` tables, in order: solids that never
+    move (obstacles themselves) and descriptions of the front end's moving bodies;
+    front_end: the :class:`~sim3d.core.frontend.FrontEnd` that parsed it.
+    """
+
+    name: str
+    description: str
+    dim: int
+    rows: int
+    cols: int
+    spacing: float
+    mass: float | np.ndarray
+    km: float
+    kc: float
+    damping: float
+    gravity: tuple[float, ...]
+    fixed: tuple[tuple[int, int], ...]
+    absent: tuple[tuple[int, int], ...]
+    dt: float
+    duration: float
+    integrator: str
+    sample_every: float
+    origin: tuple[float, ...]
+    row_dir: tuple[float, ...]
+    col_dir: tuple[float, ...]
+    wind: tuple[float, ...]
+    wind_gust: float
+    wind_period: float
+    wind_drag: float
+    view: tuple[float, float]
+    obstacles: tuple
+    front_end: FrontEnd = field(repr=False)
+    source: str = "<scene>"
+
+    @property
+    def step_count(self) -> int:
+        """Number of time steps: ``duration / dt``, rounded."""
+        return max(1, round(self.duration / self.dt))
+
+    @property
+    def sample_stride(self) -> int:
+        """Steps between saved samples."""
+        return max(1, round(self.sample_every / self.dt))
+
+    def bodies(self) -> list:
+        """The obstacle tables that describe moving bodies of the front end's world, in order."""
+        return [o for o in self.obstacles if self.front_end.obstacle_kinds[o.shape].body]
+
+    def solids(self) -> list:
+        """The obstacles that never move (the half-plane, 3D solids), in order."""
+        return [o for o in self.obstacles if not self.front_end.obstacle_kinds[o.shape].body]
+
+    def point_masks(self) -> tuple[np.ndarray, np.ndarray]:
+        """(present, fixed): boolean (rows, cols) arrays of the points that exist and are fixed."""
+        present = np.ones((self.rows, self.cols), bool)
+        fixed = np.zeros((self.rows, self.cols), bool)
+        present[tuple(np.array(self.absent, int).reshape(-1, 2).T)] = False
+        fixed[tuple(np.array(self.fixed, int).reshape(-1, 2).T)] = True
+        return present, fixed
+
+    def to_dict(self) -> dict:
+        """The scene as plain TOML-able values (what a scene file would say)."""
+        data = {key: _plain(getattr(self, key)) for key, spec in SCENE_KEYS.items()
+                if self.dim in spec.dims and key != "obstacles"}
+        data["obstacles"] = [table_of(o) for o in self.obstacles]
+        return data
+
+    def to_toml(self) -> str:
+        """The scene as a TOML document that :func:`parse_scene` reads back to the same scene."""
+        data = self.to_dict()
+        if not data["obstacles"]:
+            del data["obstacles"]
+        return tomli_w.dumps(data)
+
+    def replace(self, **changes) -> "Scene":
+        """A copy with some values changed, validated like a scene file (errors say what changed)."""
+        source = f"{self.source} (changed: {', '.join(changes)})" if changes else self.source
+        scene = parse_scene({**self.to_dict(), **changes}, source, self.front_end)
+        return dataclasses.replace(scene, source=self.source)
+
+
+def _plain(value):
+    """Tuples and arrays as (nested) lists, numpy numbers as Python ones: what TOML can say."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, (tuple, list)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def table_of(obstacle) -> dict:
+    """The ``[[obstacles]]`` table of a typed obstacle object: its shape and its init fields."""
+    table = {"shape": obstacle.shape}
+    for f in dataclasses.fields(obstacle):
+        value = getattr(obstacle, f.name)
+        if f.init and value is not None:
+            table[f.name] = _plain(value)
+    return table
+
+
+def parse_value(text: str):
+    """A ``--set`` value: any TOML value (``2``, ``[0, -1]``, ``"rk4"``), else a bare string."""
+    try:
+        return tomllib.loads(f"value = {text}")["value"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+class Reader:
+    """Reads and checks one key at a time, naming the source and key in every error.
+
+    where: what the key belongs to ("obstacle 2: "); bounded: sizes are capped at
+    :data:`MAX_LENGTH` (obstacle tables); rows, cols: the grid, for keys of points and masses.
+    """
+
+    def __init__(self, data: dict, source: str, front_end: FrontEnd, dim: int, where: str = "", *,
+                 bounded: bool = False, rows: int = 0, cols: int = 0):
+        self.data, self.source, self.front_end, self.dim, self.where = data, source, front_end, dim, where
+        self.bounded, self.rows, self.cols = bounded, rows, cols
+
+    def fail(self, key: str, problem: str):
+        raise SceneError(f"{self.source}: {self.where}'{key}' {problem}")
+
+    def read(self, key: Key):
+        """The checked value of ``key`` (its default if absent; :data:`OPTIONAL` if absent and optional)."""
+        default = key.default_for(self.dim)
+        if key.name not in self.data:
+            if default is REQUIRED:
+                self.fail(key.name, "is required")
+            if default is OPTIONAL or default is None:
+                return default
+        value = self.data.get(key.name, default)
+        custom = self.front_end.value_types.get(key.type)
+        if custom is not None:
+            return custom(self, key, value)
+        return getattr(self, "_" + key.type.replace(" ", "_"))(key, value)
+
+    def _text(self, key: Key, value) -> str:
+        if not isinstance(value, str):
+            self.fail(key.name, f"must be a string, got {value!r}")
+        return value
+
+    def _integer(self, key: Key, value) -> int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            self.fail(key.name, f"must be an integer, got {value!r}")
+        if key.minimum is not None and value < key.minimum:
+            self.fail(key.name, f"must be at least {key.minimum}, got {value}")
+        return value
+
+    def _choice(self, key: Key, value):
+        if isinstance(key.choices[0], int):
+            if self._integer(key, value) not in key.choices:
+                self.fail(key.name, f"must be {' or '.join(map(str, key.choices))}, got {value}")
+        elif self._text(key, value) not in key.choices:
+            self.fail(key.name, f"must be one of {', '.join(key.choices)}, got {value!r}")
+        return value
+
+    def check_number(self, name: str, value, *, sign: str | None, what: str = "") -> float:
+        """``value`` as a finite float; ``sign``: "positive", "nonnegative" or None (any)."""
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            self.fail(name, f"{what}must be a number, got {value!r}")
+        value = float(value)
+        if not math.isfinite(value):
+            self.fail(name, f"{what}must be finite, got {value}")
+        if sign == "positive" and value <= 0:
+            self.fail(name, f"{what}must be positive, got {value:g}")
+        if sign == "nonnegative" and value < 0:
+            self.fail(name, f"{what}must not be negative, got {value:g}")
+        if self.bounded and sign is not None and value > MAX_LENGTH:
+            self.fail(name, f"{what}must be at most {MAX_LENGTH:g}, got {value:g}")
+        return value
+
+    def _number(self, key: Key, value) -> float:
+        return self.check_number(key.name, value, sign=None)
+
+    def _positive(self, key: Key, value) -> float:
+        return self.check_number(key.name, value, sign="positive")
+
+    def _nonnegative(self, key: Key, value) -> float:
+        return self.check_number(key.name, value, sign="nonnegative")
+
+    def _vector(self, key: Key, value, *, bounded=True) -> tuple[float, ...]:
+        default = key.default_for(self.dim)
+        n = len(default) if isinstance(default, list) else self.dim
+        if not isinstance(value, list) or len(value) != n:
+            self.fail(key.name, f"must be a list of {n} numbers (dim = {self.dim}), got {value!r}")
+        for v in value:
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                self.fail(key.name, f"must be a list of {n} numbers, got {value!r}")
+            if not math.isfinite(v):
+                self.fail(key.name, f"must be finite, got {value!r}")
+        if bounded and self.bounded and max(map(abs, value)) > MAX_LENGTH:
+            self.fail(key.name, f"must be at most {MAX_LENGTH:g} in size, got {value}")
+        return tuple(float(v) for v in value)
+
+    def _velocity(self, key: Key, value) -> tuple[float, ...]:
+        return self._vector(key, value, bounded=False)       # bounded by the body's own check
+
+    def _positive_vector(self, key: Key, value) -> tuple[float, ...]:
+        vector = self._vector(key, value)
+        if min(vector) <= 0:
+            self.fail(key.name, f"must be positive, got {list(vector)}")
+        return vector
+
+    def _direction(self, key: Key, value) -> tuple[float, ...]:
+        vector = self._vector(key, value, bounded=False)
+        if math.hypot(*vector) < 1e-9:
+            self.fail(key.name, f"must not be zero (its length must be at least 1e-9), got {list(vector)}")
+        return vector
+
+    def _unit_vector(self, key: Key, value) -> tuple[float, ...]:
+        vector = self._vector(key, value)
+        if abs(math.hypot(*vector) - 1.0) > 1e-9:
+            self.fail(key.name, f"must be a unit vector, got {list(vector)} (length {math.hypot(*vector):g})")
+        return vector
+
+    def _points(self, key: Key, value) -> tuple[tuple[int, int], ...]:
+        rows, cols = self.rows, self.cols
+        if not isinstance(value, list):
+            self.fail(key.name, f"must be a list of [i, j] pairs, got {value!r}")
+        points = []
+        for p in value:
+            if (not isinstance(p, list) or len(p) != 2
+                    or any(isinstance(k, bool) or not isinstance(k, int) for k in p)):
+                self.fail(key.name, f"must be a list of [i, j] integer pairs, got {p!r}")
+            i, j = p
+            if not (0 <= i < rows and 0 <= j < cols):
+                self.fail(key.name, f"point {p} is outside the {rows} x {cols} grid "
+                                    f"(i in 0..{rows - 1}, j in 0..{cols - 1})")
+            points.append((i, j))
+        return tuple(points)
+
+    def _mass(self, key: Key, value) -> float | np.ndarray:
+        rows, cols = self.rows, self.cols
+        if not isinstance(value, list):
+            return self.check_number(key.name, value, sign="positive")
+        if len(value) != rows or any(not isinstance(r, list) or len(r) != cols for r in value):
+            self.fail(key.name, f"must be a number or a {rows} x {cols} array of numbers")
+        return np.array([[self.check_number(key.name, m, sign="positive", what=f"[{i}][{j}] ")
+                          for j, m in enumerate(row)] for i, row in enumerate(value)])
+
+
+def parse_scene(data: dict, source: str, front_end: FrontEnd) -> Scene:
+    """Validate a scene's values (as read from TOML) into a :class:`Scene` of ``front_end``."""
+    if not isinstance(data, dict):
+        raise SceneError(f"{source}: a scene must be a table of keys")
+    for key in data:
+        if key not in SCENE_KEYS:
+            raise SceneError(f"{source}: unknown key '{key}'{did_you_mean(key, SCENE_KEYS)}")
+    dim = Reader(data, source, front_end, 2).read(SCENE_KEYS["dim"])
+    r = Reader(data, source, front_end, dim)
+    rows, cols = r.read(SCENE_KEYS["rows"]), r.read(SCENE_KEYS["cols"])
+    r.rows, r.cols = rows, cols
+    scene = {}
+    for name, key in SCENE_KEYS.items():
+        if name == "obstacles":
+            continue
+        scene[name] = r.read(key)
+        if dim not in key.dims and name in data and _plain(scene[name]) != key.default_for(dim):
+            r.fail(name, key.why)
+    if dim != front_end.dim:
+        r.fail("dim", f"is {dim}: this is a {dim}D scene, run it with {front_end.other()}")
+    scene["name"] = scene["name"] if scene["name"] is not None else Path(source).stem
+    scene["obstacles"] = _obstacles(r, data.get("obstacles", []))
+    _check(r, scene)
+    return Scene(**scene, front_end=front_end, source=source)
+
+
+def _check(r: Reader, scene: dict) -> None:
+    """What no single key can say: keys that must agree, and the size of the run."""
+    if any(scene["wind"]) and scene["absent"]:
+        r.fail("wind", "is not supported with absent points yet (the patches around a hole are not computed)")
+    if scene["wind_gust"] > 1:
+        r.fail("wind_gust", f"must be at most 1 (a relative amplitude; above 1 the wind reverses), "
+                            f"got {scene['wind_gust']:g}")
+    if scene["dt"] > scene["duration"]:
+        r.fail("dt", f"must not be longer than the duration, {scene['duration']:g} s, got {scene['dt']:g}")
+    _check_size(r, scene)
+    if abs(np.dot(scene["row_dir"], scene["col_dir"])) > 1 - 1e-9:
+        r.fail("col_dir", f"must not be parallel to row_dir {list(scene['row_dir'])}")
+    both = set(scene["fixed"]) & set(scene["absent"])
+    if both:
+        r.fail("absent", f"point {list(min(both))} is also fixed: a point cannot be both")
+    if len(set(scene["absent"])) == scene["rows"] * scene["cols"]:
+        r.fail("absent", "leaves no point of the surface")
+
+
+def _check_size(r: Reader, scene: dict) -> None:
+    steps = round(scene["duration"] / scene["dt"])
+    if steps > MAX_STEPS:
+        r.fail("dt", f"gives {steps:.3g} steps for the duration {scene['duration']:g} s: more than {MAX_STEPS:.0e}")
+    points = scene["rows"] * scene["cols"]
+    if points > MAX_POINTS:
+        r.fail("rows", f"x cols = {points} points: more than {MAX_POINTS:.0e}")
+    samples = steps // max(1, round(scene["sample_every"] / scene["dt"])) + 2
+    saved = samples * points * scene["dim"] * 2 * 8
+    if saved > MAX_SAVED_BYTES:
+        r.fail("sample_every", f"keeps {samples} samples ({saved / 2**30:.1f} GiB of positions and velocities): "
+                               "sample less often")
+
+
+def did_you_mean(key: str, known) -> str:
+    close = difflib.get_close_matches(key, known, n=1, cutoff=0.7)
+    return f" (did you mean '{close[0]}'?)" if close else f" (known keys: {', '.join(known)})"
+
+
+def _obstacles(r: Reader, tables) -> tuple:
+    """Each ``[[obstacles]]`` table as the typed object of its shape."""
+    if not isinstance(tables, list) or any(not isinstance(t, dict) for t in tables):
+        r.fail("obstacles", "must be [[obstacles]] tables")
+    dim, kinds = r.dim, r.front_end.obstacle_kinds
+    obstacles = []
+    for n, table in enumerate(tables):
+        o = Reader(table, r.source, r.front_end, dim, f"obstacle {n + 1}: ", bounded=True)
+        if "shape" not in table:
+            o.fail("shape", "is required")
+        shape = table["shape"]
+        if not isinstance(shape, str):
+            o.fail("shape", f"must be a string, got {shape!r}")
+        if shape not in kinds:
+            if shape in r.front_end.other_shapes:
+                o.fail("shape", f"{shape!r} is a {5 - dim}D obstacle, not a {dim}D one "
+                                f"({dim}D shapes: {', '.join(kinds)})")
+            o.fail("shape", f"must be one of {', '.join(kinds)}, got {shape!r}")
+        kind = kinds[shape]
+        keys = {key.name: key for key in (*kind.keys, FRICTION)}
+        for key in table:
+            if key != "shape" and key not in keys:
+                o.fail(key, f"is not a key of a {dim}D {shape}{did_you_mean(key, keys)}")
+        values = {name: o.read(key) for name, key in keys.items()}
+        values = {name: value for name, value in values.items() if value is not OPTIONAL}
+        if kind.check is not None:
+            kind.check(o, values)
+        obstacles.append(kind.make(**values))
+    return tuple(obstacles)
+
+
+def scene_names(scene_dir: Path) -> list[str]:
+    """Names of the scenes shipped in ``scene_dir``, sorted."""
+    return sorted(p.stem for p in Path(scene_dir).glob("*.toml"))
+
+
+def load_scene(scene: str | Path, front_end: FrontEnd) -> Scene:
+    """A scene of ``front_end`` from a file path, or by name from its shipped scenes."""
+    path = Path(scene)
+    if path.is_dir():
+        raise SceneError(f"{path}: is a directory, not a scene file")
+    if not path.is_file() and path.suffix != ".toml":
+        shipped = Path(front_end.scene_dir) / f"{scene}.toml"
+        if not shipped.is_file():
+            names = ", ".join(scene_names(front_end.scene_dir)) or "none"
+            raise SceneError(f"{scene}: no such scene file or shipped scene (shipped: {names})")
+        path = shipped
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as e:
+        raise SceneError(f"{path}: cannot read scene file: {e.strerror}") from None
+    except UnicodeDecodeError:
+        raise SceneError(f"{path}: not a text (UTF-8) file") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as e:
+        raise SceneError(f"{path}: malformed TOML: {e}") from None
+    return parse_scene(data, str(path), front_end)
