@@ -47,7 +47,8 @@ class DepthMeter(Contacts):
 
     def apply(self, x, v, dt, t, contact):
         points, obstacles = planes(x).T.copy(), contact.obstacles
-        self.before = max(self.before, self._deepest(obstacles, self._start(points, planes(v).T, dt, t, contact), points))
+        start = self._start(points, planes(v).T, dt, t, contact)
+        self.before = max(self.before, self._deepest(obstacles, start, points))
         super().apply(x, v, dt, t, contact)
         now = planes(x).T.copy()
         self.after = max(self.after, self._deepest(obstacles, None, now))

@@ -1,9 +1,10 @@
 """2D pictures: the surface as its springs and points, obstacles as filled shapes.
 
-The 2D front end's drawing module (see :mod:`sim3d.core.render`). Structural springs (rows and columns) are dark, shear springs (diagonals) light, mass points
-are dots and fixed points red triangles, like a net pinned to a board. Rigid bodies are drawn
-from their scene tables and moved to each sample's pose: static ones grey, kinematic ones
-amber, dynamic ones coral, a circle with a spoke so that its turning shows.
+The 2D front end's drawing module (see :mod:`sim3d.core.render`). Structural springs (rows
+and columns) are dark, shear springs (diagonals) light, mass points are dots and fixed points
+red triangles, like a net pinned to a board. Rigid bodies are drawn from their scene tables
+and moved to each sample's pose: static ones grey, kinematic ones amber, dynamic ones coral, a
+circle with a spoke so that its turning shows.
 """
 
 import functools

@@ -317,7 +317,7 @@ class PymunkWorld:
         self._tables = list(tables or [])
         counts = {}
         self.obstacles = []
-        for n, shape in enumerate(shapes):
+        for shape in shapes:
             kind = shape_kind(shape)
             counts[kind] = counts.get(kind, 0) + 1
             self.obstacles.append(shape_obstacle(shape, f"{kind} {counts[kind]}"))

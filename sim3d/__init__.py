@@ -50,11 +50,11 @@ def load_trajectory(path) -> Trajectory:
 
 def save_png(trajectory, path, times=None, **options):
     """Panels of the run at ``times`` [s], side by side (see :func:`sim3d.core.render.save_png`)."""
-    from .core import render      # matplotlib loads only when a picture is drawn
+    from .core import render  # matplotlib loads only when a picture is drawn
     render.save_png(trajectory, path, times, **options)
 
 
 def save_gif(trajectory, path, **options):
     """An animated GIF of the run (see :func:`sim3d.core.render.save_gif`)."""
-    from .core import render      # matplotlib loads only when a picture is drawn
+    from .core import render  # matplotlib loads only when a picture is drawn
     return render.save_gif(trajectory, path, **options)

@@ -1,9 +1,10 @@
 """3D pictures: the surface as shaded quadrilaterals, solids as translucent meshes.
 
-The 3D front end's drawing module (see :mod:`sim3d.core.render`). Each cell of the grid is a quad shaded by how much it faces a fixed light (both sides lit
-alike, as cloth is); fixed points are red triangles. The world's ``y`` axis is drawn up:
-plot axes (x, z, y), with the z axis reversed so that the picture is not mirrored. The camera
-is the scene's ``view = [elevation, azimuth]``.
+The 3D front end's drawing module (see :mod:`sim3d.core.render`). Each cell of the grid is a
+quad shaded by how much it faces a fixed light (both sides lit alike, as cloth is); fixed
+points are red triangles. The world's ``y`` axis is drawn up: plot axes (x, z, y), with the z
+axis reversed so that the picture is not mirrored. The camera is the scene's
+``view = [elevation, azimuth]``.
 """
 
 import functools
@@ -36,7 +37,8 @@ def limits(trajectory):
     a floor (or wall) right under the surface, if near."""
     obstacles = trajectory.scene.solids()
     points = [surface_points(trajectory)]
-    points += [mesh.reshape(-1, 3) for o in obstacles if not isinstance(o, HalfPlane) for mesh in obstacle_meshes(o, None)]
+    points += [mesh.reshape(-1, 3) for o in obstacles if not isinstance(o, HalfPlane)
+               for mesh in obstacle_meshes(o, None)]
     points = np.concatenate(points)
     low, high = points.min(axis=0), points.max(axis=0)
     middle, size = (low + high) / 2, float(np.max(high - low))

@@ -100,7 +100,10 @@ class Capsule:
         return _around_points(points, self._nearest_on_axis(points), self.radius, fallback)
 
 
-def _around_points(points, centres, radius, fallback=np.array([0.0, 1.0, 0.0])):
+_UP = np.array([0.0, 1.0, 0.0])
+
+
+def _around_points(points, centres, radius, fallback=_UP):
     """Query of the union of balls of ``radius`` about each point's nearest ``centres`` point;
     a point exactly at its centre is pushed out along ``fallback``."""
     offset = points - centres

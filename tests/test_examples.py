@@ -21,6 +21,21 @@ def test_the_readme_python_example_runs_and_prints_what_it_says(tmp_path, monkey
     assert capsys.readouterr().out.splitlines()[0] == promised
 
 
+def test_every_python_block_of_the_readmes_api_section_runs_and_prints_what_it_says(tmp_path, monkeypatch, capsys):
+    """Each block runs on its own; a print whose comment starts with a value promises it."""
+    section = (ROOT / "README.md").read_text().split("## Python API", 1)[1].split("\n## ", 1)[0]
+    blocks = re.findall(r"```python\n(.*?)```", section, re.S)
+    assert len(blocks) >= 3
+    monkeypatch.chdir(tmp_path)
+    for code in blocks:
+        exec(compile(code, "README.md", "exec"), {})
+        printed = capsys.readouterr().out.splitlines()
+        promises = [m.group(1) for m in re.finditer(r"^print\(.*\)[ \t]+# ([(\d][^:\n]*)", code, re.M)]
+        assert len(printed) >= len(promises)
+        for promise in promises:
+            assert any(line.startswith(promise.strip()) for line in printed), (promise, printed)
+
+
 def test_figure3_script_writes_three_panels_and_an_animation(tmp_path):
     result = subprocess.run([sys.executable, str(ROOT / "figures" / "figure3.py"), "--outdir", str(tmp_path),
                              "--dpi", "40", "--frames", "8"], capture_output=True, text=True, cwd=tmp_path)

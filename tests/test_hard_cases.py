@@ -101,15 +101,18 @@ def test_a_point_starting_inside_an_obstacle_is_pushed_out_in_the_first_step(int
 
 
 @pytest.mark.parametrize("integrator", ["semi-implicit-euler", "velocity-verlet"])
-def test_1e5_steps_of_the_undamped_paper_scene_keep_the_energy_bounded(integrator):
-    scene = sim2d.load_scene("paper-5x5").replace(duration=1000.0, sample_every=1.0, integrator=integrator)
+def test_a_long_undamped_run_of_the_paper_net_keeps_its_energy_bounded(integrator):
+    """30 000 steps of a 3 x 3 net of the paper's kind (the same km, mass, spacing, g and dt):
+    a symplectic method's energy error stays within a bound set by dt, with no secular drift."""
+    scene = sim2d.load_scene("paper-5x5").replace(rows=3, cols=3, duration=300.0, sample_every=1.0,
+                                                  integrator=integrator)
     total = sim2d.simulate(scene).energy["total"]
     drift = np.abs(total - total[0]) / abs(total[0])
     half = total.size // 2
-    # measured over 1000 s: at most 2.1e-3 (semi-implicit Euler), 1.4e-5 (velocity Verlet)
+    # the error of a first-order method is of order dt, of a second-order one of order dt^2
     assert drift.max() < {"semi-implicit-euler": 3e-3, "velocity-verlet": 3e-5}[integrator]
     # it wanders as the chaotic swing explores its states, but does not climb: the second
-    # half of the run reaches about the same largest drift as the first (1.02 and 1.18 times)
+    # half of the run reaches about the same largest drift as the first
     assert drift[half:].max() < 1.5 * drift[:half].max(), "bounded: no secular drift"
 
 

@@ -6,8 +6,8 @@ import numpy as np
 import pymunk
 import pytest
 
-from sim3d.core.errors import SceneError
 from sim2d.rigid import PymunkWorld, ShapeObstacle, shape_obstacle
+from sim3d.core.errors import SceneError
 
 POINTS = 5000
 

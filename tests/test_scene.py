@@ -7,9 +7,9 @@ import pytest
 
 import sim2d
 import sim2d.__main__
+import sim3d
 import sim3d.__main__
 from sim3d.core.errors import SceneError
-import sim3d
 from sim3d.core.keys import FRICTION, SCENE_KEYS, markdown_table
 from sim3d.core.scene import parse_value
 
@@ -195,8 +195,8 @@ def test_the_readme_documents_every_scene_key():
 
 
 def test_the_readmes_table_of_scene_keys_is_the_codes():
-    """The README's table is made by `python -m sim3d.core.keys`; the two must not drift apart."""
-    assert markdown_table() in README.read_text(), "regenerate the README's table: python -m sim3d.core.keys"
+    """The README's table is what `sim2d keys` prints; the two must not drift apart."""
+    assert markdown_table() in README.read_text(), "paste the output of `sim2d keys` into the README"
 
 
 def test_each_front_end_knows_the_other_ones_shapes_by_name():

@@ -87,6 +87,7 @@ BODY_RGB = {"static": (0xcc, 0xcc, 0xcc), "kinematic": (0xf4, 0xc2, 0x7a), "dyna
 @pytest.mark.parametrize("name", RIGID_SCENES)
 def test_the_cli_renders_each_scene_to_a_gif_with_its_bodies_drawn(name, tmp_path, capsys):
     import imageio.v3 as iio
+
     import sim2d.__main__
     gif = tmp_path / f"{name}.gif"
     assert sim2d.__main__.main(["run", name, "--duration", "0.3", "--gif", str(gif), "--quiet"]) == 0

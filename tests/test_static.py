@@ -11,7 +11,6 @@ from sim3d.core.static import find_equilibrium
 from sim3d.core.surface import Surface
 
 
-
 def test_a_mass_on_a_spring_rests_at_m_g_over_k(dim):
     m, k, g = 0.3, 7.0, 9.81
     down = np.zeros(dim)

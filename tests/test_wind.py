@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from sim3d.wind import Wind, area_vectors, patch_weights
 from sim3d.core.model import Model
 from sim3d.core.surface import Surface
+from sim3d.wind import Wind, area_vectors, patch_weights
 
 from helpers import flat_grid, perturbed
 

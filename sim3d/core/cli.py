@@ -17,7 +17,7 @@ from .bench import format_table, ladder, work_precision
 from .describe import describe
 from .errors import SceneError, SimulationError
 from .frontend import FrontEnd
-from .keys import INTEGRATOR_NAMES, SCENE_KEYS
+from .keys import INTEGRATOR_NAMES, SCENE_KEYS, markdown_table
 from .profile import Timers, shares
 from .scene import Scene, did_you_mean, load_scene, parse_value, scene_names
 from .simulate import build_model, simulate
@@ -45,6 +45,7 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
     )
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     commands.add_parser("list", help="the shipped scenes, one line each")
+    commands.add_parser("keys", help="the keys of a scene file: unit, default, dimension and meaning (Markdown)")
     describe_cmd = commands.add_parser("describe", help="what a scene models: points, springs, forces, constraints")
     run = commands.add_parser("run", help="simulate a scene; optionally save it, render a GIF or a PNG")
     bench = commands.add_parser("bench", help="speed against error: every integrator over a ladder of dt")
@@ -201,7 +202,7 @@ def _run(args, scene: Scene, prog: str) -> None:
 
 def _write(trajectory, outputs: dict, times, say, labels=None) -> None:
     """Write the requested outputs, all or none."""
-    from .render import save_gif, save_png       # matplotlib loads only when a picture is drawn
+    from .render import save_gif, save_png  # matplotlib loads only when a picture is drawn
     details = {"save": f"{trajectory.t.size} samples", "png": f"t = {', '.join(f'{t:g}' for t in times or [])} s"}
     try:
         with atomic_paths(outputs) as staged:
@@ -236,6 +237,9 @@ def main(argv, front_end: FrontEnd) -> int:
             for name in scene_names(front_end.scene_dir):
                 scene = load_scene(name, front_end)
                 print(f"{name:<16} {f'{scene.rows}x{scene.cols}':>5}  {scene.description}")
+            return 0
+        if args.command == "keys":
+            print(markdown_table())
             return 0
         scene = _scene(args, front_end)
         if args.command == "describe":

@@ -7,9 +7,10 @@ functions that need one (parsing a scene, building a model, drawing), and a pars
 any global registry being filled on import.
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from .keys import Key
 

@@ -201,7 +201,7 @@ class ImplicitEuler(_Buffered):
                 break
             derivative = self.dynamics.derivative(x1, v1, t1)
 
-            def apply(w, out):              # (M - dt dF/dv - dt^2 dF/dx) w
+            def apply(w, out, derivative=derivative):      # (M - dt dF/dv - dt^2 dF/dx) w
                 derivative(dt * w, w, out)
                 out *= -dt
                 out += self._mass * w

@@ -1,8 +1,8 @@
 """The one table of scene keys: name, type, unit, default, meaning and the dimensions it is for.
 
 Parsing (:mod:`sim3d.core.scene`), ``describe``, the hints of error messages and the README's
-table of keys all come from :data:`SCENE_KEYS`; a test holds the README to it (regenerate the
-README's table with ``python -m sim3d.core.keys``). Obstacle tables have keys of their own, one
+table of keys all come from :data:`SCENE_KEYS`; a test holds the README to it (``sim2d keys``
+prints the table the README shows). Obstacle tables have keys of their own, one
 small table per shape, which the front end that owns the shape declares with the same
 :class:`Key` (see :class:`sim3d.core.frontend.ObstacleKind`).
 
@@ -126,7 +126,3 @@ def markdown_table(keys=SCENE_KEYS) -> str:
         dims = ", ".join(map(str, key.dims))
         lines.append(f"| `{key.name}` | {key.unit} | {shown_default(key)} | {dims} | {key.meaning} |")
     return "\n".join(lines)
-
-
-if __name__ == "__main__":
-    print(markdown_table())

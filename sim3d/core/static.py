@@ -113,7 +113,7 @@ def find_equilibrium(model: Model, tolerance: float, max_iterations: int = 200, 
             break
         at = dynamics.derivative(x, np.zeros_like(x), 0.0)
 
-        def apply(w, out):                     # K w, with K = -dF/dx
+        def apply(w, out, at=at):              # K w, with K = -dF/dx
             return np.negative(at(w, np.zeros_like(w), out), out=out)
 
         p, _, _ = conjugate_gradient(apply, F, free, diagonal, tolerance=1e-6)

@@ -1,0 +1,110 @@
+"""The house: imports run one way, the core knows no front end, and a 3D run loads nothing 2D.
+
+The core's modules are listed in the order they may depend on each other: each imports only
+modules before it. pymunk is imported only where 2D obstacles are adapted, matplotlib only
+where pictures are drawn.
+"""
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import sim2d
+import sim3d
+
+CORE = Path(sim3d.__file__).parent / "core"
+
+#: The core's modules, each allowed to import only those listed before it.
+CORE_ORDER = ["errors", "keys", "atomic", "profile", "frontend", "scene", "grid", "surface", "springs", "trajectory",
+              "forces", "obstacles", "linear_solve", "constraints", "model", "integrators", "stability", "simulate",
+              "static", "bench", "describe", "render", "cli"]
+
+
+def _imports(path: Path) -> set[str]:
+    """The modules a file imports, absolute, top-level imports and those inside functions alike."""
+    package = ".".join(path.relative_to(CORE.parents[1]).with_suffix("").parts[:-1])
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            found.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = package.rsplit(".", node.level - 1)[0] if node.level > 1 else package
+            module = f"{base}.{node.module}" if node.level and node.module else (node.module or base)
+            found.add(module)
+            found.update(f"{module}.{alias.name}" for alias in node.names)
+    return found
+
+
+def _core_module(path: Path) -> str:
+    return path.relative_to(CORE).parts[0].removesuffix(".py")
+
+
+def test_the_list_names_every_module_of_the_core():
+    assert {_core_module(p) for p in CORE.glob("*") if p.name != "__init__.py" and p.suffix in (".py", "")} \
+        - {"__pycache__"} == set(CORE_ORDER)
+
+
+@pytest.mark.parametrize("path", sorted(CORE.rglob("*.py")), ids=lambda p: str(p.relative_to(CORE)))
+def test_core_modules_import_only_the_core_modules_below_them_and_no_front_end(path):
+    imports = _imports(path)
+    assert not {m for m in imports if m.split(".")[0] in ("sim2d", "pymunk")}
+    assert not {m for m in imports if m.startswith("sim3d.") and not m.startswith("sim3d.core")}, \
+        "the core does not import the 3D front end"
+    if path.name == "__init__.py" and path.parent == CORE:
+        return
+    me = CORE_ORDER.index(_core_module(path))
+    for module in imports:
+        if module.startswith("sim3d.core."):
+            used = module.split(".")[2]
+            assert used == CORE_ORDER[me] or CORE_ORDER.index(used) < me, f"{path.name} imports {used}"
+
+
+def test_pymunk_is_imported_only_where_2d_obstacles_are_adapted_and_matplotlib_only_where_pictures_are_drawn():
+    root = CORE.parents[1]
+    for path in sorted(root.glob("sim*/**/*.py")):
+        imports = {m.split(".")[0] for m in _imports(path)}
+        name = path.relative_to(root).as_posix()
+        if "pymunk" in imports:
+            assert name in ("sim2d/rigid.py", "sim2d/rigid_scene.py", "sim2d/__init__.py"), name
+        if {"matplotlib", "mpl_toolkits", "imageio"} & imports:
+            assert name in ("sim3d/core/render.py", "sim2d/render2d.py", "sim3d/render3d.py"), name
+
+
+def test_a_3d_run_loads_neither_pymunk_nor_matplotlib_nor_sim2d():
+    code = ("import sys, sim3d\n"
+            "sim3d.simulate(sim3d.load_scene('tablecloth').replace(duration=0.01))\n"
+            "print(sorted(m for m in ('pymunk', 'matplotlib', 'imageio', 'sim2d') if m in sys.modules))")
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "[]"
+
+
+def test_a_2d_scene_carries_its_front_end_so_the_core_runs_it_without_any_registry():
+    scene = sim2d.load_scene("drape-ball").replace(duration=0.05)
+    assert scene.front_end is sim2d.FRONT_END
+    through_the_core = sim3d.simulate(scene)
+    np.testing.assert_array_equal(through_the_core.x, sim2d.simulate(scene).x)
+    np.testing.assert_array_equal(through_the_core.poses, sim2d.simulate(scene).poses)
+
+
+def test_each_front_end_refuses_the_other_ones_scenes_with_the_command_to_use():
+    with pytest.raises(sim3d.SceneError, match="this is a 2D scene, run it with sim2d"):
+        sim3d.parse_scene({"rows": 3, "cols": 3})
+    with pytest.raises(sim2d.SceneError, match="this is a 3D scene, run it with sim3d"):
+        sim2d.parse_scene({"rows": 3, "cols": 3, "dim": 3})
+
+
+
+def test_the_package_under_test_has_every_module_and_scene_of_the_source_tree():
+    """The tests run against the installed package: a module or a scene file left out of the
+    package's data would be missing here."""
+    source = Path(__file__).resolve().parents[1]
+    for package in (sim2d, sim3d):
+        installed = Path(package.__file__).parent
+        for pattern in ("**/*.py", "scenes/*.toml"):
+            expected = {p.relative_to(source / package.__name__) for p in (source / package.__name__).glob(pattern)}
+            assert expected <= {p.relative_to(installed) for p in installed.glob(pattern)}, (package.__name__, pattern)
