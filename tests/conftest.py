@@ -16,7 +16,7 @@ def pytest_report_header(config):
 
 def pytest_sessionstart(session):
     """On CI, the tests must import the installed package, not the source tree beside them."""
-    if os.environ.get("CI") and Path(sim3d.__file__).resolve().is_relative_to(SOURCE):
+    if os.environ.get("CI") and Path(sim3d.__file__).resolve().parent == SOURCE / "sim3d":
         raise pytest.UsageError(f"sim3d was imported from the source tree ({sim3d.__file__}), not the installed "
                                 "package: run the environment's pytest, not python -m pytest")
 

@@ -7,7 +7,7 @@ against a reference, the way ODE-solver suites draw work-precision diagrams.
 - Error: the distance between corresponding points of a run and the reference at the
   sample times, in grid spacings: the largest (``max``), the RMS, and at the final time.
 - Energy drift: the largest |E(t) - E(0)| over the system's energy scale
-  (:meth:`~sim3d.model.Model.energy_scale`, for the paper scene the work of gravity over the
+  (:meth:`~sim3d.core.model.Model.energy_scale`, for the paper scene the work of gravity over the
   net's size), which, unlike E(0), does not depend on where the origin is.
 - Cost: wall time of the whole run, the median of repeats.
 

@@ -107,5 +107,5 @@ def planes(field: np.ndarray) -> np.ndarray:
     rows, cols, dim = field.shape
     flat = field.transpose(2, 0, 1)
     if not flat.flags.c_contiguous:
-        raise ValueError("the force kernels need arrays made by sim3d.grid.vector_field")
+        raise ValueError("the force kernels need arrays made by sim3d.core.grid.vector_field")
     return flat.reshape(dim, rows * cols)

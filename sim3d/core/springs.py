@@ -3,7 +3,7 @@
 Elasticity needs each spring's length and direction; curvature needs the same for the two
 arms of each angular spring, which are springs too. :class:`SpringGeometry` measures them
 once into preallocated buffers (no temporaries on the time-step path) and both force terms
-read them. Arrays are per family, in the flat layout of :mod:`sim3d.grid`.
+read them. Arrays are per family, in the flat layout of :mod:`sim3d.core.grid`.
 """
 
 import numpy as np

@@ -18,7 +18,7 @@ vector itself (no cancellation in ``1 - cos^2``), ``phi = atan2(sin, cos)`` is a
 ``phi = 0``, and ``s -> 1`` there, so a straight arm (the rest state, where the bending plane
 is undefined in 3D) gives exactly zero force and no 0/0. A fully folded arm (``phi = pi``)
 gives a bounded force (``|F_A| <= kc * pi / |P - A|``), and a squeezed arm's lever
-``1 / |P - A|`` is capped by :class:`~sim3d.springs.SpringGeometry`. No NaN for any finite input.
+``1 / |P - A|`` is capped by :class:`~sim3d.core.springs.SpringGeometry`. No NaN for any finite input.
 """
 
 import numpy as np
