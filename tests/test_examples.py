@@ -10,17 +10,6 @@ import imageio.v3 as iio
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_the_readme_python_example_runs_and_prints_what_it_says(tmp_path, monkeypatch, capsys):
-    readme = (ROOT / "README.md").read_text()
-    section = readme.split("## Python API", 1)[1]
-    code = re.search(r"```python\n(.*?)```", section, re.S).group(1)
-    monkeypatch.chdir(tmp_path)
-    exec(compile(code, "README.md", "exec"), {})
-    assert {p.name for p in tmp_path.iterdir()} == {"paper.npz", "paper.png", "paper.gif"}
-    promised = re.search(r"# (\(\d+,\) \(.*?\) \(.*?\))", code).group(1)
-    assert capsys.readouterr().out.splitlines()[0] == promised
-
-
 def test_every_python_block_of_the_readmes_api_section_runs_and_prints_what_it_says(tmp_path, monkeypatch, capsys):
     """Each block runs on its own; a print whose comment starts with a value promises it."""
     section = (ROOT / "README.md").read_text().split("## Python API", 1)[1].split("\n## ", 1)[0]
@@ -34,6 +23,7 @@ def test_every_python_block_of_the_readmes_api_section_runs_and_prints_what_it_s
         assert len(printed) >= len(promises)
         for promise in promises:
             assert any(line.startswith(promise.strip()) for line in printed), (promise, printed)
+    assert {p.name for p in tmp_path.iterdir()} == {"paper.npz", "paper.png", "paper.gif"}, "what the first one saves"
 
 
 def test_figure3_script_writes_three_panels_and_an_animation(tmp_path):

@@ -1,7 +1,6 @@
 """A model does not change during a run; a state holds all that does; terms answer one protocol."""
 
 import numpy as np
-import pymunk
 import pytest
 
 import sim2d
@@ -49,16 +48,6 @@ def test_two_runs_of_one_model_stepped_in_turn_share_nothing():
     np.testing.assert_array_equal(b[0].x, alone[0].x)
     assert b[0].world is not a[0].world and b[0].world.poses()[0, 1] == alone[0].world.poses()[0, 1]
     assert np.abs(a[0].x - b[0].x).max() > 1e-3, "and the two runs did differ"
-
-
-def test_a_users_space_is_left_as_it_was():
-    space = pymunk.Space()
-    space.gravity = (0.0, -9.81)
-    ball = pymunk.Body(1.0, pymunk.moment_for_circle(1.0, 0, 0.1))
-    ball.position = (5.0, 0.0)
-    space.add(ball, pymunk.Circle(ball, 0.1))
-    run = sim2d.simulate(sim2d.load_scene("hanging-cloth").replace(duration=0.5), space=space)
-    assert run.poses[-1, 0, 1] < -1.0 and tuple(ball.position) == (5.0, 0.0)
 
 
 def test_the_clock_counts_whole_steps_without_round_off():

@@ -118,7 +118,7 @@ def test_a_saved_run_keeps_the_bodies_poses_and_draws_them_again(tmp_path):
     assert (tmp_path / "again.png").stat().st_size > 10_000
 
 
-def test_a_user_space_with_dynamic_bodies_is_reset_for_every_run():
+def test_a_user_space_with_dynamic_bodies_is_reset_for_every_run_and_left_as_it_was():
     space = pymunk.Space()
     space.gravity = (0.0, -9.81)
     ball = pymunk.Body(1.0, pymunk.moment_for_circle(1.0, 0, 0.1))
@@ -129,3 +129,4 @@ def test_a_user_space_with_dynamic_bodies_is_reset_for_every_run():
     first, second = sim2d.simulate(scene, model), sim2d.simulate(scene, model)
     np.testing.assert_array_equal(first.poses, second.poses)
     assert first.poses[-1, 0, 1] == pytest.approx(-0.5 * 9.81 * 0.5 ** 2, rel=0.01)
+    assert tuple(ball.position) == (5.0, 0.0), "each run moved a copy of the user's ball"

@@ -35,8 +35,12 @@ class _Buffered:
     def __init__(self, model: Model, timers: Timers | None = None):
         self.model = model
         self.dynamics = model.dynamics(timers)
-        s = model.surface
-        self._a = vector_field(s.rows, s.cols, s.dim)
+        self._a = self._field()
+
+    def _field(self) -> np.ndarray:
+        """A new zeroed buffer shaped like the positions."""
+        s = self.model.surface
+        return vector_field(s.rows, s.cols, s.dim)
 
     def finish(self, state: State, dt: float) -> None:
         """The end of every step: the clock moves on by dt, then the constraints act."""
@@ -67,8 +71,7 @@ class ExplicitEuler(_Buffered):
 
     def __init__(self, model: Model, timers: Timers | None = None):
         super().__init__(model, timers)
-        s = model.surface
-        self._step = vector_field(s.rows, s.cols, s.dim)
+        self._step = self._field()
 
     def step(self, state: State, dt: float) -> None:
         a = self.dynamics.acceleration(state.x, state.v, self._a, state.t)
@@ -93,8 +96,7 @@ class VelocityVerlet(_Buffered):
 
     def __init__(self, model: Model, timers: Timers | None = None):
         super().__init__(model, timers)
-        s = model.surface
-        self._half = vector_field(s.rows, s.cols, s.dim)
+        self._half = self._field()
         self._valid_for = None       # (state, t) whose acceleration is in self._a
 
     def step(self, state: State, dt: float) -> None:
@@ -124,8 +126,7 @@ class RK4(_Buffered):
 
     def __init__(self, model: Model, timers: Timers | None = None):
         super().__init__(model, timers)
-        s = model.surface
-        self._x, self._v, self._dx, self._dv = (vector_field(s.rows, s.cols, s.dim) for _ in range(4))
+        self._x, self._v, self._dx, self._dv = (self._field() for _ in range(4))
 
     def step(self, state: State, dt: float) -> None:
         x0, v0, t0, a = state.x, state.v, state.t, self._a
@@ -168,13 +169,12 @@ class ImplicitEuler(_Buffered):
 
     def __init__(self, model: Model, timers: Timers | None = None):
         super().__init__(model, timers)
-        s = model.surface
         stiffness, damping = model.diagonal()
-        self._mass, self._stiffness, self._damping = (vector_field(s.rows, s.cols, s.dim) for _ in range(3))
-        self._mass[...] = s.mass[..., None]
+        self._mass, self._stiffness, self._damping = (self._field() for _ in range(3))
+        self._mass[...] = model.surface.mass[..., None]
         self._stiffness[...] = stiffness[..., None]
         self._damping[...] = damping[..., None]
-        self._x1, self._v1, self._force, self._residual = (vector_field(s.rows, s.cols, s.dim) for _ in range(4))
+        self._x1, self._v1, self._force, self._residual = (self._field() for _ in range(4))
         self.last_newton_steps = self.last_cg_iterations = 0
 
     def step(self, state: State, dt: float) -> None:

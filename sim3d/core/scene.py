@@ -128,11 +128,14 @@ def _plain(value):
 
 
 def table_of(obstacle) -> dict:
-    """The ``[[obstacles]]`` table of a typed obstacle object: its shape and its init fields."""
+    """The ``[[obstacles]]`` table of a typed obstacle object: its shape and its init fields,
+    those of its own class (its geometry) before those it inherits (how a body moves)."""
+    own = vars(type(obstacle)).get("__annotations__", {})
+    fields = sorted((f for f in dataclasses.fields(obstacle) if f.init), key=lambda f: f.name not in own)
     table = {"shape": obstacle.shape}
-    for f in dataclasses.fields(obstacle):
+    for f in fields:
         value = getattr(obstacle, f.name)
-        if f.init and value is not None:
+        if value is not None:
             table[f.name] = _plain(value)
     return table
 
