@@ -11,8 +11,8 @@ per call. pymunk stays the oracle, in the tests.
 the step first enters the shape, in the body's frame, so that a fast point is caught by a thin
 wall and a moving paddle sweeps up the points in its way); on a kinematic or dynamic body
 (:class:`MovingShapeObstacle`) ``velocity``, the body's surface velocity, and on a dynamic
-one (:class:`CoupledShapeObstacle`) ``rigid_body``, which takes the reaction impulses
-(which takes the reaction impulses). :class:`PymunkWorld` holds one run's space, steps it
+one (:class:`CoupledShapeObstacle`) ``rigid_body``, which takes the reaction impulses.
+:class:`PymunkWorld` holds one run's space, steps it
 once a step of the surface, and records the bodies' poses: each run gets a world of its own
 (:class:`~sim2d.rigid_scene.WorldRecipe`), so that two runs never share a moving body.
 """
@@ -272,7 +272,6 @@ class ShapeObstacle:
         depth = np.einsum("ij,ij->i", e - entry, normal)           # <= 0: how far past the tangent line
         placed = e - (depth - self.skin)[:, None] * normal
         return hit, placed @ r1.T + p1, normal @ r1.T, t
-
 
 
 class MovingShapeObstacle(ShapeObstacle):

@@ -35,10 +35,11 @@ def _wind(scene: Scene) -> str:
     return text
 
 
-def _obstacle(table) -> str:
-    """One obstacle in a few words: its shape, how its body moves (2D rigid bodies), its friction."""
+def _obstacle(table, moves: bool) -> str:
+    """One obstacle in a few words: its shape, how its body moves (if it is a body of the front
+    end's world, ``moves``), its friction."""
     details = []
-    body = getattr(table, "body", "static")
+    body = table.body if moves else "static"
     if body == "dynamic":
         details.append(f"dynamic, {table.mass:g} kg")
     elif body == "kinematic":
@@ -61,6 +62,8 @@ def describe(scene: Scene) -> str:
     kinds = surface.spring_count_by_kind()
     absent = int((~surface.present).sum())
 
+    obstacles = [_obstacle(o, scene.front_end.obstacle_kinds[o.shape].body) for o in scene.obstacles]
+
     def state(name, text):
         return text if name in active else "off (coefficient 0: not evaluated)"
 
@@ -82,7 +85,7 @@ def describe(scene: Scene) -> str:
         "  constraints:",
         f"    fixed points {len(scene.fixed)}" + (f": {', '.join(f'[{i}, {j}]' for i, j in scene.fixed)}"
                                                   if 0 < len(scene.fixed) <= 8 else ""),
-        f"    obstacles    {', '.join(_obstacle(o) for o in scene.obstacles) or 'none (no contact pass)'}",
+        f"    obstacles    {', '.join(obstacles) or 'none (no contact pass)'}",
         f"  time:        dt = {scene.dt:g} s, {scene.step_count} steps ({scene.step_count * scene.dt:g} s), "
         f"a sample every {scene.sample_stride * scene.dt:g} s",
         f"  integrator:  {scene.integrator}: {INTEGRATORS[scene.integrator].summary}",

@@ -19,7 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SPRING_OFFSETS", "SpringFamily", "as_vector_field", "planes", "spring_families", "vector_field"]
+__all__ = ["SPRING_OFFSETS", "SpringFamily", "as_vector_field", "is_vector_field", "planes", "spring_families",
+           "vector_field"]
 
 #: (di, dj) of the four spring families: along a row, along a column, the two diagonals.
 SPRING_OFFSETS = ((0, 1), (1, 0), (1, 1), (1, -1))
@@ -92,10 +93,15 @@ def vector_field(rows: int, cols: int, dim: int) -> np.ndarray:
     return np.zeros((dim, rows, cols)).transpose(1, 2, 0)
 
 
+def is_vector_field(a: np.ndarray) -> bool:
+    """Whether ``a`` (rows, cols, dim) is stored plane by plane, as :func:`vector_field` makes it."""
+    return a.dtype == float and a.transpose(2, 0, 1).flags.c_contiguous
+
+
 def as_vector_field(a) -> np.ndarray:
     """``a`` itself if it is stored as :func:`vector_field` makes it, else such a copy of it."""
     a = np.asarray(a, dtype=float)
-    if a.transpose(2, 0, 1).flags.c_contiguous:
+    if is_vector_field(a):
         return a
     field = vector_field(*a.shape)
     field[...] = a

@@ -16,6 +16,7 @@ model in motion (:class:`Dynamics`).
   (:mod:`sim3d.core.integrators`) use a Dynamics and nothing else.
 """
 
+import contextlib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -29,6 +30,8 @@ from .springs import SpringGeometry
 from .surface import Surface
 
 __all__ = ["Dynamics", "Model", "State"]
+
+_UNTIMED = contextlib.nullcontext()
 
 
 @dataclass(eq=False)
@@ -109,12 +112,13 @@ class Model:
         out = vector_field(*np.shape(x))
         return np.array(self.dynamics().resultant(as_vector_field(x), as_vector_field(v), out, t))
 
-    def energies(self, x: np.ndarray, v: np.ndarray) -> dict[str, float]:
+    def energies(self, x: np.ndarray, v: np.ndarray, geometry: SpringGeometry | None = None) -> dict[str, float]:
         """The surface's kinetic, gravitational, elastic and curvature energy [J] (zero for unused
         terms), and "bodies": 0 here (the world's bodies are not a function of x and v; a run
-        adds their energy, see :func:`~sim3d.core.simulate.simulate`)."""
+        adds their energy, see :func:`~sim3d.core.simulate.simulate`). ``geometry``: buffers to
+        measure the springs into (a run's own; default: new ones)."""
         x, v = as_vector_field(x), as_vector_field(v)
-        springs = SpringGeometry(self.surface).measure(x)
+        springs = (geometry or SpringGeometry(self.surface)).measure(x)
         energies = {"kinetic": 0.5 * float(np.sum(self.surface.mass[..., None] * v * v)),
                     "gravitational": 0.0, "elastic": 0.0, "curvature": 0.0, "bodies": 0.0}
         for term in self.terms:
@@ -146,9 +150,10 @@ class Model:
             term.add_diagonal(stiffness, damping)
         return stiffness.reshape(s.rows, s.cols), damping.reshape(s.rows, s.cols)
 
-    def max_stretch(self, x: np.ndarray) -> float:
-        """Largest ratio of a spring's length to its rest length (1 at rest)."""
-        springs = SpringGeometry(self.surface).measure(as_vector_field(x))
+    def max_stretch(self, x: np.ndarray, geometry: SpringGeometry | None = None) -> float:
+        """Largest ratio of a spring's length to its rest length (1 at rest); ``geometry`` as in
+        :meth:`energies`."""
+        springs = (geometry or SpringGeometry(self.surface)).measure(as_vector_field(x))
         return max([1.0] + [float(np.max(length * inverse)) for length, inverse in
                             zip(springs.length, self._inverse_rest_length) if length.size])
 
@@ -181,24 +186,22 @@ class Dynamics:
         return self._sum(range(len(self.model.terms)), x, v, out, t, self.springs)
 
     def _sum(self, terms, x, v, out, t, geometry) -> np.ndarray:
+        """The sum of the forces of ``terms`` (indices) into ``out``, measuring the springs into
+        ``geometry`` first if a term needs them."""
         out.fill(0.0)
-        timers = self.timers
+        springs = None
         if self._needs_springs:
-            if timers is None:
+            with self._timer("spring geometry"):
                 springs = geometry.measure(x)
-            else:
-                with timers["spring geometry"]:
-                    springs = geometry.measure(x)
-        else:
-            springs = None
         for n in terms:
             term = self.model.terms[n]
-            if timers is None:
+            with self._timer(term.name):
                 term.add_force(out, x, v, t, springs, self.work[n])
-            else:
-                with timers[term.name]:
-                    term.add_force(out, x, v, t, springs, self.work[n])
         return out
+
+    def _timer(self, name: str):
+        """The timer called ``name``, or a context that does nothing when the run is not timed."""
+        return _UNTIMED if self.timers is None else self.timers[name]
 
     def acceleration(self, x: np.ndarray, v: np.ndarray, out: np.ndarray, t: float = 0.0) -> np.ndarray:
         """``a = F / m`` [m/s^2] into ``out``; zero at fixed points (their constraint force)."""
@@ -209,19 +212,12 @@ class Dynamics:
     def constrain(self, state: State, dt: float) -> None:
         """Apply the position constraints (contact) at the end of a step of ``dt`` [s], after
         moving the run's rigid bodies over the same step."""
-        timers = self.timers
         if state.world is not None:
-            if timers is None:
+            with self._timer("rigid bodies"):
                 state.world.advance(dt)
-            else:
-                with timers["rigid bodies"]:
-                    state.world.advance(dt)
         if state.contact is not None:
-            if timers is None:
+            with self._timer("contact"):
                 self.model.contacts.apply(state.x, state.v, dt, state.t, state.contact)
-            else:
-                with timers["contact"]:
-                    self.model.contacts.apply(state.x, state.v, dt, state.t, state.contact)
 
     def derivative(self, x: np.ndarray, v: np.ndarray, t: float):
         """``apply(dx, dv, out)``: the directional derivative ``dF/dx dx + dF/dv dv`` [N] of the
@@ -229,7 +225,8 @@ class Dynamics:
         the others together by central differences of their force,
         ``(F(x + h dx, v + h dv) - F(x - h dx, v - h dv)) / (2 h)``, with ``h`` such that the
         largest displacement is 1e-6 of the shortest spring (an error O(h^2), far below the
-        solvers' tolerances). Valid until the next call of :meth:`derivative`."""
+        solvers' tolerances). ``x`` and ``v`` are read when it is applied: keep them as they are
+        while it is used."""
         model, s = self.model, self.model.surface
         analytic = [term for term in model.terms if term.analytic_derivative]
         springs = SpringGeometry(s).measure(x) if self._needs_springs and analytic else None

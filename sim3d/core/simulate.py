@@ -14,6 +14,7 @@ from .integrators import make_integrator
 from .model import Model, State
 from .profile import Timers
 from .scene import Scene, table_of
+from .springs import SpringGeometry
 from .stability import stability
 from .surface import Surface, grid_positions
 from .trajectory import ENERGY_KINDS, Trajectory
@@ -59,7 +60,7 @@ def simulate(scene: Scene, model: Model | None = None, timers: Timers | None = N
     with np.errstate(over="ignore", invalid="ignore"):
         for step in range(steps + 1):
             if step % stride == 0 or step == steps:
-                samples.append(_sample(model, state))
+                samples.append(_sample(model, state, guard.geometry))
                 guard.check(state, step, samples[-1][3])
             elif step % CHECK_EVERY == 0:
                 guard.check(state, step)
@@ -75,15 +76,15 @@ def simulate(scene: Scene, model: Model | None = None, timers: Timers | None = N
     return Trajectory(_with_world(scene, state.world), t, x, v, energy, np.stack([s[4] for s in samples]))
 
 
-def _sample(model: Model, state: State):
+def _sample(model: Model, state: State, geometry: SpringGeometry):
     poses = state.world.poses() if state.world is not None else None
     return (state.t, np.ascontiguousarray(state.x), np.ascontiguousarray(state.v),
-            _energies(model, state), poses)
+            _energies(model, state, geometry), poses)
 
 
-def _energies(model: Model, state: State) -> dict[str, float]:
+def _energies(model: Model, state: State, geometry: SpringGeometry | None = None) -> dict[str, float]:
     """The surface's energies at the state and its world's bodies' energy now [J]."""
-    energies = model.energies(state.x, state.v)
+    energies = model.energies(state.x, state.v, geometry)
     if state.world is not None:
         energies["bodies"] = state.world.energy()
     return energies
@@ -101,6 +102,7 @@ class _Guard:
 
     def __init__(self, model: Model, scene: Scene, state: State):
         self.model, self.scene = model, scene
+        self.geometry = SpringGeometry(model.surface)      # the run's buffers for its checks
         self.start = sum(_energies(model, state).values())
         self.scale = model.energy_scale()
         if state.world is not None:     # the bodies' own energy, which pymunk integrates to first order
@@ -112,8 +114,8 @@ class _Guard:
         if not (np.isfinite(state.x).all() and np.isfinite(state.v).all()):
             problem = "positions or velocities are no longer finite"
         else:
-            stretch = self.model.max_stretch(state.x)
-            energies = energies or _energies(self.model, state)
+            stretch = self.model.max_stretch(state.x, self.geometry)
+            energies = energies or _energies(self.model, state, self.geometry)
             growth = 0.0 if self.energy_can_grow else (sum(energies.values()) - self.start) / self.scale
             if stretch <= MAX_STRETCH and growth <= ENERGY_GROWTH:
                 return

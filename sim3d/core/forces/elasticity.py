@@ -5,14 +5,14 @@ For a spring from ``a`` to ``b`` with ``d = x_b - x_a``, length ``l = |d|``, uni
 the opposite; the energy is ``km / 2 * (l - L0)^2``. Rest lengths come from the initial
 configuration. Its derivative along a change ``e = dx_b - dx_a`` of the spring's vector is
 
-    dF_a = km * ((1 - L0 / l) * (e - u (u.e)) + u (u.e)),
+    dF_a = km * ((1 - L0 / l) * (e - u (u.e)) + u (u.e)) = km * ((1 - L0 / l) e + (L0 / l) u (u.e)),
 
 the stretch along the spring and the turn of a spring under tension across it.
 """
 
 import numpy as np
 
-from ..grid import planes
+from ..grid import as_vector_field, is_vector_field, planes, vector_field
 from ..surface import Surface
 
 __all__ = ["Elasticity"]
@@ -59,17 +59,19 @@ class Elasticity:
 
     def add_derivative(self, out, dx, dv, x, v, t, springs):
         s = self.surface
-        dx = np.reshape(dx, (-1, s.dim)).T                  # (dim, n), for any layout of dx
-        total = np.zeros_like(dx)
+        target = out if is_vector_field(out) else vector_field(s.rows, s.cols, s.dim)
+        total, dx = planes(target), planes(as_vector_field(dx))
         for family, rest, k, unit, inverse in zip(
             s.families, s.spring_rest_length, self.stiffness, springs.unit, springs.inv_length,
         ):
             e = dx[:, family.end] - dx[:, family.start]
-            along = np.sum(unit * e, axis=0)
-            change = k * ((1.0 - rest * inverse) * (e - unit * along) + unit * along)
+            slack = rest * inverse                             # L0 / l
+            change = (k * (1.0 - slack)) * e                   # = dF_a, regrouped:
+            change += (k * slack * np.sum(unit * e, axis=0)) * unit
             total[:, family.start] += change
             total[:, family.end] -= change
-        out += total.T.reshape(s.rows, s.cols, s.dim)
+        if target is not out:
+            out += target
 
     def add_diagonal(self, stiffness, damping):
         for family, k in zip(self.surface.families, self.stiffness):
