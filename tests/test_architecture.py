@@ -108,3 +108,9 @@ def test_the_package_under_test_has_every_module_and_scene_of_the_source_tree():
         for pattern in ("**/*.py", "scenes/*.toml"):
             expected = {p.relative_to(source / package.__name__) for p in (source / package.__name__).glob(pattern)}
             assert expected <= {p.relative_to(installed) for p in installed.glob(pattern)}, (package.__name__, pattern)
+
+
+def test_sim3d_does_not_even_name_pymunk():
+    """The 2D rigid-body engine is sim2d's business alone."""
+    named = [p.name for p in Path(sim3d.__file__).parent.rglob("*.py") if "pymunk" in p.read_text().lower()]
+    assert named == []

@@ -3,7 +3,7 @@
 Positions are ``(rows, cols, dim)`` arrays and the dimension is read from their last axis.
 What a front end adds (its obstacle shapes, its world of moving bodies, its forces, its
 pictures) it hands in explicitly as a :class:`~sim3d.core.frontend.FrontEnd`; nothing here
-imports a front end, pymunk or (but for drawing) matplotlib.
+imports a front end, a rigid-body library or (but for drawing) matplotlib.
 
 One module a job: :mod:`.grid` and :mod:`.surface` (the matrix ``M[i, j]``), :mod:`.springs`
 (lengths and directions), :mod:`.forces` (one module per force), :mod:`.obstacles` and

@@ -3,7 +3,7 @@
 The core knows no dimension and no front end: a front end passes a :class:`FrontEnd` to the
 functions that need one (parsing a scene, building a model, drawing), and a parsed
 :class:`~sim3d.core.scene.Scene` carries the front end that parsed it, so that
-``sim3d.simulate(sim2d.load_scene("drape-ball"))`` builds the scene's pymunk bodies without
+``sim3d.simulate(sim2d.load_scene("drape-ball"))`` builds the scene's rigid bodies without
 any global registry being filled on import.
 """
 
@@ -23,8 +23,8 @@ class ObstacleKind:
 
     keys: its keys (``friction`` is added to every shape);
     make: builds the typed table object from the checked values (keyword arguments);
-    body: True if it describes a body of the front end's world of moving bodies (a pymunk
-        body in 2D), False if the object is itself a solid that never moves (an obstacle);
+    body: True if it describes a body of the front end's world of moving bodies (a rigid
+        body of sim2d's), False if the object is itself a solid that never moves (an obstacle);
     check: extra checks of the whole table, ``check(reader, values)``, raising through
         ``reader.fail`` (for example a dynamic body without a mass).
     """

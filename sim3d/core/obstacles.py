@@ -7,8 +7,8 @@ Every obstacle answers, for many points at once, where they are with respect to 
 
 with ``points`` shaped ``(n, dim)``; ``distance`` (n,) is signed, negative inside;
 ``closest`` (n, dim) is the nearest point of the obstacle's surface; ``normal`` (n, dim) is
-the outward unit normal there. This is what pymunk's ``Shape.point_query`` returns for one
-point, so that the half-plane here, 2D pymunk shapes (:mod:`sim2d.rigid`) and 3D analytic
+the outward unit normal there. This is what a 2D physics engine's point query returns for
+one point, so that the half-plane here, sim2d's rigid shapes (:mod:`sim2d.rigid`) and 3D analytic
 solids (:mod:`sim3d.solids`) plug into the same constraint code. An obstacle also has a
 Coulomb ``friction`` coefficient (0: frictionless) and a cheap ``contains(points) -> bool (n,)``
 (strictly inside), so that the contact constraint queries only the points inside.
@@ -23,7 +23,7 @@ Abilities some obstacles add, each a protocol of its own, which the contact cons
 - :class:`CoupledObstacle`: ``rigid_body``, a free body that takes the reaction of the
   contact impulses (two-way coupling).
 
-A :class:`RigidWorld` holds the obstacles that move during a run (in 2D, a pymunk space); a
+A :class:`RigidWorld` holds the obstacles that move during a run (in 2D, sim2d's space); a
 model keeps a recipe for one and each run gets a world of its own.
 """
 
@@ -93,7 +93,7 @@ class CoupledObstacle(MovingObstacle, Protocol):
 
 
 class RigidWorld(Protocol):
-    """Rigid bodies that move during one run, each shape an obstacle (in 2D: a pymunk space).
+    """Rigid bodies that move during one run, each shape an obstacle (in 2D: sim2d's space).
 
     ``advance(dt)`` moves them over one step (called at the end of each step, before contact);
     ``poses()`` is (n_obstacles, k): each obstacle's pose now, as its front end defines it

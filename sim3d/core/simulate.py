@@ -105,7 +105,7 @@ class _Guard:
         self.geometry = SpringGeometry(model.surface)      # the run's buffers for its checks
         self.start = sum(_energies(model, state).values())
         self.scale = model.energy_scale()
-        if state.world is not None:     # the bodies' own energy, which pymunk integrates to first order
+        if state.world is not None:     # the bodies' own energy, which their engine integrates to first order
             self.scale += state.world.energy_scale(model.size())
         self.energy_can_grow = (any(term.feeds_energy for term in model.terms)
                                 or (state.world is not None and state.world.driven))
