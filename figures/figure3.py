@@ -8,7 +8,7 @@ and writes, next to this script whatever the current folder:
   stretched at the bottom of the swing, at the far end of the swing;
 - ``figure3.gif``: the whole motion, at three times real time.
 
-Run:  python figures/figure3.py            (about 15 s)
+Run:  python figures/figure3.py            (about 5 s)
       python figures/figure3.py --help     (smaller or elsewhere, e.g. for a quick check)
 """
 

@@ -1,5 +1,5 @@
 """Work-precision diagrams: wall time of a whole run against its error, one curve per
-integrator over a ladder of dt, for three scenes (see sim3d.bench for how error is measured).
+integrator over a ladder of dt, for three scenes (see sim3d.core.bench for how error is measured).
 
 Writes, next to this script: ``work_precision.png`` (log-log, one panel per scene) and
 ``work_precision.md`` (the same numbers as tables, with the machine noted).

@@ -63,6 +63,8 @@ def build_model(scene: Scene, space=None):
 
 def simulate(scene: Scene, model=None, space=None, timers=None) -> Trajectory:
     """Run a 2D scene (see :func:`sim3d.core.simulate.simulate`), with the shapes of ``space``
-    as obstacles."""
+    as obstacles (or give ``build_model(scene, space)`` as ``model``: not both)."""
+    if model is not None and space is not None:
+        raise ValueError("give simulate a space or a model built with it (build_model(scene, space)), not both")
     return _simulate.simulate(scene, model or build_model(scene, space), timers)
 

@@ -19,11 +19,16 @@ __all__ = ["FRONT_END"]
 
 _KINDS = {kind.shape: kind for kind in (HALF_PLANE, *BODIES)}
 
+def _drawing():
+    from . import render2d  # matplotlib loads only when a picture is drawn
+    return render2d
+
+
 #: sim2d: 2D scenes, the paper's validation, pymunk bodies as obstacles.
 FRONT_END = FrontEnd(
     name="sim2d", dim=2, scene_dir=Path(__file__).parent / "scenes",
     obstacle_kinds=_KINDS,
-    drawing="sim2d.render2d",
+    drawing=_drawing, home=__name__,
     other_shapes=tuple(shape for shape in FRONT_END_3D.obstacle_kinds if shape not in _KINDS),
     value_types={"vertices": read_vertices},
     world=build_world,

@@ -9,6 +9,7 @@ outline (:mod:`sim2d.render2d`). :data:`BODIES` lists the tables; every check of
 values is here, before pymunk sees them, since Chipmunk aborts the whole process on some.
 """
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -215,6 +216,17 @@ def _check_body(reader, values: dict, make) -> None:
             reader.fail("angular_velocity", f"turns its farthest point at {tip:.3g} m/s: more than {MAX_SPEED:g} m/s")
 
 
+def describe_motion(table) -> str:
+    """How a body moves, in a few words ("" for a static one)."""
+    if table.body == "dynamic":
+        return f"dynamic, {table.mass:g} kg"
+    if table.body == "kinematic":
+        motion = [f"v = [{', '.join(f'{v:g}' for v in table.velocity)}] m/s"] if any(table.velocity) else []
+        motion += [f"{table.angular_velocity:g} deg/s"] if table.angular_velocity else []
+        return "kinematic" + (f", {', '.join(motion)}" if motion else "")
+    return ""
+
+
 def _plain(value):
     return list(value) if isinstance(value, tuple) else value
 
@@ -231,8 +243,8 @@ def _kind(make, keys) -> ObstacleKind:
         Key("pivot", "vector", "m", OPTIONAL, "the point a kinematic body turns about (a dynamic one turns about its "
             "centre of mass)"),
     )
-    return ObstacleKind(make.shape, keys + body_keys, make, body=True,
-                        check=lambda reader, values: _check_body(reader, values, make))
+    return ObstacleKind(make.shape, keys + body_keys, make, body=True, check=functools.partial(_check_body, make=make),
+                        describe=describe_motion)
 
 
 _THICKNESS = "rounding of the corners (grows the shape by it)"

@@ -7,6 +7,7 @@ zero; it has no world of moving bodies; its pictures are drawn by :mod:`sim3d.re
 
 from pathlib import Path
 
+from .core.describe import scene_value
 from .core.frontend import FrontEnd
 from .core.obstacles import HALF_PLANE
 from .solids import SOLIDS
@@ -23,11 +24,32 @@ def _forces(scene, surface) -> list:
     return []
 
 
+def _describe_forces(scene) -> list[tuple[str, str]]:
+    text = f"{scene_value(scene, 'wind', 'w')}, drag {scene_value(scene, 'wind_drag', 'k')}"
+    if scene.wind_gust:
+        text += f", gusts of {scene.wind_gust:g} x every {scene.wind_period:g} s"
+    return [("wind", text)]
+
+
+def _check(reader, values: dict) -> None:
+    """The wind's keys, which must agree with each other and with the grid."""
+    if any(values["wind"]) and values["absent"]:
+        reader.fail("wind", "is not supported with absent points yet (the patches around a hole are not computed)")
+    if values["wind_gust"] > 1:
+        reader.fail("wind_gust", f"must be at most 1 (a relative amplitude; above 1 the wind reverses), "
+                                 f"got {values['wind_gust']:g}")
+
+
+def _drawing():
+    from . import render3d  # matplotlib loads only when a picture is drawn
+    return render3d
+
+
 #: sim3d: 3D scenes, solids that never move, the wind.
 FRONT_END = FrontEnd(
     name="sim3d", dim=3, scene_dir=Path(__file__).parent / "scenes",
     obstacle_kinds={kind.shape: kind for kind in (HALF_PLANE, *SOLIDS)},
-    drawing="sim3d.render3d",
+    drawing=_drawing, home=__name__,
     other_shapes=("circle", "segment", "poly"),
-    forces=_forces,
+    forces=_forces, describe_forces=_describe_forces, check=_check,
 )

@@ -78,7 +78,7 @@ def test_a_3d_run_loads_neither_pymunk_nor_matplotlib_nor_sim2d():
     code = ("import sys, sim3d\n"
             "sim3d.simulate(sim3d.load_scene('tablecloth').replace(duration=0.01))\n"
             "print(sorted(m for m in ('pymunk', 'matplotlib', 'imageio', 'sim2d') if m in sys.modules))")
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    result = subprocess.run([sys.executable, "-P", "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "[]"
 

@@ -153,8 +153,8 @@ def test_an_explicit_run_away_is_caught_before_anything_is_non_finite(capsys):
 
 def test_python_dash_m_and_help_work_from_a_fresh_process():
     for package in ("sim2d", "sim3d"):
-        result = subprocess.run([sys.executable, "-m", package, "--help"], capture_output=True, text=True)
+        result = subprocess.run([sys.executable, "-P", "-m", package, "--help"], capture_output=True, text=True)
         assert result.returncode == 0 and "list" in result.stdout and "describe" in result.stdout
-    result = subprocess.run([sys.executable, "-m", "sim2d", "run", "paper-5x5", "--duration", "1"],
+    result = subprocess.run([sys.executable, "-P", "-m", "sim2d", "run", "paper-5x5", "--duration", "1"],
                             capture_output=True, text=True)
     assert result.returncode == 0 and "100 steps" in result.stdout

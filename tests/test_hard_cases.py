@@ -110,7 +110,7 @@ def test_a_long_undamped_run_of_the_paper_net_keeps_its_energy_bounded(integrato
     drift = np.abs(total - total[0]) / abs(total[0])
     half = total.size // 2
     # the error of a first-order method is of order dt, of a second-order one of order dt^2
-    assert drift.max() < {"semi-implicit-euler": 3e-3, "velocity-verlet": 3e-5}[integrator]
+    assert drift.max() < {"semi-implicit-euler": 2e-3, "velocity-verlet": 1.2e-5}[integrator]
     # it wanders as the chaotic swing explores its states, but does not climb: the second
     # half of the run reaches about the same largest drift as the first
     assert drift[half:].max() < 1.5 * drift[:half].max(), "bounded: no secular drift"

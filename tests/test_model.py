@@ -1,6 +1,9 @@
 """A model does not change during a run; a state holds all that does; terms answer one protocol."""
 
+import pickle
+
 import numpy as np
+import pymunk
 import pytest
 
 import sim2d
@@ -101,13 +104,15 @@ def test_each_analytic_derivative_is_the_derivative_of_its_force(dim):
                                    err_msg=term.name)
 
 
-def test_the_model_derivative_adds_the_analytic_terms_and_differences_the_rest(dim):
+@pytest.mark.parametrize("analytic", [False, True], ids=["differences", "analytic"])
+def test_the_model_derivative_is_the_derivative_of_the_resultant(dim, analytic):
+    """By differences of every term (what the solvers use), or adding the analytic terms' own."""
     m, _ = _terms(dim)
     dynamics = m.dynamics()
     rng = np.random.default_rng(7)
     x = _field(perturbed(m.surface.positions, 0.2, seed=3))
     v, dx, dv = (rng.standard_normal(x.shape) for _ in range(3))
-    apply = dynamics.derivative(x, v, 0.0)
+    apply = dynamics.derivative(x, v, 0.0, analytic=analytic)
     h = 1e-6
     expected = (m.force(_field(x + h * dx), v + h * dv) - m.force(_field(x - h * dx), v - h * dv)) / (2 * h)
     np.testing.assert_allclose(apply(dx, dv, np.zeros_like(x)), expected, rtol=0, atol=1e-6)
@@ -123,3 +128,34 @@ def test_the_stability_guard_and_the_energy_scale_ask_the_terms_only():
 
 def _field(a):
     return as_vector_field(np.array(a))
+
+
+def test_velocity_verlet_sees_a_point_moved_between_steps():
+    """A live window drags points between steps: the acceleration kept from the last step must
+    not be reused then (the run must be the one a fresh integrator gives)."""
+    scene = sim2d.load_scene("paper-5x5").replace(integrator="velocity-verlet")
+    built = sim2d.build_model(scene)
+    kept, fresh = built.initial_state(), built.initial_state()
+    integrator = make_integrator("velocity-verlet", built)
+    for _ in range(10):
+        integrator.step(kept, scene.dt)
+    fresh.x[...], fresh.v[...], fresh.t = kept.x, kept.v, kept.t
+    kept.x[4, 4] += [0.5, 0.0]
+    fresh.x[4, 4] += [0.5, 0.0]
+    integrator.step(kept, scene.dt)
+    make_integrator("velocity-verlet", built).step(fresh, scene.dt)
+    np.testing.assert_array_equal(kept.x, fresh.x)
+
+
+def test_scenes_and_runs_pickle_so_that_they_can_go_to_other_processes():
+    for scene in (sim2d.load_scene("net-catch").replace(duration=0.05), sim3d.load_scene("flag").replace(duration=0.05)):
+        again = pickle.loads(pickle.dumps(scene))
+        assert again.front_end is scene.front_end and again.to_dict() == scene.to_dict()
+        run = sim3d.simulate(scene)
+        np.testing.assert_array_equal(pickle.loads(pickle.dumps(run)).x, run.x)
+
+
+def test_a_space_and_a_model_are_not_both_given():
+    scene = sim2d.load_scene("paper-5x5")
+    with pytest.raises(ValueError, match="not both"):
+        sim2d.simulate(scene, sim2d.build_model(scene), space=pymunk.Space())

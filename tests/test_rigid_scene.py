@@ -73,13 +73,13 @@ def _scene(obstacle: dict):
 def test_a_dynamic_body_gets_its_mass_moment_centre_and_velocity():
     scene = _scene({"shape": "box", "center": [1.0, 2.0], "size": [0.4, 0.2], "angle": 30.0, "body": "dynamic",
                     "mass": 3.0, "velocity": [1.0, -2.0], "angular_velocity": 45.0})
-    space, specs = build_space(scene)
+    space, tables = build_space(scene)
     (shape,) = space.shapes
     body = shape.body
     assert body.mass == 3.0 and body.moment == pytest.approx(3.0 * (0.4 ** 2 + 0.2 ** 2) / 12)
     assert tuple(body.position) == pytest.approx((1.0, 2.0)) and tuple(body.velocity) == (1.0, -2.0)
     assert body.angular_velocity == pytest.approx(math.radians(45.0))
-    assert tuple(space.gravity) == (0.0, -9.81) and specs == list(scene.obstacles)
+    assert tuple(space.gravity) == (0.0, -9.81) and tables == list(scene.obstacles)
     # the corners are where the table says
     corners = sorted(tuple(np.round(body.local_to_world(v), 12)) for v in shape.get_vertices())
     a = math.radians(30)

@@ -65,3 +65,12 @@ def test_a_static_solve_on_a_surface_with_holes_and_curvature(dim):
                                    "row_dir": [0.0, -1.0, 0.0], "col_dir": [1.0, 0.0, 0.0], "wind": [0.0] * 3})
     rest = sim3d.solve_static(scene)
     assert rest.residual < 1e-6 * 0.1
+
+
+def test_the_paper_net_rests_alike_in_2d_and_3d():
+    """A 3D sheet in a plane with gravity in it is the 2D one: the static solve finds the same
+    resting shape, though it starts from a flat grid whose stiffness is singular."""
+    flat = sim2d.solve_static(sim2d.load_scene("paper-5x5"))
+    space = sim3d.solve_static(sim3d.load_scene("paper-5x5-3d"))
+    np.testing.assert_allclose(space.x[..., :2], flat.x, rtol=0, atol=1e-9)
+    assert not space.x[..., 2].any()

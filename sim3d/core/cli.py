@@ -56,6 +56,7 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
                               "--set gravity=[0,-1]; repeatable; the keys are the scene file's (README)")
         cmd.add_argument("--duration", type=float, metavar="S", help="simulated time [s]")
         cmd.add_argument("--dt", type=float, metavar="S", help="time step [s]")
+    for cmd in (describe_cmd, run):        # bench runs every integrator, or those of --integrators
         cmd.add_argument("--integrator", choices=list(INTEGRATOR_NAMES), metavar="NAME",
                          help="one of: " + ", ".join(INTEGRATOR_NAMES))
     bench.add_argument("--rungs", type=int, default=5, metavar="N", help="dts in the ladder, halving (default 5)")
@@ -69,7 +70,9 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
     run.add_argument("--at", metavar="T1,T2,...", help="times [s] of the --png panels")
     run.add_argument("--static", action="store_true",
                      help="find the resting shape directly (Newton's method) instead of simulating in time")
-    run.add_argument("--profile", action="store_true", help="after the run, print each force term's share of the time")
+    run.add_argument("--profile", action="store_true",
+                     help="after the run, print the share of the time of each force term, the contact pass, "
+                          "the rigid bodies and the rest")
     run.add_argument("--quiet", action="store_true", help="print nothing but errors")
     return parser
 
@@ -86,7 +89,7 @@ def _scene(args, front_end: FrontEnd) -> Scene:
             raise SceneError(f"--set: unknown key '{key}'{did_you_mean(key, SCENE_KEYS)}")
         changes[key] = parse_value(value.strip())
     for key in ("duration", "dt", "integrator"):
-        if getattr(args, key) is not None:
+        if getattr(args, key, None) is not None:
             changes[key] = getattr(args, key)
     return scene.replace(**changes) if changes else scene
 
@@ -202,20 +205,26 @@ def _run(args, scene: Scene, prog: str) -> None:
 
 def _write(trajectory, outputs: dict, times, say, labels=None) -> None:
     """Write the requested outputs, all or none."""
-    from .render import save_gif, save_png  # matplotlib loads only when a picture is drawn
-    details = {"save": f"{trajectory.t.size} samples", "png": f"t = {', '.join(f'{t:g}' for t in times or [])} s"}
+    samples = trajectory.t.size
+    details = {"save": f"{samples} sample{'s' if samples > 1 else ''}",
+               "png": ", ".join(labels) if labels else f"t = {', '.join(f'{t:g}' for t in times or [])} s"}
     try:
         with atomic_paths(outputs) as staged:
             if "save" in staged:
                 trajectory.save(staged["save"])
             if "png" in staged:
-                save_png(trajectory, staged["png"], times, labels=labels)
+                _render().save_png(trajectory, staged["png"], times, labels=labels)
             if "gif" in staged:
-                details["gif"] = f"{save_gif(trajectory, staged['gif'])} frames"
+                details["gif"] = f"{_render().save_gif(trajectory, staged['gif'])} frames"
     except OSError as error:
         raise SimulationError(f"cannot write {error.filename or 'an output'}: {error.strerror}") from None
     for option, path in outputs.items():
         say(f"wrote {path} ({details[option]})")
+
+
+def _render():
+    from . import render  # matplotlib and imageio load only when a picture is drawn
+    return render
 
 
 def _run_static(args, scene: Scene, model, outputs: dict, say) -> None:

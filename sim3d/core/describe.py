@@ -13,14 +13,14 @@ from .scene import Scene
 from .simulate import build_model
 from .stability import stability
 
-__all__ = ["describe"]
+__all__ = ["describe", "scene_value"]
 
 
 def _vector(values) -> str:
     return "[" + ", ".join(f"{v:g}" for v in values) + "]"
 
 
-def _value(scene: Scene, key: str, symbol: str | None = None) -> str:
+def scene_value(scene: Scene, key: str, symbol: str | None = None) -> str:
     """``symbol = value unit`` of a scene key, its unit from the table of scene keys."""
     value = getattr(scene, key)
     unit = SCENE_KEYS[key].unit
@@ -28,27 +28,12 @@ def _value(scene: Scene, key: str, symbol: str | None = None) -> str:
     return f"{symbol or key} = {shown}" + (f" {unit}" if unit else "")
 
 
-def _wind(scene: Scene) -> str:
-    text = f"{_value(scene, 'wind', 'w')}, drag k = {scene.wind_drag:g} {SCENE_KEYS['wind_drag'].unit}"
-    if scene.wind_gust:
-        text += f", gusts of {scene.wind_gust:g} x every {scene.wind_period:g} s"
-    return text
-
-
-def _obstacle(table, moves: bool) -> str:
-    """One obstacle in a few words: its shape, how its body moves (if it is a body of the front
-    end's world, ``moves``), its friction."""
-    details = []
-    body = table.body if moves else "static"
-    if body == "dynamic":
-        details.append(f"dynamic, {table.mass:g} kg")
-    elif body == "kinematic":
-        motion = [f"v = {_vector(table.velocity)} m/s"] if any(table.velocity) else []
-        motion += [f"{table.angular_velocity:g} deg/s"] if table.angular_velocity else []
-        details.append("kinematic" + (f", {', '.join(motion)}" if motion else ""))
+def _obstacle(table, kind) -> str:
+    """One obstacle in a few words: its shape, what its kind adds (how a body moves), its friction."""
+    details = [kind.describe(table)] if kind.describe is not None else []
     if table.friction:
         details.append(f"friction {table.friction:g}")
-    return table.shape + (f" ({'; '.join(details)})" if details else "")
+    return table.shape + (f" ({'; '.join(d for d in details if d)})" if any(details) else "")
 
 
 def describe(scene: Scene) -> str:
@@ -62,7 +47,7 @@ def describe(scene: Scene) -> str:
     kinds = surface.spring_count_by_kind()
     absent = int((~surface.present).sum())
 
-    obstacles = [_obstacle(o, scene.front_end.obstacle_kinds[o.shape].body) for o in scene.obstacles]
+    obstacles = [_obstacle(o, scene.front_end.obstacle_kinds[o.shape]) for o in scene.obstacles]
 
     def state(name, text):
         return text if name in active else "off (coefficient 0: not evaluated)"
@@ -77,11 +62,11 @@ def describe(scene: Scene) -> str:
         f"columns, {kinds['shear']} diagonal), rest lengths from the initial grid",
         f"  angular:     {surface.angle_count} curvature and torsion springs (rest angle 180 deg)",
         "  forces:",
-        f"    gravity      {state('gravity', 'm g, ' + _value(scene, 'gravity', 'g'))}",
-        f"    elasticity   {state('elasticity', _value(scene, 'km'))}",
-        f"    curvature    {state('curvature', _value(scene, 'kc'))}",
-        f"    damping      {state('damping', '-c v, ' + _value(scene, 'damping', 'c'))}",
-        f"    wind         {state('wind', _wind(scene))}",
+        f"    gravity      {state('gravity', 'm g, ' + scene_value(scene, 'gravity', 'g'))}",
+        f"    elasticity   {state('elasticity', scene_value(scene, 'km'))}",
+        f"    curvature    {state('curvature', scene_value(scene, 'kc'))}",
+        f"    damping      {state('damping', '-c v, ' + scene_value(scene, 'damping', 'c'))}",
+        *(f"    {name:<12} {state(name, text)}" for name, text in scene.front_end.describe_forces(scene)),
         "  constraints:",
         f"    fixed points {len(scene.fixed)}" + (f": {', '.join(f'[{i}, {j}]' for i, j in scene.fixed)}"
                                                   if 0 < len(scene.fixed) <= 8 else ""),

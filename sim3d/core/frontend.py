@@ -7,6 +7,7 @@ functions that need one (parsing a scene, building a model, drawing), and a pars
 any global registry being filled on import.
 """
 
+import importlib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -14,7 +15,26 @@ from typing import Any
 
 from .keys import Key
 
-__all__ = ["FrontEnd", "ObstacleKind"]
+__all__ = ["FrontEnd", "ObstacleKind", "no_check", "no_forces", "no_forces_described", "no_world"]
+
+
+def no_forces(scene, surface) -> list:
+    """A front end that adds no force."""
+    return []
+
+
+def no_forces_described(scene) -> list:
+    """A front end that adds no force says nothing of them."""
+    return []
+
+
+def no_check(reader, values) -> None:
+    """A front end whose scenes need no checks beyond their keys'."""
+
+
+def no_world(scene):
+    """A front end with no world of moving bodies."""
+    return None
 
 
 @dataclass(frozen=True)
@@ -26,7 +46,9 @@ class ObstacleKind:
     body: True if it describes a body of the front end's world of moving bodies (a rigid
         body of sim2d's), False if the object is itself a solid that never moves (an obstacle);
     check: extra checks of the whole table, ``check(reader, values)``, raising through
-        ``reader.fail`` (for example a dynamic body without a mass).
+        ``reader.fail`` (for example a dynamic body without a mass);
+    describe: a few words on what the table says beyond its shape (how a body moves), for
+        ``describe``, or None.
     """
 
     shape: str
@@ -34,6 +56,7 @@ class ObstacleKind:
     make: Callable[..., Any]
     body: bool = False
     check: Callable[[Any, dict], None] | None = None
+    describe: Callable[[Any], str] | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -43,24 +66,41 @@ class FrontEnd:
     obstacle_kinds: its shapes of obstacle, by name;
     other_shapes: the other front end's shapes, to tell a user who gave one;
     value_types: readers of key types of its own, ``{type: read(reader, key, value)}``;
-    forces: the force terms it adds to a scene's model, ``forces(scene, surface) -> [terms]``;
+    forces: the force terms it adds to a scene's model, ``forces(scene, surface) -> [terms]``,
+        and ``describe_forces(scene) -> [(name, text)]`` what ``describe`` says of each (off
+        where the model has no term of that name);
+    check: checks of a whole scene of its own, ``check(reader, values)`` (for example that the
+        wind's keys agree);
     world: a recipe for the moving bodies of a scene, ``world(scene) -> recipe or None``,
         the recipe being called once per run for a world of its own (see
         :class:`~sim3d.core.obstacles.RigidWorld`);
-    drawing: the module that draws its runs (imported only when a picture is drawn; see
-        :mod:`sim3d.core.render`).
+    drawing: ``drawing() -> module``, the front end's drawing module, which it imports only
+        when a picture is drawn (see :mod:`sim3d.core.render`);
+    home: the module whose ``FRONT_END`` it is: a scene or a run pickles its front end as a
+        reference to it (so that runs can go to other processes).
     """
 
     name: str
     dim: int
     scene_dir: Path
     obstacle_kinds: dict[str, ObstacleKind]
-    drawing: str
+    drawing: Callable
+    home: str
     other_shapes: tuple[str, ...] = ()
     value_types: dict[str, Callable] = field(default_factory=dict)
-    forces: Callable = lambda scene, surface: []
-    world: Callable = lambda scene: None
+    forces: Callable = no_forces
+    describe_forces: Callable = no_forces_described
+    check: Callable = no_check
+    world: Callable = no_world
+
+    def __reduce__(self):
+        return _front_end_of, (self.home,)
 
     def other(self) -> str:
         """The command for scenes of the other dimension."""
         return "sim3d" if self.dim == 2 else "sim2d"
+
+
+def _front_end_of(home: str) -> FrontEnd:
+    """The front end defined in module ``home`` (what unpickling a scene calls)."""
+    return importlib.import_module(home).FRONT_END

@@ -84,11 +84,12 @@ class ExplicitEuler(_Buffered):
 class VelocityVerlet(_Buffered):
     """Velocity Verlet (leapfrog): second order, symplectic, one force evaluation a step.
 
-    The acceleration at the end of a step is reused at the start of the next (unless contact
-    changed the state in between). A force that depends on the velocity (damping, wind) needs
-    the end-of-step velocity, which is what is being computed: it is predicted with the
-    half-step velocity and corrected once, one more force evaluation a step, which keeps second
-    order (evaluating at the half-step velocity alone would make it first order).
+    The acceleration at the end of a step is reused at the start of the next, if the state is
+    still the one it was computed at (contact, or a user dragging a point, may have changed it).
+    A force that depends on the velocity (damping, wind) needs the end-of-step velocity, which is
+    what is being computed: it is predicted with the half-step velocity and corrected once, one
+    more force evaluation a step, which keeps second order (evaluating at the half-step velocity
+    alone would make it first order).
     """
 
     name = "velocity-verlet"
@@ -97,11 +98,18 @@ class VelocityVerlet(_Buffered):
     def __init__(self, model: Model, timers: Timers | None = None):
         super().__init__(model, timers)
         self._half = self._field()
-        self._valid_for = None       # (state, t) whose acceleration is in self._a
+        self._x_at, self._v_at = self._field(), self._field()   # where self._a was computed, if valid
+        self._valid_for = None                                  # (state, t) of that, or None
+
+    def _still_valid(self, state: State, dt: float) -> bool:
+        """Whether self._a is the acceleration of ``state`` as it is now."""
+        return (self._valid_for is not None and self._valid_for[0] is state
+                and abs(self._valid_for[1] - state.t) <= 1e-9 * dt
+                and np.array_equal(self._x_at, state.x) and np.array_equal(self._v_at, state.v))
 
     def step(self, state: State, dt: float) -> None:
         a, dynamics = self._a, self.dynamics
-        if not (self._valid_for and self._valid_for[0] == id(state) and abs(self._valid_for[1] - state.t) <= 1e-9 * dt):
+        if not self._still_valid(state, dt):
             dynamics.acceleration(state.x, state.v, a, state.t)
         t1 = state.t + dt
         state.v += 0.5 * dt * a                  # v(t + dt/2)
@@ -114,7 +122,10 @@ class VelocityVerlet(_Buffered):
             state.v[...] = self._half
         state.v += 0.5 * dt * a                  # v1 = v(t + dt/2) + a(x1, v1) dt/2
         self.finish(state, dt)
-        self._valid_for = (id(state), state.t) if self.model.contacts is None else None
+        self._valid_for = None
+        if self.model.contacts is None:
+            self._x_at[...], self._v_at[...] = state.x, state.v
+            self._valid_for = (state, state.t)
 
 
 class RK4(_Buffered):

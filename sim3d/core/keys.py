@@ -27,7 +27,8 @@ class Key:
 
     type: how its value is read and checked (see :class:`sim3d.core.scene.Reader`):
         "text", "integer", "number" (any finite), "nonnegative", "positive", "vector",
-        "positive vector", "direction" (non-zero, normalised where used), "unit vector",
+        "velocity" (a vector a body's own check bounds), "positive vector", "direction"
+        (non-zero, normalised where used), "unit vector",
         "points" ([[i, j], ...]), "mass" (a number or a rows x cols array), "choice" (one of
         ``choices``), "tables", or a front end's own (e.g. "vertices");
     default: the value, a ``{dim: value}`` table, :data:`REQUIRED` or :data:`OPTIONAL`;

@@ -175,7 +175,6 @@ class Dynamics:
         self.springs = SpringGeometry(model.surface)
         self.work = [term.workspace() for term in model.terms]
         self._needs_springs = any(term.uses_springs for term in model.terms)
-        self._differenced = [n for n, term in enumerate(model.terms) if not term.analytic_derivative]
         s = model.surface
         present = [r[m] for r, m in zip(s.spring_rest_length, s.spring_present) if m.any()]
         #: the shortest spring [m]: the scale of the differences' step
@@ -219,33 +218,39 @@ class Dynamics:
             with self._timer("contact"):
                 self.model.contacts.apply(state.x, state.v, dt, state.t, state.contact)
 
-    def derivative(self, x: np.ndarray, v: np.ndarray, t: float):
+    def derivative(self, x: np.ndarray, v: np.ndarray, t: float, analytic: bool = False):
         """``apply(dx, dv, out)``: the directional derivative ``dF/dx dx + dF/dv dv`` [N] of the
-        resultant at (x, v, t) into ``out``. Terms with an analytic derivative give their own;
-        the others together by central differences of their force,
+        resultant at (x, v, t) into ``out``, by central differences of the force,
         ``(F(x + h dx, v + h dv) - F(x - h dx, v - h dv)) / (2 h)``, with ``h`` such that the
         largest displacement is 1e-6 of the shortest spring (an error O(h^2), far below the
-        solvers' tolerances). ``x`` and ``v`` are read when it is applied: keep them as they are
-        while it is used."""
+        solvers' tolerances). With ``analytic``, the terms that have an analytic derivative give
+        their own and only the others are differenced.
+
+        The solvers use differences for every term: the static solve starts from a flat grid
+        whose stiffness is singular, and its path there depends on round-off, so that exact
+        springs' derivatives lead it elsewhere (to another resting shape of ``paper-5x5-3d``)
+        until it has a path that does not (a trust region, or a continuation in gravity).
+        ``x`` and ``v`` are read when it is applied: keep them as they are while it is used."""
         model, s = self.model, self.model.surface
-        analytic = [term for term in model.terms if term.analytic_derivative]
-        springs = SpringGeometry(s).measure(x) if self._needs_springs and analytic else None
-        if self._differenced:
+        exact = [n for n, term in enumerate(model.terms) if analytic and term.analytic_derivative]
+        differenced = [n for n in range(len(model.terms)) if n not in exact]
+        springs = SpringGeometry(s).measure(x) if self._needs_springs and exact else None
+        if differenced:
             shifted, plus, minus = (vector_field(s.rows, s.cols, s.dim) for _ in range(3))
             shifted_v, geometry = vector_field(s.rows, s.cols, s.dim), SpringGeometry(s)
 
         def apply(dx, dv, out):
             out.fill(0.0)
-            for term in analytic:
-                term.add_derivative(out, dx, dv, x, v, t, springs)
-            if self._differenced:
+            for n in exact:
+                model.terms[n].add_derivative(out, dx, dv, x, v, t, springs)
+            if differenced:
                 h = 1e-6 * self.spacing / max(float(np.abs(dx).max()), 1e-300)
                 np.add(x, h * dx, out=shifted)
                 np.add(v, h * dv, out=shifted_v)
-                self._sum(self._differenced, shifted, shifted_v, plus, t, geometry)
+                self._sum(differenced, shifted, shifted_v, plus, t, geometry)
                 np.subtract(x, h * dx, out=shifted)
                 np.subtract(v, h * dv, out=shifted_v)
-                self._sum(self._differenced, shifted, shifted_v, minus, t, geometry)
+                self._sum(differenced, shifted, shifted_v, minus, t, geometry)
                 np.subtract(plus, minus, out=plus)
                 np.divide(plus, 2 * h, out=plus)
                 out += plus

@@ -1,7 +1,7 @@
 """Pictures of a run: a PNG of a few moments side by side, and an animated GIF.
 
 Drawing depends on the trajectory alone, never on the simulation: each front end's drawing
-module (``scene.front_end.drawing``: :mod:`sim2d.render2d`, :mod:`sim3d.render3d`) says how
+module (``scene.front_end.drawing()``: :mod:`sim2d.render2d`, :mod:`sim3d.render3d`) says how
 one frame shows one sample, and this module lays frames out and writes files. Every frame of
 a run shares the same axes, so that panels and frames compare. Figures are drawn on their own
 Agg canvas, without pyplot: no display is needed, and the user's matplotlib backend is left
@@ -10,8 +10,6 @@ as it was.
 A drawing module has ``PROJECTION`` (None or "3d"), ``limits(trajectory) -> (low, high)`` and
 ``Frame(ax, trajectory, limits)`` whose ``show(k)`` draws sample ``k``.
 """
-
-import importlib
 
 import imageio.v3 as iio
 import numpy as np
@@ -39,7 +37,7 @@ def padded(low: np.ndarray, high: np.ndarray, spacing: float, margin: float = 0.
 
 
 def _drawing(trajectory: Trajectory):
-    return importlib.import_module(trajectory.scene.front_end.drawing)
+    return trajectory.scene.front_end.drawing()
 
 
 def _figure(drawing, panels: int, size: float, dpi: int):

@@ -7,7 +7,8 @@ types and impossible values are a :class:`~sim3d.core.errors.SceneError` naming 
 the key. Parsing needs the front end whose scene it is (its dimension, its obstacle shapes),
 and the scene keeps it, so that what is built from the scene later needs no other lookup.
 
-Nothing here depends on the integrators, forces or models: reading a file loads none of them.
+Nothing here imports the integrators, forces or models (a test holds the core's modules to
+the order of their dependencies): parsing depends on nothing above it.
 """
 
 import dataclasses
@@ -309,12 +310,9 @@ def parse_scene(data: dict, source: str, front_end: FrontEnd) -> Scene:
 
 
 def _check(r: Reader, scene: dict) -> None:
-    """What no single key can say: keys that must agree, and the size of the run."""
-    if any(scene["wind"]) and scene["absent"]:
-        r.fail("wind", "is not supported with absent points yet (the patches around a hole are not computed)")
-    if scene["wind_gust"] > 1:
-        r.fail("wind_gust", f"must be at most 1 (a relative amplitude; above 1 the wind reverses), "
-                            f"got {scene['wind_gust']:g}")
+    """What no single key can say: keys that must agree (and the front end's own checks), and
+    the size of the run."""
+    r.front_end.check(r, scene)
     if scene["dt"] > scene["duration"]:
         r.fail("dt", f"must not be longer than the duration, {scene['duration']:g} s, got {scene['dt']:g}")
     _check_size(r, scene)
