@@ -74,11 +74,14 @@ def test_pymunk_is_imported_only_where_2d_obstacles_are_adapted_and_matplotlib_o
             assert name in ("sim3d/core/render.py", "sim2d/render2d.py", "sim3d/render3d.py"), name
 
 
-def test_a_3d_run_loads_neither_pymunk_nor_matplotlib_nor_sim2d():
-    code = ("import sys, sim3d\n"
-            "sim3d.simulate(sim3d.load_scene('tablecloth').replace(duration=0.01))\n"
+@pytest.mark.parametrize("run", [
+    "sim3d.simulate(sim3d.load_scene('tablecloth').replace(duration=0.01))",
+    "sim3d.__main__.main(['run', 'tablecloth', '--duration', '0.01', '--quiet', '--save', 'run.npz'])",
+], ids=["api", "cli"])
+def test_a_3d_run_loads_neither_pymunk_nor_matplotlib_nor_sim2d(run, tmp_path):
+    code = (f"import sys, sim3d, sim3d.__main__\n{run}\n"
             "print(sorted(m for m in ('pymunk', 'matplotlib', 'imageio', 'sim2d') if m in sys.modules))")
-    result = subprocess.run([sys.executable, "-P", "-c", code], capture_output=True, text=True)
+    result = subprocess.run([sys.executable, "-P", "-c", code], capture_output=True, text=True, cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "[]"
 
