@@ -94,3 +94,12 @@ def test_obstacle_cost_script_prints_its_table():
                              "--steps", "3"], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert "| 16x16 |" in result.stdout
+
+
+def test_same_runs_script_records_and_finds_the_runs_unchanged(tmp_path):
+    script = str(ROOT / "figures" / "same_runs.py")
+    for action in ("record", "compare"):
+        result = subprocess.run([sys.executable, script, action, str(tmp_path), "--duration", "0.02"],
+                                capture_output=True, text=True)
+        assert result.returncode == 0, result.stderr
+    assert result.stdout.count("bitwise the same") == len(list(tmp_path.glob("*.npz"))) >= 15
