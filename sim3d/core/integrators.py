@@ -102,10 +102,12 @@ class VelocityVerlet(_Buffered):
         self._valid_for = None                                  # (state, t) of that, or None
 
     def _still_valid(self, state: State, dt: float) -> bool:
-        """Whether self._a is the acceleration of ``state`` as it is now."""
-        return (self._valid_for is not None and self._valid_for[0] is state
-                and abs(self._valid_for[1] - state.t) <= 1e-9 * dt
-                and np.array_equal(self._x_at, state.x) and np.array_equal(self._v_at, state.v))
+        """Whether self._a is the acceleration of ``state`` as it is now: the same state at the
+        same time, its positions (and velocities, if a force depends on them) bit for bit."""
+        if self._valid_for is None or self._valid_for[0] is not state or abs(self._valid_for[1] - state.t) > 1e-9 * dt:
+            return False
+        return _same_bits(self._x_at, state.x) and (not self.model.velocity_dependent
+                                                    or _same_bits(self._v_at, state.v))
 
     def step(self, state: State, dt: float) -> None:
         a, dynamics = self._a, self.dynamics
@@ -124,8 +126,14 @@ class VelocityVerlet(_Buffered):
         self.finish(state, dt)
         self._valid_for = None
         if self.model.contacts is None:
-            self._x_at[...], self._v_at[...] = state.x, state.v
+            np.copyto(self._x_at, state.x)
+            np.copyto(self._v_at, state.v)
             self._valid_for = (state, state.t)
+
+
+def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two vector fields hold the same bits (a quick test: no copy, no float compare)."""
+    return memoryview(a.transpose(2, 0, 1)).cast("B") == memoryview(b.transpose(2, 0, 1)).cast("B")
 
 
 class RK4(_Buffered):

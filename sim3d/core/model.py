@@ -174,6 +174,7 @@ class Dynamics:
         self.model, self.timers = model, timers
         self.springs = SpringGeometry(model.surface)
         self.work = [term.workspace() for term in model.terms]
+        self._terms = list(zip(model.terms, self.work))
         self._needs_springs = any(term.uses_springs for term in model.terms)
         s = model.surface
         present = [r[m] for r, m in zip(s.spring_rest_length, s.spring_present) if m.any()]
@@ -182,20 +183,24 @@ class Dynamics:
 
     def resultant(self, x: np.ndarray, v: np.ndarray, out: np.ndarray, t: float = 0.0) -> np.ndarray:
         """Sum of every force term at (x, v) and time t into ``out`` [N], shape (rows, cols, dim)."""
-        return self._sum(range(len(self.model.terms)), x, v, out, t, self.springs)
+        return self._sum(None, x, v, out, t, self.springs)
 
     def _sum(self, terms, x, v, out, t, geometry) -> np.ndarray:
-        """The sum of the forces of ``terms`` (indices) into ``out``, measuring the springs into
-        ``geometry`` first if a term needs them."""
+        """The sum of the forces of ``terms`` (indices; None: all) into ``out``, measuring the
+        springs into ``geometry`` first if a term needs them."""
         out.fill(0.0)
+        if self.timers is None:             # the time step's path: nothing but the physics
+            springs = geometry.measure(x) if self._needs_springs else None
+            for term, work in (self._terms if terms is None else (self._terms[n] for n in terms)):
+                term.add_force(out, x, v, t, springs, work)
+            return out
         springs = None
         if self._needs_springs:
-            with self._timer("spring geometry"):
+            with self.timers["spring geometry"]:
                 springs = geometry.measure(x)
-        for n in terms:
-            term = self.model.terms[n]
-            with self._timer(term.name):
-                term.add_force(out, x, v, t, springs, self.work[n])
+        for term, work in (self._terms if terms is None else (self._terms[n] for n in terms)):
+            with self.timers[term.name]:
+                term.add_force(out, x, v, t, springs, work)
         return out
 
     def _timer(self, name: str):
