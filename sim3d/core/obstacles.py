@@ -118,7 +118,7 @@ class RigidWorld(Protocol):
 
 
 def unit(vector) -> np.ndarray:
-    """``vector`` (d,) as a float array of length 1."""
+    """``vector`` (d,) scaled to unit length, as a float array."""
     vector = np.asarray(vector, dtype=float)
     return vector / np.linalg.norm(vector)
 
