@@ -30,6 +30,7 @@ FRONT_END = FrontEnd(
     obstacle_kinds=_KINDS,
     drawing=_drawing, home=__name__,
     other_shapes=tuple(shape for shape in FRONT_END_3D.obstacle_kinds if shape not in _KINDS),
+    other_scene_dir=FRONT_END_3D.scene_dir,
     value_types={"vertices": read_vertices},
     world=build_world,
 )

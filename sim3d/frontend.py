@@ -51,5 +51,6 @@ FRONT_END = FrontEnd(
     obstacle_kinds={kind.shape: kind for kind in (HALF_PLANE, *SOLIDS)},
     drawing=_drawing, home=__name__,
     other_shapes=("circle", "segment", "poly"),
+    other_scene_dir=Path(__file__).parents[1] / "sim2d" / "scenes",   # sim2d's, installed beside sim3d
     forces=_forces, describe_forces=_describe_forces, check=_check,
 )

@@ -1,5 +1,7 @@
 """Outputs are written atomically: a failure part-way leaves neither a file nor a temporary."""
 
+import imageio.v3 as iio
+import matplotlib
 import numpy as np
 import pytest
 
@@ -46,3 +48,16 @@ def test_a_written_file_has_normal_permissions(tmp_path):
     run.save(tmp_path / "run.npz")
     assert (tmp_path / "run.npz").stat().st_mode & 0o044 == 0o044   # readable by others
     assert np.load(tmp_path / "run.npz")["x"].shape == (11, 5, 5, 2)
+
+
+def test_pictures_leave_the_users_matplotlib_backend_as_it_was_and_default_to_start_middle_end(tmp_path):
+    before = matplotlib.get_backend()
+    matplotlib.use("svg")                  # a user's own choice, say a notebook's
+    try:
+        run = sim2d.simulate(sim2d.load_scene("paper-5x5").replace(duration=1.0))
+        sim2d.save_png(run, tmp_path / "run.png")
+        assert matplotlib.get_backend() == "svg"
+    finally:
+        matplotlib.use(before)
+    picture = iio.imread(tmp_path / "run.png")
+    assert picture.shape[1] > 2.5 * picture.shape[0], "three panels: start, middle and end"

@@ -9,6 +9,7 @@ import pytest
 
 import sim2d.__main__
 import sim3d.__main__
+from sim3d.core.cli import _energy
 
 
 def run2d(*argv):
@@ -26,7 +27,7 @@ def test_describe_shows_what_is_modelled_and_what_is_not_evaluated(capsys):
     assert run2d("describe", "paper-5x5") == 0
     out = capsys.readouterr().out
     assert "5 x 5 points in 2D" in out and "72 Hooke springs (40 along rows and columns, 32 diagonal)" in out
-    assert "48 curvature and torsion springs" in out
+    assert "angular:     none (kc = 0" in out and "48 curvature" not in out
     assert "curvature    off (coefficient 0: not evaluated)" in out
     assert "damping      off (coefficient 0: not evaluated)" in out
     assert "fixed points 1: [0, 0]" in out and "obstacles    none" in out
@@ -158,3 +159,15 @@ def test_python_dash_m_and_help_work_from_a_fresh_process():
     result = subprocess.run([sys.executable, "-P", "-m", "sim2d", "run", "paper-5x5", "--duration", "1"],
                             capture_output=True, text=True)
     assert result.returncode == 0 and "100 steps" in result.stdout
+
+
+def test_each_command_names_the_other_one_for_the_other_dimensions_shipped_scenes(capsys):
+    assert sim3d.__main__.main(["run", "drape-ball"]) == 2
+    assert "drape-ball: is a shipped 2D scene: run it with sim2d" in capsys.readouterr().err
+    assert run2d("describe", "towel-nail") == 2
+    assert "towel-nail: is a shipped 3D scene: run it with sim3d" in capsys.readouterr().err
+
+
+def test_printed_energies_show_round_off_as_zero():
+    model = sim2d.build_model(sim2d.load_scene("paper-5x5"))
+    assert _energy(3e-17, model) == "0" and _energy(-2.5, model) == "-2.5"

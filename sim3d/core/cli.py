@@ -196,11 +196,16 @@ def _run(args, scene: Scene, prog: str) -> None:
     say(f"{scene.name}: {steps} steps of {scene.integrator} (dt = {scene.dt:g} s, "
         f"{steps * scene.dt:g} s simulated) in {elapsed:.2f} s ({steps / elapsed:,.0f} steps/s)")
     total = trajectory.energy["total"]
-    say(f"total energy: {total[0]:.6g} J at start, {total[-1]:.6g} J at end "
-        f"(range {total.min():.6g} .. {total.max():.6g} J)")
+    shown = [_energy(e, model) for e in (total[0], total[-1], total.min(), total.max())]
+    say(f"total energy: {shown[0]} J at start, {shown[1]} J at end (range {shown[2]} .. {shown[3]} J)")
     if timers:
         say("time per term: " + ", ".join(f"{name} {share:.0%}" for name, share in shares(timers, elapsed).items()))
     _write(trajectory, outputs, times, say)
+
+
+def _energy(value: float, model) -> str:
+    """An energy [J] to 6 digits, and 0 where it is round-off against the system's energy scale."""
+    return f"{0.0 if abs(value) < 1e-12 * model.energy_scale() else value:.6g}"
 
 
 def _write(trajectory, outputs: dict, times, say, labels=None) -> None:

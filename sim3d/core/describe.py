@@ -60,7 +60,8 @@ def describe(scene: Scene) -> str:
         + f", spacing r = {scene.spacing:g} m, {mass} ({masses.sum():g} kg in all)",
         f"  springs:     {surface.spring_count} Hooke springs ({kinds['structural']} along rows and "
         f"columns, {kinds['shear']} diagonal), rest lengths from the initial grid",
-        f"  angular:     {surface.angle_count} curvature and torsion springs (rest angle 180 deg)",
+        f"  angular:     {surface.angle_count} curvature and torsion springs (rest angle 180 deg)"
+        if "curvature" in active else "  angular:     none (kc = 0: no curvature and torsion springs are built)",
         "  forces:",
         f"    gravity      {state('gravity', 'm g, ' + scene_value(scene, 'gravity', 'g'))}",
         f"    elasticity   {state('elasticity', scene_value(scene, 'km'))}",

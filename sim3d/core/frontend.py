@@ -64,7 +64,8 @@ class FrontEnd:
     """A front end: its name (the command), its dimension and shipped scenes, and what it adds.
 
     obstacle_kinds: its shapes of obstacle, by name;
-    other_shapes: the other front end's shapes, to tell a user who gave one;
+    other_shapes, other_scene_dir: the other front end's shapes and shipped scenes, to tell a
+        user who gave one of them which command to use;
     value_types: readers of key types of its own, ``{type: read(reader, key, value)}``;
     forces: the force terms it adds to a scene's model, ``forces(scene, surface) -> [terms]``,
         and ``describe_forces(scene) -> [(name, text)]`` what ``describe`` says of each (off
@@ -87,6 +88,7 @@ class FrontEnd:
     drawing: Callable
     home: str
     other_shapes: tuple[str, ...] = ()
+    other_scene_dir: Path | None = None
     value_types: dict[str, Callable] = field(default_factory=dict)
     forces: Callable = no_forces
     describe_forces: Callable = no_forces_described

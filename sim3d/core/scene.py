@@ -388,6 +388,9 @@ def load_scene(scene: str | Path, front_end: FrontEnd) -> Scene:
     if not path.is_file() and path.suffix != ".toml":
         shipped = Path(front_end.scene_dir) / f"{scene}.toml"
         if not shipped.is_file():
+            other = front_end.other_scene_dir
+            if other is not None and (Path(other) / f"{scene}.toml").is_file():
+                raise SceneError(f"{scene}: is a shipped {5 - front_end.dim}D scene: run it with {front_end.other()}")
             names = ", ".join(scene_names(front_end.scene_dir)) or "none"
             raise SceneError(f"{scene}: no such scene file or shipped scene (shipped: {names})")
         path = shipped
