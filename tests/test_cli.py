@@ -10,6 +10,7 @@ import pytest
 import sim2d.__main__
 import sim3d.__main__
 from sim3d.core.cli import _energy
+from sim3d.core.render import time_decimals
 
 
 def run2d(*argv):
@@ -171,3 +172,32 @@ def test_each_command_names_the_other_one_for_the_other_dimensions_shipped_scene
 def test_printed_energies_show_round_off_as_zero():
     model = sim2d.build_model(sim2d.load_scene("paper-5x5"))
     assert _energy(3e-17, model) == "0" and _energy(-2.5, model) == "-2.5"
+
+
+def test_gif_options_set_its_size_and_pace(tmp_path, capsys):
+    slow, fast = tmp_path / "slow.gif", tmp_path / "fast.gif"
+    assert run2d("run", "paper-5x5", "--duration", "10", "--gif", slow, "--quiet") == 0
+    assert run2d("run", "paper-5x5", "--duration", "10", "--gif", fast, "--speed", "4", "--fps", "10",
+                 "--size", "3", "--dpi", "50", "--quiet") == 0
+    default, small = iio.imread(slow, index=None), iio.imread(fast, index=None)
+    assert default.shape[2] == 480, "wide enough for a projector by default"
+    assert small.shape[2] == 150 and small.shape[0] < default.shape[0] / 3, "4 times faster, 10 frames a second"
+
+
+@pytest.mark.parametrize("options, message", [
+    (["--fps", "0"], "--fps 0: must be positive"),
+    (["--dpi", "-3"], "--dpi -3: must be positive"),
+    (["--speed", "2"], "--fps and --speed are the --gif's: add --gif OUT.gif"),
+])
+def test_bad_picture_options_are_one_line(options, message, tmp_path, capsys):
+    gif = ["--gif", str(tmp_path / "a.gif")] if "--speed" not in options else []
+    assert run2d("run", "paper-5x5", "--duration", "1", *gif, *options) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err and list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("interval", [0.1, 0.05, 1 / 30, 1.5, 2.0, 0.25, 0.02])
+def test_gif_titles_never_show_two_frames_at_the_same_time(interval):
+    decimals = time_decimals(interval)
+    shown = [f"{k * interval:.{decimals}f}" for k in range(200)]
+    assert len(set(shown)) == len(shown)

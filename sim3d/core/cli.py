@@ -27,6 +27,8 @@ from .static import solve_static
 __all__ = ["main"]
 
 OUTPUT_SUFFIXES = {"save": ".npz", "gif": ".gif", "png": ".png"}
+#: The GIF's defaults on the command line: large enough for a projector (480 pixels wide).
+GIF = {"fps": 20.0, "speed": 1.0, "size": 6.0, "dpi": 80}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -68,6 +70,14 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
     run.add_argument("--png", metavar="OUT.png", help="write moments of the run side by side (start, middle and "
                                                        "end, or the times of --at)")
     run.add_argument("--at", metavar="T1,T2,...", help="times [s] of the --png panels")
+    run.add_argument("--fps", type=float, metavar="F",
+                     help=f"most frames a second of the --gif (default {GIF['fps']:g})")
+    run.add_argument("--speed", type=float, metavar="S",
+                     help=f"simulated seconds a second of the --gif (default {GIF['speed']:g}: real time)")
+    run.add_argument("--size", type=float, metavar="INCHES",
+                     help=f"width of the --gif, and of each --png panel (default {GIF['size']:g} and 4)")
+    run.add_argument("--dpi", type=int, metavar="N",
+                     help=f"dots an inch of the --gif and --png (default {GIF['dpi']} and 100)")
     run.add_argument("--static", action="store_true",
                      help="find the resting shape directly (Newton's method) instead of simulating in time")
     run.add_argument("--profile", action="store_true",
@@ -110,6 +120,12 @@ def _outputs(args) -> dict[str, Path]:
             raise SimulationError(f"--{option} {value}: is a directory")
         _check_writable(option, path)
         outputs[option] = path
+    for option in ("fps", "speed", "size", "dpi"):
+        value = getattr(args, option)
+        if value is not None and not 0 < value < 1e4:
+            raise SimulationError(f"--{option} {value:g}: must be positive and below 10000")
+    if any(getattr(args, o) is not None for o in ("fps", "speed")) and "gif" not in outputs:
+        raise SimulationError("--fps and --speed are the --gif's: add --gif OUT.gif")
     if args.at is not None and "png" not in outputs:
         raise SimulationError("--at gives the times of the --png panels: add --png OUT.png")
     return outputs
@@ -200,7 +216,7 @@ def _run(args, scene: Scene, prog: str) -> None:
     say(f"total energy: {shown[0]} J at start, {shown[1]} J at end (range {shown[2]} .. {shown[3]} J)")
     if timers:
         say("time per term: " + ", ".join(f"{name} {share:.0%}" for name, share in shares(timers, elapsed).items()))
-    _write(trajectory, outputs, times, say)
+    _write(trajectory, outputs, times, say, pictures=_pictures(args))
 
 
 def _energy(value: float, model) -> str:
@@ -208,7 +224,14 @@ def _energy(value: float, model) -> str:
     return f"{0.0 if abs(value) < 1e-12 * model.energy_scale() else value:.6g}"
 
 
-def _write(trajectory, outputs: dict, times, say, labels=None) -> None:
+def _pictures(args) -> dict:
+    """The options of the pictures: the GIF's (its defaults those of :data:`GIF`) and the PNG's."""
+    gif = {key: getattr(args, key) if getattr(args, key) is not None else default for key, default in GIF.items()}
+    png = {key: getattr(args, key) for key in ("size", "dpi") if getattr(args, key) is not None}
+    return {"gif": gif, "png": png}
+
+
+def _write(trajectory, outputs: dict, times, say, labels=None, pictures=None) -> None:
     """Write the requested outputs, all or none."""
     samples = trajectory.t.size
     details = {"save": f"{samples} sample{'s' if samples > 1 else ''}",
@@ -218,9 +241,9 @@ def _write(trajectory, outputs: dict, times, say, labels=None) -> None:
             if "save" in staged:
                 trajectory.save(staged["save"])
             if "png" in staged:
-                _render().save_png(trajectory, staged["png"], times, labels=labels)
+                _render().save_png(trajectory, staged["png"], times, labels=labels, **pictures["png"])
             if "gif" in staged:
-                details["gif"] = f"{_render().save_gif(trajectory, staged['gif'])} frames"
+                details["gif"] = f"{_render().save_gif(trajectory, staged['gif'], **pictures['gif'])} frames"
     except OSError as error:
         raise SimulationError(f"cannot write {error.filename or 'an output'}: {error.strerror}") from None
     for option, path in outputs.items():
@@ -239,7 +262,8 @@ def _run_static(args, scene: Scene, model, outputs: dict, say) -> None:
     equilibrium = solve_static(scene, model)
     say(f"{scene.name}: static equilibrium in {equilibrium.iterations} Newton steps "
         f"({time.perf_counter() - start:.2f} s); largest net force on a free point {equilibrium.residual:.3g} N")
-    _write(equilibrium.trajectory, outputs, [0.0], say, labels=["at rest (static equilibrium)"])
+    _write(equilibrium.trajectory, outputs, [0.0], say, labels=["at rest (static equilibrium)"],
+           pictures=_pictures(args))
 
 
 def main(argv, front_end: FrontEnd) -> int:

@@ -19,7 +19,7 @@ from matplotlib.figure import Figure
 from .atomic import atomic_path
 from .trajectory import Trajectory
 
-__all__ = ["default_times", "padded", "save_gif", "save_png", "surface_points"]
+__all__ = ["default_times", "padded", "save_gif", "save_png", "surface_points", "time_decimals"]
 
 
 def surface_points(trajectory: Trajectory) -> np.ndarray:
@@ -45,6 +45,14 @@ def _figure(drawing, panels: int, size: float, dpi: int):
     FigureCanvasAgg(fig)
     axes = fig.subplots(1, panels, subplot_kw={"projection": drawing.PROJECTION}, squeeze=False)
     return fig, list(axes[0])
+
+
+def time_decimals(interval: float) -> int:
+    """Decimals that show times ``interval`` [s] apart without two alike: the fewest that resolve
+    the interval, and one more where it is not a whole number of them (1.5 s, 1/30 s)."""
+    fewest = max(0, int(np.ceil(-np.log10(interval) - 1e-9)))
+    exact = abs(interval * 10**fewest - round(interval * 10**fewest)) <= 1e-6
+    return fewest if exact else fewest + 1
 
 
 def default_times(trajectory: Trajectory) -> list[float]:
@@ -86,9 +94,10 @@ def save_gif(trajectory: Trajectory, path, *, fps=20.0, speed=1.0, max_frames=30
     frame = drawing.Frame(ax, trajectory, drawing.limits(trajectory))
     title = ax.set_title("")
     images = []
+    decimals = time_decimals(every * period)
     for k in range(0, trajectory.t.size, every):
         frame.show(k)
-        title.set_text(f"{trajectory.scene.name}   t = {trajectory.t[k]:.1f} s")
+        title.set_text(f"{trajectory.scene.name}   t = {trajectory.t[k]:.{decimals}f} s")
         fig.canvas.draw()
         images.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
     with atomic_path(path) as tmp:
