@@ -9,6 +9,7 @@ import pytest
 
 import sim2d.__main__
 import sim3d.__main__
+import sim3d.core.cli
 from sim3d.core.cli import _energy
 from sim3d.core.render import time_decimals
 
@@ -201,3 +202,31 @@ def test_gif_titles_never_show_two_frames_at_the_same_time(interval):
     decimals = time_decimals(interval)
     shown = [f"{k * interval:.{decimals}f}" for k in range(200)]
     assert len(set(shown)) == len(shown)
+
+
+def test_render_draws_a_saved_run_without_simulating_it_again(tmp_path, capsys, monkeypatch):
+    npz = tmp_path / "run.npz"
+    assert run2d("run", "net-catch", "--duration", "1", "--save", npz, "--quiet") == 0
+
+    def no_simulation(*args, **kwargs):
+        raise AssertionError("render simulated the scene again")
+
+    monkeypatch.setattr(sim3d.core.cli, "simulate", no_simulation)
+    png, gif, energy = tmp_path / "p.png", tmp_path / "g.gif", tmp_path / "e.png"
+    assert run2d("render", npz, "--png", png, "--at", "0,1", "--gif", gif, "--energy-png", energy, "--quiet") == 0
+    assert iio.imread(png).shape[1] > 1.8 * iio.imread(png).shape[0], "two panels"
+    assert iio.imread(gif, index=None).shape[0] > 10
+    plot = iio.imread(energy)
+    assert plot.std() > 10 and plot.shape[1] > plot.shape[0]
+
+
+@pytest.mark.parametrize("contents, message", [
+    (b"not a run", "not a saved run"), (None, "cannot read it: No such file"),
+])
+def test_render_of_something_that_is_not_a_saved_run_is_one_line(contents, message, tmp_path, capsys):
+    npz = tmp_path / "run.npz"
+    if contents is not None:
+        npz.write_bytes(contents)
+    assert run2d("render", npz, "--png", tmp_path / "p.png") == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err and not (tmp_path / "p.png").exists()

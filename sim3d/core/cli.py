@@ -23,10 +23,11 @@ from .scene import Scene, did_you_mean, load_scene, parse_value, scene_names
 from .simulate import build_model, simulate
 from .stability import stability
 from .static import solve_static
+from .trajectory import load_trajectory
 
 __all__ = ["main"]
 
-OUTPUT_SUFFIXES = {"save": ".npz", "gif": ".gif", "png": ".png"}
+OUTPUT_SUFFIXES = {"save": ".npz", "gif": ".gif", "png": ".png", "energy_png": ".png"}
 #: The GIF's defaults on the command line: large enough for a projector (480 pixels wide).
 GIF = {"fps": 20.0, "speed": 1.0, "size": 6.0, "dpi": 80}
 
@@ -51,6 +52,8 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
     describe_cmd = commands.add_parser("describe", help="what a scene models: points, springs, forces, constraints")
     run = commands.add_parser("run", help="simulate a scene; optionally save it, render a GIF or a PNG")
     bench = commands.add_parser("bench", help="speed against error: every integrator over a ladder of dt")
+    render = commands.add_parser("render", help="draw a saved run (run --save) without simulating it again")
+    render.add_argument("run_file", metavar="RUN.npz", help="a run saved by 'run --save'")
     for cmd in (describe_cmd, run, bench):
         cmd.add_argument("scene", metavar="SCENE", help=f"a shipped scene's name (see '{prog} list') or a .toml file")
         cmd.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
@@ -66,18 +69,21 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
     bench.add_argument("--repeat", type=int, default=3, metavar="N", help="runs timed per dt (median; default 3)")
     bench.add_argument("--integrators", metavar="A,B", help="which integrators (default: all)")
     run.add_argument("--save", metavar="OUT.npz", help="write times, positions, velocities, energies and the scene")
-    run.add_argument("--gif", metavar="OUT.gif", help="write an animated GIF of the run")
-    run.add_argument("--png", metavar="OUT.png", help="write moments of the run side by side (start, middle and "
-                                                       "end, or the times of --at)")
-    run.add_argument("--at", metavar="T1,T2,...", help="times [s] of the --png panels")
-    run.add_argument("--fps", type=float, metavar="F",
-                     help=f"most frames a second of the --gif (default {GIF['fps']:g})")
-    run.add_argument("--speed", type=float, metavar="S",
-                     help=f"simulated seconds a second of the --gif (default {GIF['speed']:g}: real time)")
-    run.add_argument("--size", type=float, metavar="INCHES",
-                     help=f"width of the --gif, and of each --png panel (default {GIF['size']:g} and 4)")
-    run.add_argument("--dpi", type=int, metavar="N",
-                     help=f"dots an inch of the --gif and --png (default {GIF['dpi']} and 100)")
+    for cmd in (run, render):
+        cmd.add_argument("--gif", metavar="OUT.gif", help="write an animated GIF of the run")
+        cmd.add_argument("--png", metavar="OUT.png", help="write moments of the run side by side (start, middle and "
+                                                           "end, or the times of --at)")
+        cmd.add_argument("--energy-png", metavar="OUT.png", help="write the run's energies over time")
+        cmd.add_argument("--at", metavar="T1,T2,...", help="times [s] of the --png panels")
+        cmd.add_argument("--fps", type=float, metavar="F",
+                         help=f"most frames a second of the --gif (default {GIF['fps']:g})")
+        cmd.add_argument("--speed", type=float, metavar="S",
+                         help=f"simulated seconds a second of the --gif (default {GIF['speed']:g}: real time)")
+        cmd.add_argument("--size", type=float, metavar="INCHES",
+                         help=f"width of the --gif, and of each --png panel (default {GIF['size']:g} and 4)")
+        cmd.add_argument("--dpi", type=int, metavar="N",
+                         help=f"dots an inch of the --gif and --png (default {GIF['dpi']} and 100)")
+    render.add_argument("--quiet", action="store_true", help="print nothing but errors")
     run.add_argument("--static", action="store_true",
                      help="find the resting shape directly (Newton's method) instead of simulating in time")
     run.add_argument("--profile", action="store_true",
@@ -108,9 +114,10 @@ def _outputs(args) -> dict[str, Path]:
     """The requested output files, checked before the run so that a bad path fails fast."""
     outputs = {}
     for option, suffix in OUTPUT_SUFFIXES.items():
-        value = getattr(args, option)
+        value = getattr(args, option, None)
         if value is None:
             continue
+        option = option.replace("_", "-")
         path = Path(value)
         if path.suffix.lower() != suffix:
             raise SimulationError(f"--{option} {value}: the file name must end in {suffix}")
@@ -119,7 +126,7 @@ def _outputs(args) -> dict[str, Path]:
         if path.is_dir():
             raise SimulationError(f"--{option} {value}: is a directory")
         _check_writable(option, path)
-        outputs[option] = path
+        outputs[option.replace("-", "_")] = path
     for option in ("fps", "speed", "size", "dpi"):
         value = getattr(args, option)
         if value is not None and not 0 < value < 1e4:
@@ -244,10 +251,24 @@ def _write(trajectory, outputs: dict, times, say, labels=None, pictures=None) ->
                 _render().save_png(trajectory, staged["png"], times, labels=labels, **pictures["png"])
             if "gif" in staged:
                 details["gif"] = f"{_render().save_gif(trajectory, staged['gif'], **pictures['gif'])} frames"
+            if "energy_png" in staged:
+                _render().save_energy_png(trajectory, staged["energy_png"], **pictures["png"])
+                details["energy_png"] = f"{', '.join(k for k in trajectory.energy if k != 'total')} and total"
     except OSError as error:
         raise SimulationError(f"cannot write {error.filename or 'an output'}: {error.strerror}") from None
     for option, path in outputs.items():
         say(f"wrote {path} ({details[option]})")
+
+
+def _render_saved(args, front_end: FrontEnd) -> int:
+    """Draw a saved run: its PNG, GIF and energy plot, without simulating it again."""
+    outputs = _outputs(args)
+    if not outputs:
+        raise SimulationError("render: ask for --png, --gif or --energy-png")
+    trajectory = load_trajectory(args.run_file, front_end)
+    times = _times(args.at, trajectory.scene) if "png" in outputs else None
+    _write(trajectory, outputs, times, (lambda *a: None) if args.quiet else print, pictures=_pictures(args))
+    return 0
 
 
 def _render():
@@ -279,6 +300,8 @@ def main(argv, front_end: FrontEnd) -> int:
         if args.command == "keys":
             print(markdown_table())
             return 0
+        if args.command == "render":
+            return _render_saved(args, front_end)
         scene = _scene(args, front_end)
         if args.command == "describe":
             print(describe(scene))

@@ -19,7 +19,12 @@ from matplotlib.figure import Figure
 from .atomic import atomic_path
 from .trajectory import Trajectory
 
-__all__ = ["default_times", "padded", "save_gif", "save_png", "surface_points", "time_decimals"]
+__all__ = ["default_times", "padded", "save_energy_png", "save_gif", "save_png", "surface_points", "time_decimals"]
+
+#: How each energy of a run is drawn over time: its label and colour.
+ENERGY_LINES = {"kinetic": ("kinetic", "#d62728"), "gravitational": ("gravitational", "#2ca02c"),
+                "elastic": ("elastic (springs)", "#1f77b4"), "curvature": ("curvature (angular springs)", "#9467bd"),
+                "bodies": ("rigid bodies", "#ff7f0e"), "total": ("total", "#000000")}
 
 
 def surface_points(trajectory: Trajectory) -> np.ndarray:
@@ -74,6 +79,24 @@ def save_png(trajectory: Trajectory, path, times=None, *, size=4.0, dpi=100, tit
         drawing.Frame(ax, trajectory, limits).show(k)
         ax.set_title(labels[n] if labels else f"t = {trajectory.t[k]:g} s")
     fig.suptitle(title or trajectory.scene.name)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png")
+
+
+def save_energy_png(trajectory: Trajectory, path, *, size=6.0, dpi=100) -> None:
+    """The run's energies over time [J], each kind the run has and their total, in one plot."""
+    fig = Figure(figsize=(1.4 * size, 0.6 * size), dpi=dpi, layout="constrained")
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
+    for kind, (label, colour) in ENERGY_LINES.items():
+        values = trajectory.energy.get(kind)
+        if values is not None and (kind == "total" or np.any(values)):
+            ax.plot(trajectory.t, values, color=colour, lw=2.0 if kind == "total" else 1.2, label=label)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("energy [J]")
+    ax.set_title(f"{trajectory.scene.name}: energy ({trajectory.scene.integrator})")
+    fig.legend(loc="outside right upper", fontsize="small")
+    ax.grid(alpha=0.3)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png")
 

@@ -8,11 +8,13 @@ what produced it.
 """
 
 import tomllib
+import zipfile
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .atomic import atomic_path
+from .errors import SimulationError
 from .frontend import FrontEnd
 from .scene import Scene, parse_scene
 
@@ -53,9 +55,20 @@ class Trajectory:
 
 
 def load_trajectory(path, front_end: FrontEnd) -> Trajectory:
-    """Read a run of ``front_end``'s written by :meth:`Trajectory.save`."""
-    with np.load(path) as data:
-        scene = parse_scene(tomllib.loads(str(data["scene"])), str(path), front_end)
-        energy = {k.removeprefix("energy_"): data[k] for k in data.files if k.startswith("energy_")}
-        poses = data["poses"] if "poses" in data.files else None
-        return Trajectory(scene, data["t"], data["x"], data["v"], energy, poses)
+    """Read a run of ``front_end``'s written by :meth:`Trajectory.save`; a file that is not one
+    is a :class:`~sim3d.core.errors.SimulationError` naming it."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            missing = {"t", "x", "v", "scene"} - set(data.files)
+            if missing:
+                raise SimulationError(f"{path}: not a saved run (it has no {', '.join(sorted(missing))})")
+            scene = parse_scene(tomllib.loads(str(data["scene"])), str(path), front_end)
+            energy = {k.removeprefix("energy_"): data[k] for k in data.files if k.startswith("energy_")}
+            poses = data["poses"] if "poses" in data.files else None
+            return Trajectory(scene, data["t"], data["x"], data["v"], energy, poses)
+    except OSError as error:
+        raise SimulationError(f"{path}: cannot read it: {error.strerror or error}") from None
+    except (ValueError, EOFError, zipfile.BadZipFile, tomllib.TOMLDecodeError) as error:
+        if isinstance(error, SimulationError):
+            raise
+        raise SimulationError(f"{path}: not a saved run (an .npz written by 'run --save')") from None
