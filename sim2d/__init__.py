@@ -61,10 +61,10 @@ def build_model(scene: Scene, space=None):
     return _simulate.build_model(scene, build_world(scene, space) if space is not None else None)
 
 
-def simulate(scene: Scene, model=None, space=None, timers=None) -> Trajectory:
+def simulate(scene: Scene, model=None, space=None, timers=None, progress=None) -> Trajectory:
     """Run a 2D scene (see :func:`sim3d.core.simulate.simulate`), with the shapes of ``space``
     as obstacles (or give ``build_model(scene, space)`` as ``model``: not both)."""
     if model is not None and space is not None:
         raise ValueError("give simulate a space or a model built with it (build_model(scene, space)), not both")
-    return _simulate.simulate(scene, model or build_model(scene, space), timers)
+    return _simulate.simulate(scene, model or build_model(scene, space), timers, progress)
 

@@ -1,5 +1,6 @@
 """The command line, end to end: list, describe, run with every output; errors are one line."""
 
+import shutil
 import subprocess
 import sys
 
@@ -230,3 +231,24 @@ def test_render_of_something_that_is_not_a_saved_run_is_one_line(contents, messa
     assert run2d("render", npz, "--png", tmp_path / "p.png") == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and message in err and not (tmp_path / "p.png").exists()
+
+
+def test_a_run_reports_its_progress_step_by_step_to_the_last():
+    scene = sim2d.load_scene("paper-5x5").replace(duration=1.07)
+    done = []
+    sim2d.simulate(scene, progress=done.append)
+    assert sum(done) == scene.step_count and len(done) > 1
+
+
+def test_a_progress_bar_is_only_drawn_in_a_terminal(tmp_path):
+    """Under a pseudo-terminal a run of a few seconds draws its bar on stderr; piped, none."""
+    program = tmp_path / "long_run.py"
+    program.write_text("import sim2d.__main__\nsim2d.__main__.main(['run', 'paper-5x5', '--duration', '500'])\n")
+    piped = subprocess.run([sys.executable, "-P", str(program)], capture_output=True, text=True, cwd=tmp_path)
+    assert piped.returncode == 0 and "simulating" not in piped.stderr
+    script = shutil.which("script")
+    if script is None:
+        pytest.skip("no 'script' command to run it in a pseudo-terminal")
+    shown = subprocess.run([script, "-qec", f"stty cols 100 rows 24; {sys.executable} -P {program}", "/dev/null"],
+                           capture_output=True, text=True, cwd=tmp_path)
+    assert shown.returncode == 0 and "paper-5x5: simulating" in shown.stdout

@@ -12,6 +12,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from tqdm import tqdm
+
 from .atomic import atomic_paths
 from .bench import format_table, ladder, work_precision
 from .describe import describe
@@ -213,7 +215,8 @@ def _run(args, scene: Scene, prog: str) -> None:
             print(f"{prog}: warning: {warning}", file=sys.stderr)
     timers = Timers() if args.profile else None
     start = time.perf_counter()
-    trajectory = simulate(scene, model, timers)
+    with _progress_bar(args.quiet, scene.step_count, f"{scene.name}: simulating", "step") as bar:
+        trajectory = simulate(scene, model, timers, progress=bar.update)
     elapsed = time.perf_counter() - start
     steps = scene.step_count
     say(f"{scene.name}: {steps} steps of {scene.integrator} (dt = {scene.dt:g} s, "
@@ -223,12 +226,19 @@ def _run(args, scene: Scene, prog: str) -> None:
     say(f"total energy: {shown[0]} J at start, {shown[1]} J at end (range {shown[2]} .. {shown[3]} J)")
     if timers:
         say("time per term: " + ", ".join(f"{name} {share:.0%}" for name, share in shares(timers, elapsed).items()))
-    _write(trajectory, outputs, times, say, pictures=_pictures(args))
+    _write(trajectory, outputs, times, say, pictures=_pictures(args), quiet=args.quiet)
 
 
 def _energy(value: float, model) -> str:
     """An energy [J] to 6 digits, and 0 where it is round-off against the system's energy scale."""
     return f"{0.0 if abs(value) < 1e-12 * model.energy_scale() else value:.6g}"
+
+
+def _progress_bar(quiet: bool, total: int | None, what: str, unit: str) -> tqdm:
+    """A progress bar on stderr that shows itself only after a couple of seconds, and never
+    with --quiet or when stdout is not a terminal (a script, a pipe, a test)."""
+    return tqdm(total=total, desc=what, unit=unit, delay=2.0, leave=False,
+                disable=quiet or not sys.stdout.isatty())
 
 
 def _pictures(args) -> dict:
@@ -238,7 +248,7 @@ def _pictures(args) -> dict:
     return {"gif": gif, "png": png}
 
 
-def _write(trajectory, outputs: dict, times, say, labels=None, pictures=None) -> None:
+def _write(trajectory, outputs: dict, times, say, labels=None, pictures=None, quiet=False) -> None:
     """Write the requested outputs, all or none."""
     samples = trajectory.t.size
     details = {"save": f"{samples} sample{'s' if samples > 1 else ''}",
@@ -250,7 +260,9 @@ def _write(trajectory, outputs: dict, times, say, labels=None, pictures=None) ->
             if "png" in staged:
                 _render().save_png(trajectory, staged["png"], times, labels=labels, **pictures["png"])
             if "gif" in staged:
-                details["gif"] = f"{_render().save_gif(trajectory, staged['gif'], **pictures['gif'])} frames"
+                with _progress_bar(quiet, None, f"{trajectory.scene.name}: drawing the GIF", "frame") as bar:
+                    frames = _render().save_gif(trajectory, staged["gif"], progress=bar.update, **pictures["gif"])
+                details["gif"] = f"{frames} frames"
             if "energy_png" in staged:
                 _render().save_energy_png(trajectory, staged["energy_png"], **pictures["png"])
                 details["energy_png"] = f"{', '.join(k for k in trajectory.energy if k != 'total')} and total"
@@ -267,7 +279,8 @@ def _render_saved(args, front_end: FrontEnd) -> int:
         raise SimulationError("render: ask for --png, --gif or --energy-png")
     trajectory = load_trajectory(args.run_file, front_end)
     times = _times(args.at, trajectory.scene) if "png" in outputs else None
-    _write(trajectory, outputs, times, (lambda *a: None) if args.quiet else print, pictures=_pictures(args))
+    _write(trajectory, outputs, times, (lambda *a: None) if args.quiet else print, pictures=_pictures(args),
+           quiet=args.quiet)
     return 0
 
 
@@ -284,7 +297,7 @@ def _run_static(args, scene: Scene, model, outputs: dict, say) -> None:
     say(f"{scene.name}: static equilibrium in {equilibrium.iterations} Newton steps "
         f"({time.perf_counter() - start:.2f} s); largest net force on a free point {equilibrium.residual:.3g} N")
     _write(equilibrium.trajectory, outputs, [0.0], say, labels=["at rest (static equilibrium)"],
-           pictures=_pictures(args))
+           pictures=_pictures(args), quiet=args.quiet)
 
 
 def main(argv, front_end: FrontEnd) -> int:

@@ -102,13 +102,14 @@ def save_energy_png(trajectory: Trajectory, path, *, size=6.0, dpi=100) -> None:
 
 
 def save_gif(trajectory: Trajectory, path, *, fps=20.0, speed=1.0, max_frames=300, size=4.0, dpi=80,
-             colors=256) -> int:
+             colors=256, progress=None) -> int:
     """An animated GIF of the run, played ``speed`` times faster than real time; returns how
     many frames it has.
 
     Frames are samples of the run, at most ``fps`` per second of playback (fewer when the run
     is sampled more coarsely) and at most ``max_frames`` in all; ``colors`` (a power of 2,
-    at most 256) makes the file smaller.
+    at most 256) makes the file smaller; ``progress`` is told of each frame drawn (a progress
+    bar's ``update``).
     """
     period = trajectory.t[1] - trajectory.t[0] if trajectory.t.size > 1 else 1.0
     every = max(1, round(speed / (fps * period)), int(np.ceil(trajectory.t.size / max_frames)))
@@ -123,6 +124,8 @@ def save_gif(trajectory: Trajectory, path, *, fps=20.0, speed=1.0, max_frames=30
         title.set_text(f"{trajectory.scene.name}   t = {trajectory.t[k]:.{decimals}f} s")
         fig.canvas.draw()
         images.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
+        if progress is not None:
+            progress(1)
     with atomic_path(path) as tmp:
         iio.imwrite(tmp, np.stack(images), extension=".gif", duration=1000 * every * period / speed, loop=0,
                     bits=int(np.log2(colors)))

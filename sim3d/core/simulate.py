@@ -7,6 +7,8 @@ divergence, since an explicit method can run away for many steps before anything
 non-finite.
 """
 
+from collections.abc import Callable
+
 import numpy as np
 
 from .errors import BlowUpError
@@ -44,11 +46,13 @@ def build_model(scene: Scene, world=None) -> Model:
                  world=world if world is not None else front_end.world(scene))
 
 
-def simulate(scene: Scene, model: Model | None = None, timers: Timers | None = None) -> Trajectory:
+def simulate(scene: Scene, model: Model | None = None, timers: Timers | None = None,
+             progress: Callable[[int], object] | None = None) -> Trajectory:
     """Run ``scene`` from rest for its duration; returns the sampled :class:`Trajectory`.
 
     model: the scene's model, if already built (see :func:`build_model`); timers: filled with
-    the time each part of the step takes (see :mod:`sim3d.core.profile`).
+    the time each part of the step takes (see :mod:`sim3d.core.profile`); progress: told how
+    many more steps are done, every few steps (a progress bar's ``update``).
     Raises :class:`BlowUpError` (naming the step, the time and a smaller dt) if it diverges.
     """
     model = model or build_model(scene)
@@ -64,8 +68,12 @@ def simulate(scene: Scene, model: Model | None = None, timers: Timers | None = N
                 guard.check(state, step, samples[-1][3])
             elif step % CHECK_EVERY == 0:
                 guard.check(state, step)
+            if progress is not None and step and step % CHECK_EVERY == 0:
+                progress(CHECK_EVERY)
             if step < steps:
                 integrator.step(state, dt)
+    if progress is not None:
+        progress(steps - steps // CHECK_EVERY * CHECK_EVERY)
     t = np.array([s[0] for s in samples])
     x = np.stack([s[1] for s in samples])
     v = np.stack([s[2] for s in samples])
