@@ -22,7 +22,19 @@ a copy of them: your space is left as it was).
     -1.2
 """
 
-from sim3d import BlowUpError, Scene, SceneError, SimulationError, Trajectory, save_gif, save_png, solve_static
+from sim3d import (
+    BlowUpError,
+    Scene,
+    SceneError,
+    SimulationError,
+    Trajectory,
+    compare,
+    plot_energy,
+    save_gif,
+    save_png,
+    show,
+    solve_static,
+)
 from sim3d.core import scene as _scene
 from sim3d.core import simulate as _simulate
 from sim3d.core import trajectory as _trajectory
@@ -32,8 +44,8 @@ from .rigid_scene import build_world
 
 __all__ = [
     "FRONT_END", "SCENE_DIR", "BlowUpError", "Scene", "SceneError", "SimulationError", "Trajectory",
-    "build_model", "build_world", "load_scene", "load_trajectory", "parse_scene", "save_gif", "save_png",
-    "simulate", "solve_static",
+    "build_model", "build_world", "compare", "load_scene", "load_trajectory", "parse_scene", "plot_energy",
+    "save_gif", "save_png", "show", "simulate", "solve_static",
 ]
 
 #: The scenes that ship with sim2d.

@@ -25,8 +25,8 @@ from .frontend import FRONT_END
 
 __all__ = [
     "FRONT_END", "SCENE_DIR", "BlowUpError", "Scene", "SceneError", "SimulationError", "Trajectory",
-    "build_model", "load_scene", "load_trajectory", "parse_scene", "save_gif", "save_png", "simulate",
-    "solve_static",
+    "build_model", "compare", "load_scene", "load_trajectory", "parse_scene", "plot_energy", "save_gif", "save_png",
+    "show", "simulate", "solve_static",
 ]
 
 #: The scenes that ship with sim3d.
@@ -58,3 +58,21 @@ def save_gif(trajectory, path, **options):
     """An animated GIF of the run (see :func:`sim3d.core.render.save_gif`)."""
     from .core import render  # matplotlib loads only when a picture is drawn
     return render.save_gif(trajectory, path, **options)
+
+
+def show(trajectory, **options):
+    """The run as an inline animation in a notebook (see :func:`sim3d.core.render.show`)."""
+    from .core import render  # matplotlib loads only when a picture is drawn
+    return render.show(trajectory, **options)
+
+
+def compare(trajectories, **options):
+    """Several runs side by side in one animation (see :func:`sim3d.core.render.compare`)."""
+    from .core import render  # matplotlib loads only when a picture is drawn
+    return render.compare(trajectories, **options)
+
+
+def plot_energy(trajectory, **options):
+    """A figure of the run's energies over time (see :func:`sim3d.core.render.energy_figure`)."""
+    from .core import render  # matplotlib loads only when a picture is drawn
+    return render.energy_figure(trajectory, **options)

@@ -19,7 +19,8 @@ from matplotlib.figure import Figure
 from .atomic import atomic_path
 from .trajectory import Trajectory
 
-__all__ = ["default_times", "padded", "save_energy_png", "save_gif", "save_png", "surface_points", "time_decimals"]
+__all__ = ["Animation", "compare", "default_times", "energy_figure", "padded", "save_energy_png", "save_gif",
+           "save_png", "show", "surface_points", "time_decimals"]
 
 #: How each energy of a run is drawn over time: its label and colour.
 ENERGY_LINES = {"kinetic": ("kinetic", "#d62728"), "gravitational": ("gravitational", "#2ca02c"),
@@ -85,6 +86,13 @@ def save_png(trajectory: Trajectory, path, times=None, *, size=4.0, dpi=100, tit
 
 def save_energy_png(trajectory: Trajectory, path, *, size=6.0, dpi=100) -> None:
     """The run's energies over time [J], each kind the run has and their total, in one plot."""
+    fig = energy_figure(trajectory, size=size, dpi=dpi)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png")
+
+
+def energy_figure(trajectory: Trajectory, *, size=6.0, dpi=100) -> Figure:
+    """A figure of the run's energies over time [J] (a notebook shows it inline)."""
     fig = Figure(figsize=(1.4 * size, 0.6 * size), dpi=dpi, layout="constrained")
     FigureCanvasAgg(fig)
     ax = fig.subplots()
@@ -97,8 +105,7 @@ def save_energy_png(trajectory: Trajectory, path, *, size=6.0, dpi=100) -> None:
     ax.set_title(f"{trajectory.scene.name}: energy ({trajectory.scene.integrator})")
     fig.legend(loc="outside right upper", fontsize="small")
     ax.grid(alpha=0.3)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png")
+    return fig
 
 
 def save_gif(trajectory: Trajectory, path, *, fps=20.0, speed=1.0, max_frames=300, size=4.0, dpi=80,
@@ -130,3 +137,45 @@ def save_gif(trajectory: Trajectory, path, *, fps=20.0, speed=1.0, max_frames=30
         iio.imwrite(tmp, np.stack(images), extension=".gif", duration=1000 * every * period / speed, loop=0,
                     bits=int(np.log2(colors)))
     return len(images)
+
+
+class Animation:
+    """An animation for a notebook: Jupyter shows it inline (HTML and JavaScript, from
+    matplotlib's ``to_jshtml``); ``html`` is the page itself."""
+
+    def __init__(self, html: str, frames: int):
+        self.html, self.frames = html, frames
+
+    def _repr_html_(self) -> str:
+        return self.html
+
+
+def show(trajectory: Trajectory, *, fps=15.0, speed=1.0, max_frames=80, size=4.0, dpi=72) -> Animation:
+    """The run as an inline animation for a notebook, played ``speed`` times real time."""
+    return compare([trajectory], fps=fps, speed=speed, max_frames=max_frames, size=size, dpi=dpi)
+
+
+def compare(trajectories, *, labels=None, fps=15.0, speed=1.0, max_frames=80, size=4.0, dpi=72) -> Animation:
+    """Several runs side by side in one animation, frame by frame at the same times (say, one
+    scene with two integrators); ``labels`` titles each (default: its integrator)."""
+    from matplotlib.animation import FuncAnimation  # only for notebooks
+    trajectories = list(trajectories)
+    if not trajectories:
+        raise ValueError("compare needs at least one run")
+    first = trajectories[0]
+    period = first.t[1] - first.t[0] if first.t.size > 1 else 1.0
+    every = max(1, round(speed / (fps * period)), int(np.ceil(first.t.size / max_frames)))
+    times = first.t[::every]
+    drawing = _drawing(first)
+    fig, axes = _figure(drawing, len(trajectories), size, dpi)
+    frames = [_drawing(run).Frame(ax, run, _drawing(run).limits(run)) for ax, run in zip(axes, trajectories)]
+    names = labels or [run.scene.integrator for run in trajectories]
+    decimals = time_decimals(every * period)
+
+    def draw(n):
+        for ax, frame, run, name in zip(axes, frames, trajectories, names):
+            frame.show(run.sample_at(times[n]))
+            ax.set_title(f"{name}   t = {times[n]:.{decimals}f} s")
+
+    animation = FuncAnimation(fig, draw, frames=len(times), interval=1000 * every * period / speed)
+    return Animation(animation.to_jshtml(default_mode="loop"), len(times))

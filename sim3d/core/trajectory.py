@@ -39,6 +39,11 @@ class Trajectory:
     energy: dict[str, np.ndarray] = field(default_factory=dict)
     poses: np.ndarray | None = None
 
+    def _repr_html_(self) -> str:
+        """In a notebook, a run shows itself as an animation (see :func:`sim3d.core.render.show`)."""
+        from . import render  # matplotlib loads only when a picture is drawn
+        return render.show(self)._repr_html_()
+
     def sample_at(self, time: float) -> int:
         """Index of the saved sample nearest to ``time`` [s]."""
         return int(np.argmin(np.abs(self.t - time)))
