@@ -10,6 +10,7 @@ axis reversed so that the picture is not mirrored. The camera is the scene's
 import functools
 
 import numpy as np
+from matplotlib.ticker import MaxNLocator
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
 from .core.obstacles import HalfPlane
@@ -23,6 +24,10 @@ PROJECTION = "3d"
 CLOTH = np.array([0.25, 0.45, 0.80])
 SOLID, SOLID_EDGE = (0.55, 0.55, 0.55, 0.35), (0.3, 0.3, 0.3, 0.25)
 CLOTH_EDGE = (0.1, 0.15, 0.3, 0.5)
+#: The cloth's opacity: a solid under it still shows through.
+CLOTH_ALPHA = 0.85
+WIND = "#2a7f62"
+MAST = "#6b5a45"
 LIGHT = np.array([0.4, 0.8, 0.45]) / np.linalg.norm([0.4, 0.8, 0.45])   # from above, in world axes
 FIXED = "#d62728"
 
@@ -70,10 +75,16 @@ class Frame:
         ax.set_ylim(high[2], low[2])          # reversed: (x, z, y) would otherwise be a mirror image
         ax.set_zlim(low[1], high[1])
         ax.set_box_aspect((high[0] - low[0], high[2] - low[2], high[1] - low[1]))
-        ax.set_xlabel("x")
-        ax.set_ylabel("z")
-        ax.set_zlabel("y")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("z [m]")
+        ax.set_zlabel("y [m]")
+        for axis in (ax.xaxis, ax.yaxis, ax.zaxis):    # few ticks, so that panels side by side stay legible
+            axis.set_major_locator(MaxNLocator(4))
+        ax.tick_params(labelsize="small")
         ax.view_init(elev=scene.view[0], azim=scene.view[1])
+        if any(scene.wind):
+            _wind_arrow(ax, scene, limits)
+        _mast(ax, trajectory.x[0][self.fixed], limits)
 
     def show(self, k: int) -> None:
         x = self.trajectory.x[k]
@@ -83,13 +94,46 @@ class Frame:
         shade = 0.35 + 0.65 * np.abs(normal @ LIGHT)
         solids, cloth = len(self.solid_faces), len(corners)
         self.faces.set_verts(self.solid_faces + list(_plot(corners)))
-        colours = np.ones((cloth, 4))
+        colours = np.full((cloth, 4), CLOTH_ALPHA)
         colours[:, :3] = np.clip(shade[:, None] * CLOTH, 0, 1)
         self.faces.set_facecolor([SOLID] * solids + list(colours))
         self.faces.set_edgecolor([SOLID_EDGE] * solids + [CLOTH_EDGE] * cloth)
         pins = _plot(x[self.fixed])
         self.pins.set_data(pins[:, 0], pins[:, 1])
         self.pins.set_3d_properties(pins[:, 2])
+
+
+def _wind_arrow(ax, scene, limits) -> None:
+    """An arrow along the mean wind, in a top corner of the picture, labelled with its speed."""
+    low, high = limits
+    wind = np.asarray(scene.wind, float)
+    speed = float(np.linalg.norm(wind))
+    length = 0.25 * float(np.max(high - low))
+    start = np.array([(low[0] + high[0]) / 2, high[1], (low[2] + high[2]) / 2]) - 0.5 * length * wind / speed
+    start[1] -= 0.05 * (high[1] - low[1])
+    tip = _plot(start + length * wind / speed)
+    base = _plot(start)
+    ax.quiver(*base, *(tip - base), color=WIND, linewidth=2, arrow_length_ratio=0.3)
+    ax.text(*base, f"wind {speed:.3g} m/s", color=WIND, fontsize="small")
+
+
+def _mast(ax, fixed: np.ndarray, limits) -> None:
+    """A pole through the fixed points where they stand on a line (a flag's mast, a curtain's
+    rail), down to the bottom of the picture where it stands upright."""
+    if len(fixed) < 3:
+        return
+    centre = fixed.mean(axis=0)
+    _, values, axes = np.linalg.svd(fixed - centre)
+    if values[1] > 1e-6 * values[0]:
+        return                                           # not on one line
+    along = (fixed - centre) @ axes[0]
+    ends = [centre + along.min() * axes[0], centre + along.max() * axes[0]]
+    if abs(axes[0][1]) > 0.99:                           # upright: down to the ground of the picture
+        low = min(ends, key=lambda p: p[1]).copy()
+        low[1] = limits[0][1]
+        ends = [low, max(ends, key=lambda p: p[1])]
+    line = _plot(np.array(ends))
+    ax.plot(line[:, 0], line[:, 1], line[:, 2], color=MAST, linewidth=3, zorder=4)
 
 
 def _inset(obstacle, meshes, limits) -> list[np.ndarray]:

@@ -97,3 +97,19 @@ def test_describe_shows_wind_and_obstacles(capsys):
     assert sim3d.__main__.main(["describe", "tablecloth"]) == 0
     out = capsys.readouterr().out
     assert "cylinder (friction 0.6), half-plane (friction 0.5)" in out and "wind         off" in out
+
+
+def test_3d_pictures_have_axes_in_metres_a_mast_and_a_wind_arrow():
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from sim3d import render3d
+    run = sim3d.simulate(sim3d.load_scene("flag").replace(duration=0.05))
+    figure = Figure()
+    FigureCanvasAgg(figure)
+    ax = figure.add_subplot(projection="3d")
+    render3d.Frame(ax, run, render3d.limits(run)).show(0)
+    assert ax.get_xlabel() == "x [m]" and ax.get_zlabel() == "y [m]"
+    assert any(line.get_color() == render3d.MAST for line in ax.get_lines()), "the mast"
+    assert any("wind" in text.get_text() for text in ax.texts), "the wind arrow's label"
+    assert len(ax.get_xticks()) <= 6, "few ticks, so that panels side by side stay legible"
