@@ -74,7 +74,8 @@ class Frame:
         ax.set_xlim(low[0], high[0])
         ax.set_ylim(high[2], low[2])          # reversed: (x, z, y) would otherwise be a mirror image
         ax.set_zlim(low[1], high[1])
-        ax.set_box_aspect((high[0] - low[0], high[2] - low[2], high[1] - low[1]))
+        # a little smaller than its box, so that its axes' labels fit in the picture
+        ax.set_box_aspect((high[0] - low[0], high[2] - low[2], high[1] - low[1]), zoom=0.85)
         ax.set_xlabel("x [m]")
         ax.set_ylabel("z [m]")
         ax.set_zlabel("y [m]")
