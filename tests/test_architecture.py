@@ -24,6 +24,11 @@ CORE_ORDER = ["errors", "keys", "atomic", "profile", "frontend", "scene", "grid"
               "static", "bench", "describe", "render", "cli"]
 
 
+#: The one import against that order, inside a function: a run's rich display in a notebook
+#: (Jupyter asks the object itself for it), which draws the run only when asked.
+UPWARD = {("trajectory", "render")}
+
+
 def _imports(path: Path) -> set[str]:
     """The modules a file imports, absolute, top-level imports and those inside functions alike."""
     package = ".".join(path.relative_to(CORE.parents[1]).with_suffix("").parts[:-1])
@@ -60,7 +65,8 @@ def test_core_modules_import_only_the_core_modules_below_them_and_no_front_end(p
     for module in imports:
         if module.startswith("sim3d.core."):
             used = module.split(".")[2]
-            assert used == CORE_ORDER[me] or CORE_ORDER.index(used) < me, f"{path.name} imports {used}"
+            allowed = used == CORE_ORDER[me] or CORE_ORDER.index(used) < me or (CORE_ORDER[me], used) in UPWARD
+            assert allowed, f"{path.name} imports {used}"
 
 
 def test_pymunk_is_imported_only_where_2d_obstacles_are_adapted_and_matplotlib_only_where_pictures_are_drawn():
