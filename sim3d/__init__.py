@@ -73,6 +73,7 @@ def compare(trajectories, **options):
 
 
 def plot_energy(trajectory, **options):
-    """A figure of the run's energies over time (see :func:`sim3d.core.render.energy_figure`)."""
+    """A picture of the run's energies over time, which a notebook shows inline; its
+    ``figure`` is the matplotlib figure (see :func:`sim3d.core.render.energy_figure`)."""
     from .core import render  # matplotlib loads only when a picture is drawn
-    return render.energy_figure(trajectory, **options)
+    return render.Picture(render.energy_figure(trajectory, **options))

@@ -35,7 +35,9 @@ def test_a_3d_run_shows_itself_too():
 
 
 def test_the_energy_plot_has_each_kind_the_run_has_and_the_total(runs):
-    figure = sim2d.plot_energy(runs[1])
+    picture = sim2d.plot_energy(runs[1])
+    assert picture._repr_png_().startswith(b"\x89PNG"), "a notebook shows it inline"
+    figure = picture.figure
     lines = {line.get_label(): line for line in figure.axes[0].get_lines()}
     assert set(lines) == {"kinetic", "gravitational", "elastic (springs)", "total"}
     np.testing.assert_array_equal(lines["total"].get_ydata(), runs[1].energy["total"])

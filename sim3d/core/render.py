@@ -11,6 +11,8 @@ A drawing module has ``PROJECTION`` (None or "3d"), ``limits(trajectory) -> (low
 ``Frame(ax, trajectory, limits)`` whose ``show(k)`` draws sample ``k``.
 """
 
+import io
+
 import imageio.v3 as iio
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -19,7 +21,7 @@ from matplotlib.figure import Figure
 from .atomic import atomic_path
 from .trajectory import Trajectory
 
-__all__ = ["Animation", "compare", "default_times", "energy_figure", "padded", "save_energy_png", "save_gif",
+__all__ = ["Animation", "Picture", "compare", "default_times", "energy_figure", "padded", "save_energy_png", "save_gif",
            "save_png", "show", "surface_points", "time_decimals"]
 
 #: How each energy of a run is drawn over time: its label and colour.
@@ -137,6 +139,18 @@ def save_gif(trajectory: Trajectory, path, *, fps=20.0, speed=1.0, max_frames=30
         iio.imwrite(tmp, np.stack(images), extension=".gif", duration=1000 * every * period / speed, loop=0,
                     bits=int(np.log2(colors)))
     return len(images)
+
+
+class Picture:
+    """A figure for a notebook: Jupyter shows it inline (a PNG), whatever matplotlib's backend."""
+
+    def __init__(self, figure: Figure):
+        self.figure = figure
+
+    def _repr_png_(self) -> bytes:
+        buffer = io.BytesIO()
+        self.figure.savefig(buffer, format="png")
+        return buffer.getvalue()
 
 
 class Animation:
