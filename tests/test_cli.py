@@ -172,8 +172,8 @@ def test_each_command_names_the_other_one_for_the_other_dimensions_shipped_scene
 
 
 def test_printed_energies_show_round_off_as_zero():
-    model = sim2d.build_model(sim2d.load_scene("paper-5x5"))
-    assert _energy(3e-17, model) == "0" and _energy(-2.5, model) == "-2.5"
+    scale = sim2d.build_model(sim2d.load_scene("paper-5x5")).energy_scale()
+    assert _energy(3e-17, scale) == "0" and _energy(-2.5, scale) == "-2.5"
 
 
 def test_gif_options_set_its_size_and_pace(tmp_path, capsys):

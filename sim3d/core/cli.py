@@ -12,6 +12,7 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
 from tqdm import tqdm
 
 from .atomic import atomic_paths
@@ -222,16 +223,17 @@ def _run(args, scene: Scene, prog: str) -> None:
     say(f"{scene.name}: {steps} steps of {scene.integrator} (dt = {scene.dt:g} s, "
         f"{steps * scene.dt:g} s simulated) in {elapsed:.2f} s ({steps / elapsed:,.0f} steps/s)")
     total = trajectory.energy["total"]
-    shown = [_energy(e, model) for e in (total[0], total[-1], total.min(), total.max())]
+    scale = model.energy_scale()
+    shown = [_energy(e, scale) for e in (total[0], total[-1], total.min(), total.max())]
     say(f"total energy: {shown[0]} J at start, {shown[1]} J at end (range {shown[2]} .. {shown[3]} J)")
     if timers:
         say("time per term: " + ", ".join(f"{name} {share:.0%}" for name, share in shares(timers, elapsed).items()))
     _write(trajectory, outputs, times, say, pictures=_pictures(args), quiet=args.quiet)
 
 
-def _energy(value: float, model) -> str:
-    """An energy [J] to 6 digits, and 0 where it is round-off against the system's energy scale."""
-    return f"{0.0 if abs(value) < 1e-12 * model.energy_scale() else value:.6g}"
+def _energy(value: float, scale: float) -> str:
+    """An energy [J] to 6 digits, and 0 where it is round-off against the system's energy ``scale``."""
+    return f"{0.0 if abs(value) < 1e-12 * scale else value:.6g}"
 
 
 def _progress_bar(quiet: bool, total: int | None, what: str, unit: str) -> tqdm:
@@ -265,7 +267,8 @@ def _write(trajectory, outputs: dict, times, say, labels=None, pictures=None, qu
                 details["gif"] = f"{frames} frames"
             if "energy_png" in staged:
                 _render().save_energy_png(trajectory, staged["energy_png"], **pictures["png"])
-                details["energy_png"] = f"{', '.join(k for k in trajectory.energy if k != 'total')} and total"
+                shown = [kind for kind, values in trajectory.energy.items() if kind != "total" and np.any(values)]
+                details["energy_png"] = f"{', '.join(shown)} and total"
     except OSError as error:
         raise SimulationError(f"cannot write {error.filename or 'an output'}: {error.strerror}") from None
     for option, path in outputs.items():
