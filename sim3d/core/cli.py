@@ -120,16 +120,16 @@ def _outputs(args) -> dict[str, Path]:
         value = getattr(args, option, None)
         if value is None:
             continue
-        option = option.replace("_", "-")
+        flag = option.replace("_", "-")           # energy_png is --energy-png
         path = Path(value)
         if path.suffix.lower() != suffix:
-            raise SimulationError(f"--{option} {value}: the file name must end in {suffix}")
+            raise SimulationError(f"--{flag} {value}: the file name must end in {suffix}")
         if not path.parent.is_dir():
-            raise SimulationError(f"--{option} {value}: directory '{path.parent}' does not exist")
+            raise SimulationError(f"--{flag} {value}: directory '{path.parent}' does not exist")
         if path.is_dir():
-            raise SimulationError(f"--{option} {value}: is a directory")
-        _check_writable(option, path)
-        outputs[option.replace("-", "_")] = path
+            raise SimulationError(f"--{flag} {value}: is a directory")
+        _check_writable(flag, path)
+        outputs[option] = path
     for option in ("fps", "speed", "size", "dpi"):
         value = getattr(args, option)
         if value is not None and not 0 < value < 1e4:

@@ -48,6 +48,20 @@ def _drawing(trajectory: Trajectory):
     return trajectory.scene.front_end.drawing()
 
 
+def _pace(trajectory: Trajectory, fps: float, speed: float, max_frames: int) -> tuple[float, int]:
+    """(time between samples [s], samples a frame) of an animation played ``speed`` times real
+    time: at most ``fps`` frames a second of playback and ``max_frames`` in all."""
+    period = trajectory.t[1] - trajectory.t[0] if trajectory.t.size > 1 else 1.0
+    every = max(1, round(speed / (fps * period)), int(np.ceil(trajectory.t.size / max_frames)))
+    return period, every
+
+
+def _frame(ax, trajectory: Trajectory):
+    """A frame of the run's own drawing on ``ax``, with the limits that hold all of the run."""
+    drawing = _drawing(trajectory)
+    return drawing.Frame(ax, trajectory, drawing.limits(trajectory))
+
+
 def _figure(drawing, panels: int, size: float, dpi: int):
     fig = Figure(figsize=(size * panels, size), dpi=dpi, layout="constrained")
     FigureCanvasAgg(fig)
@@ -120,11 +134,10 @@ def save_gif(trajectory: Trajectory, path, *, fps=20.0, speed=1.0, max_frames=30
     at most 256) makes the file smaller; ``progress`` is told of each frame drawn (a progress
     bar's ``update``).
     """
-    period = trajectory.t[1] - trajectory.t[0] if trajectory.t.size > 1 else 1.0
-    every = max(1, round(speed / (fps * period)), int(np.ceil(trajectory.t.size / max_frames)))
+    period, every = _pace(trajectory, fps, speed, max_frames)
     drawing = _drawing(trajectory)
     fig, (ax,) = _figure(drawing, 1, size, dpi)
-    frame = drawing.Frame(ax, trajectory, drawing.limits(trajectory))
+    frame = _frame(ax, trajectory)
     title = ax.set_title("")
     images = []
     decimals = time_decimals(every * period)
@@ -177,12 +190,11 @@ def compare(trajectories, *, labels=None, fps=15.0, speed=1.0, max_frames=80, si
     if not trajectories:
         raise ValueError("compare needs at least one run")
     first = trajectories[0]
-    period = first.t[1] - first.t[0] if first.t.size > 1 else 1.0
-    every = max(1, round(speed / (fps * period)), int(np.ceil(first.t.size / max_frames)))
+    period, every = _pace(first, fps, speed, max_frames)
     times = first.t[::every]
     drawing = _drawing(first)
     fig, axes = _figure(drawing, len(trajectories), size, dpi)
-    frames = [_drawing(run).Frame(ax, run, _drawing(run).limits(run)) for ax, run in zip(axes, trajectories)]
+    frames = [_frame(ax, run) for ax, run in zip(axes, trajectories)]
     names = labels or [run.scene.integrator for run in trajectories]
     decimals = time_decimals(every * period)
 
