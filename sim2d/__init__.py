@@ -35,6 +35,7 @@ from sim3d import (
     show,
     solve_static,
 )
+from sim3d import view as _view
 from sim3d.core import scene as _scene
 from sim3d.core import simulate as _simulate
 from sim3d.core import trajectory as _trajectory
@@ -45,7 +46,7 @@ from .rigid_scene import build_world
 __all__ = [
     "FRONT_END", "SCENE_DIR", "BlowUpError", "Scene", "SceneError", "SimulationError", "Trajectory",
     "build_model", "build_world", "compare", "load_scene", "load_trajectory", "parse_scene", "plot_energy",
-    "save_gif", "save_png", "show", "simulate", "solve_static",
+    "save_gif", "save_png", "show", "simulate", "solve_static", "view",
 ]
 
 #: The scenes that ship with sim2d.
@@ -80,3 +81,12 @@ def simulate(scene: Scene, model=None, space=None, timers=None, progress=None) -
         raise ValueError("give simulate a space or a model built with it (build_model(scene, space)), not both")
     return _simulate.simulate(scene, model or build_model(scene, space), timers, progress)
 
+
+
+def view(scene, *, space=None, frames=None, screenshot=None, block=True):
+    """Open the live window on a 2D scene (a :class:`Scene`, or a name or path as for
+    :func:`load_scene`), with the shapes of ``space`` (a ``pymunk.Space``) as obstacles if
+    given; the other options as for :func:`sim3d.view`."""
+    scene = scene if isinstance(scene, Scene) else load_scene(scene)
+    return _view(scene, frames=frames, screenshot=screenshot, block=block,
+                      world=build_world(scene, space) if space is not None else None)

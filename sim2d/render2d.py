@@ -15,7 +15,7 @@ from matplotlib.patches import Polygon
 
 from sim3d.core.grid import spring_families
 from sim3d.core.obstacles import HalfPlane
-from sim3d.core.render import padded, surface_points
+from sim3d.core.render import grown_limits, padded, surface_points
 
 from .shapes import rotation
 
@@ -122,3 +122,64 @@ class BodyDrawing:
             if spoke is not None:
                 spoke.set_data(*self.moved(self.spoke, pose).T)
         return show
+
+
+class Live:
+    """The live window's drawing of a 2D surface (see :mod:`sim3d.core.viewer`): springs
+    coloured by strain, points, pins, solids, and rigid bodies where they are now."""
+
+    def __init__(self, ax, scene, limits, poses, band_colours):
+        """limits: (low, high) to start with (they grow to hold the points); poses: the bodies'
+        now (or None); band_colours: the colour of each band of strain, from most compressed to
+        most stretched."""
+        self.ax, self.scene, self.limits = ax, scene, limits
+        for obstacle in scene.solids():
+            draw_obstacle(obstacle, ax, self.limits)
+        still = set(ax.get_children())
+        self.bodies = [BodyDrawing(table, pose).draw(ax) for table, pose in zip(scene.bodies(), poses)] \
+            if poses is not None else []
+        # one line a band of strain, its springs split by gaps: a line draws far faster than a
+        # collection of segments
+        self.springs = [[ax.plot([], [], color=colour, lw=width, zorder=2, solid_capstyle="round")[0]
+                         for colour in band_colours] for width in (2.0, 0.8)]
+        self.points = ax.plot([], [], "o", color=POINTS, ms=3.5, zorder=3)[0]
+        self.pins = ax.plot([], [], "^", color=FIXED, ms=8, zorder=4)[0]
+        self.held = ax.plot([], [], "o", mfc="none", mec="#111111", ms=12, mew=1.5, zorder=5)[0]
+        #: what changes from frame to frame (the window redraws only these)
+        self.artists = [a for a in ax.get_children() if a not in still]
+        self._fit()
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+
+    def show(self, springs, free: np.ndarray, pins: np.ndarray, held, poses) -> bool:
+        """springs: for the structural springs, then the shear springs, one polyline (n, 2) a
+        band of strain (springs apart by rows of NaN); free, pins: (n, 2) positions; held: where
+        the point the hand holds is (or None); poses: the bodies' now. Returns whether the axes'
+        limits grew to hold the points (the whole window is then redrawn)."""
+        for lines, bands in zip(self.springs, springs):
+            for line, polyline in zip(lines, bands):
+                line.set_data(polyline[:, 0], polyline[:, 1])
+        self.points.set_data(free[:, 0], free[:, 1])
+        self.pins.set_data(pins[:, 0], pins[:, 1])
+        self.held.set_data(*([[held[0]], [held[1]]] if held is not None else [[], []]))
+        for body, pose in zip(self.bodies, poses if poses is not None else []):
+            body(pose)
+        grown = grown_limits(self.limits, np.concatenate([free, pins]), self.scene.spacing)
+        if grown is not None:
+            self.limits = grown
+            self._fit()
+        return grown is not None
+
+    def screen(self, x: np.ndarray) -> np.ndarray:
+        """Where the points ``x`` (n, 2) are on the screen, in pixels."""
+        return self.ax.transData.transform(x)
+
+    def cursor(self, event, anchor: np.ndarray) -> np.ndarray:
+        """The point of the surface's plane under the mouse [m]."""
+        return self.ax.transData.inverted().transform((event.x, event.y))
+
+    def _fit(self) -> None:
+        low, high = self.limits
+        self.ax.set_xlim(low[0], high[0])
+        self.ax.set_ylim(low[1], high[1])

@@ -26,7 +26,7 @@ from .frontend import FRONT_END
 __all__ = [
     "FRONT_END", "SCENE_DIR", "BlowUpError", "Scene", "SceneError", "SimulationError", "Trajectory",
     "build_model", "compare", "load_scene", "load_trajectory", "parse_scene", "plot_energy", "save_gif", "save_png",
-    "show", "simulate", "solve_static",
+    "show", "simulate", "solve_static", "view",
 ]
 
 #: The scenes that ship with sim3d.
@@ -77,3 +77,17 @@ def plot_energy(trajectory, **options):
     ``figure`` is the matplotlib figure (see :func:`sim3d.core.render.energy_figure`)."""
     from .core import render  # matplotlib loads only when a picture is drawn
     return render.Picture(render.energy_figure(trajectory, **options))
+
+
+def view(scene, *, frames=None, screenshot=None, block=True, world=None):
+    """Open the live window on a scene (a :class:`Scene`, or a name or path as for
+    :func:`load_scene`): play, pause, drag points, change km, kc, damping, gravity, dt and the
+    integrator as it runs (see :mod:`sim3d.core.viewer`). Returns the
+    :class:`~sim3d.core.viewer.Viewer` once the window is closed (at once with ``block=False``,
+    as in a notebook with an interactive backend); ``frames``: close after that many;
+    ``screenshot``: a PNG of the window as last drawn; ``world``: the recipe of the scene's
+    moving bodies, if not the scene's own (``sim2d.view`` passes the bodies of a user's own space)."""
+    from .core.live import LiveRun
+    from .core.viewer import open_window  # matplotlib's window loads only here
+    scene = scene if isinstance(scene, Scene) else _scene.load_scene(scene, FRONT_END)
+    return open_window(LiveRun(scene, world), frames=frames, screenshot=screenshot, block=block)

@@ -11,13 +11,14 @@ import functools
 
 import numpy as np
 from matplotlib.ticker import MaxNLocator
+from mpl_toolkits.mplot3d import proj3d
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
 from .core.obstacles import HalfPlane
-from .core.render import padded, surface_points
+from .core.render import grown_limits, padded, surface_points
 from .solids import Box, Capsule, Cylinder, Sphere, perpendicular
 
-__all__ = ["PROJECTION", "Frame", "limits", "obstacle_meshes"]
+__all__ = ["PROJECTION", "Frame", "Live", "limits", "obstacle_meshes"]
 
 PROJECTION = "3d"
 
@@ -70,12 +71,7 @@ class Frame:
         self.faces = Poly3DCollection([np.zeros((4, 3))], linewidths=0.3)
         ax.add_collection3d(self.faces)
         self.pins = ax.plot([], [], [], "^", color=FIXED, ms=7, zorder=5)[0]
-        low, high = limits
-        ax.set_xlim(low[0], high[0])
-        ax.set_ylim(high[2], low[2])          # reversed: (x, z, y) would otherwise be a mirror image
-        ax.set_zlim(low[1], high[1])
-        # a little smaller than its box, so that its axes' labels fit in the picture
-        ax.set_box_aspect((high[0] - low[0], high[2] - low[2], high[1] - low[1]), zoom=0.85)
+        _fit(ax, limits, zoom=0.85)           # a little smaller than its box: its axes' labels fit
         ax.set_xlabel("x [m]")
         ax.set_ylabel("z [m]")
         ax.set_zlabel("y [m]")
@@ -102,6 +98,83 @@ class Frame:
         pins = _plot(x[self.fixed])
         self.pins.set_data(pins[:, 0], pins[:, 1])
         self.pins.set_3d_properties(pins[:, 2])
+
+
+class Live:
+    """The live window's drawing of a 3D surface (see :mod:`sim3d.core.viewer`): its springs
+    coloured by strain (shear springs thin), points, pins and solids. The mouse rotates the
+    view; a point held is dragged in the plane through it that faces the camera."""
+
+    def __init__(self, ax, scene, limits, poses, band_colours):
+        """limits: (low, high) to start with (they grow to hold the points); poses: unused (3D
+        solids do not move); band_colours: the colour of each band of strain, from most
+        compressed to most stretched."""
+        self.ax, self.scene, self.limits = ax, scene, limits
+        faces = [_plot(face) for obstacle in scene.solids()
+                 for mesh in _inset(obstacle, obstacle_meshes(obstacle, limits), limits) for face in mesh]
+        if faces:
+            ax.add_collection3d(Poly3DCollection(faces, facecolors=SOLID, edgecolors=SOLID_EDGE, linewidths=0.3))
+        still = set(ax.get_children())
+        self.springs = [[ax.plot([], [], [], color=colour, lw=width, zorder=3)[0] for colour in band_colours]
+                        for width in (1.6, 0.5)]
+        self.points = ax.plot([], [], [], "o", color=CLOTH_EDGE[:3], ms=2, zorder=5)[0]
+        self.pins = ax.plot([], [], [], "^", color=FIXED, ms=7, zorder=5)[0]
+        self.held = ax.plot([], [], [], "o", mfc="none", mec="#111111", ms=11, mew=1.5, zorder=6)[0]
+        #: what changes from frame to frame (the window redraws only these)
+        self.artists = [a for a in ax.get_children() if a not in still]
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("z [m]")
+        ax.set_zlabel("y [m]")
+        for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+            axis.set_major_locator(MaxNLocator(4))
+        ax.tick_params(labelsize="small")
+        ax.view_init(elev=scene.view[0], azim=scene.view[1])
+        _fit(ax, limits, zoom=0.9)
+
+    def show(self, springs, free: np.ndarray, pins: np.ndarray, held, poses) -> bool:
+        """springs: for the structural springs, then the shear springs, one polyline (n, 3) a
+        band of strain (springs apart by rows of NaN); free, pins: (n, 3) positions; held: where
+        the point the hand holds is (or None); poses: unused. Returns whether the axes' limits
+        grew to hold the points (the whole window is then redrawn)."""
+        lines = [line for band in self.springs for line in band] + [self.points, self.pins, self.held]
+        polylines = [polyline for bands in springs for polyline in bands] + [
+            free, pins, np.reshape(held, (-1, 3)) if held is not None else np.zeros((0, 3))]
+        for line, points in zip(lines, polylines):
+            points = _plot(points)
+            line.set_data_3d(points[:, 0], points[:, 1], points[:, 2])
+        grown = grown_limits(self.limits, np.concatenate([free, pins]), self.scene.spacing)
+        if grown is not None:
+            self.limits = grown
+            _fit(self.ax, grown, zoom=0.9)
+        return grown is not None
+
+    def screen(self, x: np.ndarray) -> np.ndarray:
+        """Where the points ``x`` (n, 3) are on the screen, in pixels, as the camera is now."""
+        p = _plot(x)
+        sx, sy, _ = proj3d.proj_transform(p[:, 0], p[:, 1], p[:, 2], self.ax.get_proj())
+        return self.ax.transData.transform(np.column_stack([sx, sy]))
+
+    def cursor(self, event, anchor: np.ndarray) -> np.ndarray:
+        """The point under the mouse [m] in the plane through ``anchor`` that faces the camera:
+        the point of the anchor's depth that the camera shows under the mouse."""
+        projection = self.ax.get_proj()
+        depth = self.depth(anchor)
+        sx, sy = self.ax.transData.inverted().transform((event.x, event.y))
+        return _plot(np.ravel(proj3d.inv_transform(sx, sy, depth, np.linalg.inv(projection))))
+
+    def depth(self, x: np.ndarray) -> float:
+        """How far a point [m] is from the camera, as the camera's projection measures it."""
+        p = _plot(np.asarray(x, float))
+        return float(proj3d.proj_transform(p[0:1], p[1:2], p[2:3], self.ax.get_proj())[2][0])
+
+
+def _fit(ax, limits, zoom: float) -> None:
+    """Axis limits and box of a 3D axes for world limits (low, high): y drawn up."""
+    low, high = limits
+    ax.set_xlim(low[0], high[0])
+    ax.set_ylim(high[2], low[2])          # reversed: (x, z, y) would otherwise be a mirror image
+    ax.set_zlim(low[1], high[1])
+    ax.set_box_aspect((high[0] - low[0], high[2] - low[2], high[1] - low[1]), zoom=zoom)
 
 
 def _wind_arrow(ax, scene, limits) -> None:

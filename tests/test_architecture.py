@@ -20,8 +20,8 @@ CORE = Path(sim3d.__file__).parent / "core"
 
 #: The core's modules, each allowed to import only those listed before it.
 CORE_ORDER = ["errors", "keys", "atomic", "profile", "frontend", "scene", "grid", "surface", "springs", "trajectory",
-              "forces", "obstacles", "linear_solve", "constraints", "model", "integrators", "stability", "simulate",
-              "static", "bench", "describe", "render", "cli"]
+              "forces", "obstacles", "linear_solve", "constraints", "model", "integrators", "stability", "simulate", "live",
+              "static", "bench", "describe", "render", "viewer", "cli"]
 
 
 #: The one import against that order, inside a function: a run's rich display in a notebook
@@ -69,7 +69,7 @@ def test_core_modules_import_only_the_core_modules_below_them_and_no_front_end(p
             assert allowed, f"{path.name} imports {used}"
 
 
-def test_pymunk_is_imported_only_where_2d_obstacles_are_adapted_and_matplotlib_only_where_pictures_are_drawn():
+def test_pymunk_is_imported_only_where_2d_obstacles_are_adapted_and_matplotlib_only_where_pictures_or_windows_are_drawn():
     root = CORE.parents[1]
     for path in sorted(root.glob("sim*/**/*.py")):
         imports = {m.split(".")[0] for m in _imports(path)}
@@ -77,7 +77,7 @@ def test_pymunk_is_imported_only_where_2d_obstacles_are_adapted_and_matplotlib_o
         if "pymunk" in imports:
             assert name in ("sim2d/rigid.py", "sim2d/rigid_scene.py", "sim2d/__init__.py"), name
         if {"matplotlib", "mpl_toolkits", "imageio"} & imports:
-            assert name in ("sim3d/core/render.py", "sim2d/render2d.py", "sim3d/render3d.py"), name
+            assert name in ("sim3d/core/render.py", "sim3d/core/viewer.py", "sim2d/render2d.py", "sim3d/render3d.py"), name
 
 
 @pytest.mark.parametrize("run", [

@@ -55,16 +55,19 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
     describe_cmd = commands.add_parser("describe", help="what a scene models: points, springs, forces, constraints")
     run = commands.add_parser("run", help="simulate a scene; optionally save it, render a GIF or a PNG")
     bench = commands.add_parser("bench", help="speed against error: every integrator over a ladder of dt")
+    view = commands.add_parser("view", help="a live window: play the scene, drag points, change km, kc, dt... "
+                                            "as it runs")
     render = commands.add_parser("render", help="draw a saved run (run --save) without simulating it again")
     render.add_argument("run_file", metavar="RUN.npz", help="a run saved by 'run --save'")
-    for cmd in (describe_cmd, run, bench):
+    for cmd in (describe_cmd, run, bench, view):
         cmd.add_argument("scene", metavar="SCENE", help=f"a shipped scene's name (see '{prog} list') or a .toml file")
         cmd.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                          help="override a scene value, written as in a scene file (TOML), e.g. --set km=2 "
                               "--set gravity=[0,-1]; repeatable; the keys are the scene file's (README)")
-        cmd.add_argument("--duration", type=float, metavar="S", help="simulated time [s]")
+        if cmd is not view:
+            cmd.add_argument("--duration", type=float, metavar="S", help="simulated time [s]")
         cmd.add_argument("--dt", type=float, metavar="S", help="time step [s]")
-    for cmd in (describe_cmd, run):        # bench runs every integrator, or those of --integrators
+    for cmd in (describe_cmd, run, view):        # bench runs every integrator, or those of --integrators
         cmd.add_argument("--integrator", choices=list(INTEGRATOR_NAMES), metavar="NAME",
                          help="one of: " + ", ".join(INTEGRATOR_NAMES))
     bench.add_argument("--rungs", type=int, default=5, metavar="N", help="dts in the ladder, halving (default 5)")
@@ -87,6 +90,8 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
         cmd.add_argument("--dpi", type=int, metavar="N",
                          help=f"dots an inch of the --gif and --png (default {GIF['dpi']} and 100)")
     render.add_argument("--quiet", action="store_true", help="print nothing but errors")
+    view.add_argument("--frames", type=int, metavar="N", help="close the window after N frames (scripts, tests)")
+    view.add_argument("--screenshot", metavar="FILE.png", help="on closing, write the window as last drawn")
     run.add_argument("--static", action="store_true",
                      help="find the resting shape directly (Newton's method) instead of simulating in time")
     run.add_argument("--profile", action="store_true",
@@ -292,6 +297,29 @@ def _render():
     return render
 
 
+def _view(args, scene: Scene, prog: str) -> None:
+    """The live window; on closing, one line: frames, wall time, fps, simulated time, speed."""
+    if args.frames is not None and args.frames < 1:
+        raise SimulationError(f"--frames {args.frames}: must be at least 1")
+    screenshot = None
+    if args.screenshot is not None:
+        screenshot = Path(args.screenshot)
+        if screenshot.suffix.lower() != ".png":
+            raise SimulationError(f"--screenshot {args.screenshot}: the file name must end in .png")
+        if not screenshot.parent.is_dir():
+            raise SimulationError(f"--screenshot {args.screenshot}: directory '{screenshot.parent}' does not exist")
+        _check_writable("screenshot", screenshot)
+    from .live import LiveRun
+    from .viewer import NoDisplayError, open_window  # matplotlib's window loads only here
+    try:
+        viewer = open_window(LiveRun(scene), frames=args.frames, screenshot=screenshot)
+    except NoDisplayError as error:
+        name = Path(args.scene).stem
+        raise SimulationError(f"view: {error}; draw the run to a file instead: "
+                              f"{prog} run {args.scene} --gif {name}.gif") from None
+    print(viewer.summary())
+
+
 def _run_static(args, scene: Scene, model, outputs: dict, say) -> None:
     if "gif" in outputs or args.at is not None or args.profile:
         raise SimulationError("--static finds one shape: --gif, --at and --profile need a run in time")
@@ -323,6 +351,8 @@ def main(argv, front_end: FrontEnd) -> int:
             print(describe(scene))
         elif args.command == "bench":
             _bench(args, scene)
+        elif args.command == "view":
+            _view(args, scene, prog)
         else:
             _run(args, scene, prog)
         return 0

@@ -22,10 +22,18 @@ __all__ = ["INTEGRATORS", "RK4", "ExplicitEuler", "ImplicitEuler", "Integrator",
 
 
 class Integrator(Protocol):
+    """name and summary: what the command line shows; force_weights: how the step's velocity
+    change weighs the force at its start and at its end, ``dv = dt (w0 F0 + w1 F1) / m`` (for
+    RK4, the trapezoid its stages approach), so that an energy ledger counts each force's work
+    as the integrator applies it."""
+
     name: str
     summary: str
+    force_weights: tuple[float, float]
 
     def step(self, state: State, dt: float) -> None: ...
+
+    def forget(self) -> None: ...
 
 
 class _Buffered:
@@ -42,6 +50,10 @@ class _Buffered:
         s = self.model.surface
         return vector_field(s.rows, s.cols, s.dim)
 
+    def forget(self) -> None:
+        """The forces have changed while the state has not (a hand moved its cursor): nothing
+        computed at the state may be reused."""
+
     def finish(self, state: State, dt: float) -> None:
         """The end of every step: the clock moves on by dt, then the constraints act."""
         state.tick(dt)
@@ -52,6 +64,7 @@ class SemiImplicitEuler(_Buffered):
     """The paper's scheme (section 5): first order, symplectic; energy stays bounded."""
 
     name = "semi-implicit-euler"
+    force_weights = (1.0, 0.0)
     summary = "v += a dt; x += v dt (the paper's method; symplectic, 1st order)"
 
     def step(self, state: State, dt: float) -> None:
@@ -67,6 +80,7 @@ class ExplicitEuler(_Buffered):
     """Forward Euler: first order, gains energy on every oscillation (kept for teaching)."""
 
     name = "explicit-euler"
+    force_weights = (1.0, 0.0)
     summary = "x += v dt; v += a dt (forward Euler; gains energy, 1st order)"
 
     def __init__(self, model: Model, timers: Timers | None = None):
@@ -93,6 +107,7 @@ class VelocityVerlet(_Buffered):
     """
 
     name = "velocity-verlet"
+    force_weights = (0.5, 0.5)
     summary = "v += a dt/2; x += v dt; v += a(x) dt/2 (symplectic, 2nd order)"
 
     def __init__(self, model: Model, timers: Timers | None = None):
@@ -100,6 +115,9 @@ class VelocityVerlet(_Buffered):
         self._half = self._field()
         self._x_at, self._v_at = self._field(), self._field()   # where self._a was computed, if valid
         self._valid_for = None                                  # (state, t) of that, or None
+
+    def forget(self) -> None:
+        self._valid_for = None
 
     def _still_valid(self, state: State, dt: float) -> bool:
         """Whether self._a is the acceleration of ``state`` as it is now: the same state at the
@@ -141,6 +159,7 @@ class RK4(_Buffered):
     reference in practice. Not symplectic: over very long runs its energy drifts, slowly."""
 
     name = "rk4"
+    force_weights = (0.5, 0.5)
     summary = "classical Runge-Kutta (4 force evaluations a step, 4th order)"
 
     def __init__(self, model: Model, timers: Timers | None = None):
@@ -179,6 +198,7 @@ class ImplicitEuler(_Buffered):
     """
 
     name = "implicit-euler"
+    force_weights = (0.0, 1.0)
     summary = "backward Euler, Newton + conjugate gradients (stable for stiff springs; damps; 1st order)"
 
     #: Newton steps at most, and the residual (relative to the first) that ends them earlier.

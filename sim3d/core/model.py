@@ -126,6 +126,13 @@ class Model:
                 energies[term.energy_name] = term.energy(x, v, springs)
         return energies
 
+    def energies_of(self, state: State, geometry: SpringGeometry | None = None) -> dict[str, float]:
+        """The surface's energies at ``state`` and, if it has a world, its bodies' energy now [J]."""
+        energies = self.energies(state.x, state.v, geometry)
+        if state.world is not None:
+            energies["bodies"] = state.world.energy()
+        return energies
+
     def size(self) -> float:
         """The size of the surface at rest [m]: the diagonal of its bounding box."""
         x = self.surface.positions
@@ -173,6 +180,10 @@ class Dynamics:
     def __init__(self, model: Model, timers: Timers | None = None):
         self.model, self.timers = model, timers
         self.springs = SpringGeometry(model.surface)
+        #: the energy the constraints added over the steps [J] (the contact's and the bodies'
+        #: engine's), measured only when set to a number (an energy ledger's wish): None
+        self.constraint_work: float | None = None
+        self._dissipative = [n for n, term in enumerate(model.terms) if not term.energy_name]
         self.work = [term.workspace() for term in model.terms]
         self._terms = list(zip(model.terms, self.work))
         self._needs_springs = any(term.uses_springs for term in model.terms)
@@ -213,15 +224,29 @@ class Dynamics:
         out *= self.model.inverse_mass
         return out
 
+    def unstored_forces(self, x: np.ndarray, v: np.ndarray, t: float = 0.0) -> dict[str, np.ndarray]:
+        """The force [N] of each term that stores no energy (damping, wind, a hand's pull), by
+        name, as new arrays: what an energy ledger needs for the work they do."""
+        forces = {}
+        for n in self._dissipative:
+            force = vector_field(*x.shape)
+            forces[self.model.terms[n].name] = self._sum([n], x, v, force, t, self.springs)
+        return forces
+
     def constrain(self, state: State, dt: float) -> None:
         """Apply the position constraints (contact) at the end of a step of ``dt`` [s], after
         moving the run's rigid bodies over the same step."""
+        measured = self.constraint_work is not None and (state.world is not None or state.contact is not None)
+        if measured:
+            before = sum(self.model.energies_of(state, self.springs).values())
         if state.world is not None:
             with self._timer("rigid bodies"):
                 state.world.advance(dt)
         if state.contact is not None:
             with self._timer("contact"):
                 self.model.contacts.apply(state.x, state.v, dt, state.t, state.contact)
+        if measured:
+            self.constraint_work += sum(self.model.energies_of(state, self.springs).values()) - before
 
     def derivative(self, x: np.ndarray, v: np.ndarray, t: float, analytic: bool = False):
         """``apply(dx, dv, out)``: the directional derivative ``dF/dx dx + dF/dv dv`` [N] of the

@@ -21,8 +21,8 @@ from matplotlib.figure import Figure
 from .atomic import atomic_path
 from .trajectory import Trajectory
 
-__all__ = ["Animation", "Picture", "compare", "default_times", "energy_figure", "padded", "save_energy_png", "save_gif",
-           "save_png", "show", "surface_points", "time_decimals"]
+__all__ = ["Animation", "Picture", "compare", "default_times", "energy_figure", "grown_limits", "padded",
+           "save_energy_png", "save_gif", "save_png", "show", "surface_points", "time_decimals"]
 
 #: How each energy of a run is drawn over time: its label and colour.
 ENERGY_LINES = {"kinetic": ("kinetic", "#d62728"), "gravitational": ("gravitational", "#2ca02c"),
@@ -42,6 +42,16 @@ def padded(low: np.ndarray, high: np.ndarray, spacing: float, margin: float = 0.
     size = max(float(np.max(high - low)), spacing)
     middle, half = (low + high) / 2, np.maximum((high - low) / 2, 0.1 * size) + margin * size
     return middle - half, middle + half
+
+
+def grown_limits(limits, points: np.ndarray, spacing: float):
+    """Limits (low, high) grown to hold ``points`` (n, dim) with room to spare (a quarter of
+    their size more), or None if they hold them already."""
+    low, high = limits
+    points = points[np.isfinite(points).all(axis=1)]
+    if not len(points) or (np.all(points.min(axis=0) >= low) and np.all(points.max(axis=0) <= high)):
+        return None
+    return padded(np.minimum(points.min(axis=0), low), np.maximum(points.max(axis=0), high), spacing, margin=0.25)
 
 
 def _drawing(trajectory: Trajectory):

@@ -21,7 +21,7 @@ from .stability import stability
 from .surface import Surface, grid_positions
 from .trajectory import ENERGY_KINDS, Trajectory
 
-__all__ = ["MAX_STRETCH", "build_model", "simulate"]
+__all__ = ["MAX_STRETCH", "Guard", "build_model", "simulate", "with_world"]
 
 #: A spring longer than this many rest lengths means the run has diverged...
 MAX_STRETCH = 1000.0
@@ -31,19 +31,20 @@ ENERGY_GROWTH = 100.0
 CHECK_EVERY = 25
 
 
-def build_model(scene: Scene, world=None) -> Model:
+def build_model(scene: Scene, world=None, forces=()) -> Model:
     """The model of a scene: its surface, the force terms it uses (its front end's among them),
     its constraints, and the recipe of its world of moving bodies.
 
-    world: that recipe, if made already (default: the scene's front end makes it).
+    world: that recipe, if made already (default: the scene's front end makes it); forces:
+    functions of the surface that make more force terms (a live window's hand).
     """
     x0 = grid_positions(scene.rows, scene.cols, scene.spacing, scene.origin, scene.row_dir, scene.col_dir)
     present, fixed = scene.point_masks()
     surface = Surface(x0, scene.mass, fixed, present)
     front_end = scene.front_end
-    return Model(surface, km=scene.km, kc=scene.kc, damping=scene.damping, gravity=scene.gravity,
-                 forces=front_end.forces(scene, surface), obstacles=scene.solids(),
-                 world=world if world is not None else front_end.world(scene))
+    terms = tuple(front_end.forces(scene, surface)) + tuple(make(surface) for make in forces)
+    return Model(surface, km=scene.km, kc=scene.kc, damping=scene.damping, gravity=scene.gravity, forces=terms,
+                 obstacles=scene.solids(), world=world if world is not None else front_end.world(scene))
 
 
 def simulate(scene: Scene, model: Model | None = None, timers: Timers | None = None,
@@ -60,7 +61,7 @@ def simulate(scene: Scene, model: Model | None = None, timers: Timers | None = N
     state = model.initial_state()
     steps, stride, dt = scene.step_count, scene.sample_stride, scene.dt
     samples = []
-    guard = _Guard(model, scene, state)
+    guard = Guard(model, scene, state)
     with np.errstate(over="ignore", invalid="ignore"):
         for step in range(steps + 1):
             if step % stride == 0 or step == steps:
@@ -81,50 +82,48 @@ def simulate(scene: Scene, model: Model | None = None, timers: Timers | None = N
     energy["total"] = sum(energy[kind] for kind in ENERGY_KINDS)
     if state.world is None:
         return Trajectory(scene, t, x, v, energy)
-    return Trajectory(_with_world(scene, state.world), t, x, v, energy, np.stack([s[4] for s in samples]))
+    return Trajectory(with_world(scene, state.world), t, x, v, energy, np.stack([s[4] for s in samples]))
 
 
 def _sample(model: Model, state: State, geometry: SpringGeometry):
     poses = state.world.poses() if state.world is not None else None
     return (state.t, np.ascontiguousarray(state.x), np.ascontiguousarray(state.v),
-            _energies(model, state, geometry), poses)
+            model.energies_of(state, geometry), poses)
 
 
-def _energies(model: Model, state: State, geometry: SpringGeometry | None = None) -> dict[str, float]:
-    """The surface's energies at the state and its world's bodies' energy now [J]."""
-    energies = model.energies(state.x, state.v, geometry)
-    if state.world is not None:
-        energies["bodies"] = state.world.energy()
-    return energies
-
-
-def _with_world(scene: Scene, world) -> Scene:
+def with_world(scene: Scene, world) -> Scene:
     """The scene with its rigid bodies as the world has them (a user's own shapes included)."""
     return scene.replace(obstacles=[table_of(o) for o in scene.solids()] + [table_of(o) for o in world.tables()])
 
 
-class _Guard:
+class Guard:
     """Stops a run that diverges: non-finite values, a spring stretched :data:`MAX_STRETCH`
     fold, or — unless a force or bodies that the scene moves feed energy in — a total energy
     grown by :data:`ENERGY_GROWTH` times the system's energy scale."""
 
-    def __init__(self, model: Model, scene: Scene, state: State):
+    def __init__(self, model: Model, scene: Scene, state: State, explained: bool = False):
+        """explained: the caller accounts for all work done from outside (an energy ledger
+        gives :meth:`check` its residual), so that the energy check applies whatever the forces."""
         self.model, self.scene = model, scene
         self.geometry = SpringGeometry(model.surface)      # the run's buffers for its checks
-        self.start = sum(_energies(model, state).values())
+        self.start = sum(model.energies_of(state).values())
         self.scale = model.energy_scale()
         if state.world is not None:     # the bodies' own energy, which their engine integrates to first order
             self.scale += state.world.energy_scale(model.size())
-        self.energy_can_grow = (any(term.feeds_energy for term in model.terms)
-                                or (state.world is not None and state.world.driven))
+        self.energy_can_grow = not explained and (any(term.feeds_energy for term in model.terms)
+                                                  or (state.world is not None and state.world.driven))
 
-    def check(self, state: State, step: int, energies: dict | None = None) -> None:
+    def check(self, state: State, step: int, energies: dict | None = None, unexplained: float | None = None) -> None:
+        """Raise :class:`BlowUpError` if the run at ``state`` (step ``step``) has diverged.
+        energies: the state's, if measured already; unexplained: the energy gained that no
+        known work explains [J] (an energy ledger's residual; default: all the energy gained)."""
         if not (np.isfinite(state.x).all() and np.isfinite(state.v).all()):
             problem = "positions or velocities are no longer finite"
         else:
             stretch = self.model.max_stretch(state.x, self.geometry)
-            energies = energies or _energies(self.model, state, self.geometry)
-            growth = 0.0 if self.energy_can_grow else (sum(energies.values()) - self.start) / self.scale
+            energies = energies or self.model.energies_of(state, self.geometry)
+            gained = sum(energies.values()) - self.start if unexplained is None else unexplained
+            growth = 0.0 if self.energy_can_grow else gained / self.scale
             if stretch <= MAX_STRETCH and growth <= ENERGY_GROWTH:
                 return
             problem = (f"a spring is {stretch:.3g} times its rest length" if stretch > MAX_STRETCH else

@@ -1,0 +1,293 @@
+"""The physics of the live window: one run that a class watches, pauses, pulls and changes.
+
+:class:`LiveRun` owns a scene's run while it is shown: the model, the integrator, the state,
+the hand (the mouse's hold on a point) and the energy ledger. The window
+(:mod:`sim3d.core.viewer`) draws it and passes the user's actions on; everything physical is
+here, so that the tests drive it without a window.
+
+- Changing a coefficient (``km``, ``kc``, ``damping``, gravity, ``dt``, the integrator) builds
+  the changed scene's model and keeps the state: the run goes on from where it was. Reset is a
+  new state of the scene as it was opened.
+- The hand pulls the point it holds towards the cursor by a stiff, damped spring: a force term
+  of the model while a point is held, so that every integrator (the implicit one too) and the
+  guard see it, and no term at all otherwise. A fixed point is carried instead.
+- A right-click pins a point (the hand takes its kinetic energy) or unpins it.
+- The ledger: the energies stored now; the work done on the surface by each force that stores
+  none (damping, wind, the hand), by contact and by changed sliders; and what is left over,
+  the integrator's own error. Each force's work over a step is the kinetic energy it gave in
+  the integrator's own velocity update, ``dt (w0 F0 + w1 F1) . (v0 + v1) / 2`` with the
+  integrator's ``force_weights``: exact for forward, semi-implicit and implicit Euler and for
+  velocity Verlet, so that the hand's stiff spring adds no error of the ledger's own.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import BlowUpError
+from .integrators import make_integrator
+from .scene import Scene
+from .simulate import CHECK_EVERY, Guard, build_model
+from .springs import SpringGeometry
+from .stability import stability
+from .surface import Surface
+
+__all__ = ["Hand", "LiveRun", "Pull"]
+
+#: How stiff the hand's spring is for explicit integrators: its own ``omega dt``, far inside
+#: every explicit method's stability limit (2 for the symplectic ones).
+HAND_OMEGA_DT = 0.25
+#: The hand's spring's damping ratio: enough that a dragged point follows without ringing.
+HAND_DAMPING_RATIO = 0.1
+#: Implicit Euler is stable at any dt: there the hand is at least this many times stiffer than
+#: the springs that meet at the point, so that it follows the cursor at a dt far above the limit.
+HAND_OVER_SPRINGS = 20.0
+#: The ledger's lines of work, in the order shown: the force terms that store no energy (by
+#: their names; a front end's other such terms get lines of their own), contact and sliders.
+WORKS = ("damping", "wind", "mouse", "contact", "sliders")
+
+
+@dataclass
+class Hand:
+    """The mouse's hold on a point: the point (i, j) or None, the cursor [m] (a dim vector),
+    and the stiffness [N/m] and damping [kg/s] of the spring that pulls the point there."""
+
+    point: tuple[int, int] | None = None
+    target: np.ndarray | None = None
+    stiffness: float = 0.0
+    damping: float = 0.0
+
+
+class Pull:
+    """The hand's spring, ``F = k (target - x) - c v`` on the one point it holds: a force term."""
+
+    name = "mouse"
+    energy_name = None          # the hand does work on the surface: it stores none of its own
+    uses_springs = False
+    uses_velocity = True
+    feeds_energy = True
+    analytic_derivative = True
+
+    def __init__(self, surface: Surface, hand: Hand):
+        self.surface, self.hand = surface, hand
+
+    def workspace(self):
+        return None
+
+    def add_force(self, F, x, v, t, springs, work):
+        hand = self.hand
+        if hand.point is not None:
+            F[hand.point] += hand.stiffness * (hand.target - x[hand.point]) - hand.damping * v[hand.point]
+
+    def energy(self, x, v, springs) -> float:
+        return 0.0
+
+    def add_derivative(self, out, dx, dv, x, v, t, springs):
+        hand = self.hand
+        if hand.point is not None:
+            out[hand.point] -= hand.stiffness * dx[hand.point] + hand.damping * dv[hand.point]
+
+    def add_diagonal(self, stiffness, damping):
+        hand = self.hand
+        if hand.point is not None:
+            k = hand.point[0] * self.surface.cols + hand.point[1]
+            stiffness[k] += hand.stiffness
+            damping[k] += hand.damping
+
+    def energy_scale(self, size: float) -> float:
+        return 0.0
+
+
+@dataclass
+class Ledger:
+    """Where the energy went since the start [J]: ``work`` done on the surface by each cause
+    (:data:`WORKS`), and the total energy it started with."""
+
+    start: float
+    work: dict[str, float] = field(default_factory=lambda: dict.fromkeys(WORKS, 0.0))
+
+
+class LiveRun:
+    """A scene's run as the live window shows it: step it, change it, pull it, read its ledger.
+
+    ``scene``: the scene as opened (reset returns to it). ``world``: the recipe of its world of
+    moving bodies if the caller has one (made from a user's own 2D space), else the scene's.
+    """
+
+    def __init__(self, scene: Scene, world=None):
+        self.opened, self._world = scene, world
+        self._stable_for = None         # the scene values that the stability limit was found for
+        self.reset()
+
+    # -- the run -------------------------------------------------------------------------
+
+    def reset(self) -> None:
+        """A new run of the scene as it was opened: new state, new ledger, nothing held."""
+        self.scene, self.hand, self.state = self.opened, Hand(), None
+        self._build()
+        self.state = self.model.initial_state()
+        self.ledger = Ledger(self._total())
+        self.steps = 0
+        self.blow_up: str | None = None
+        self._forces = None
+
+    def step(self, count: int = 1) -> int:
+        """Take up to ``count`` steps of ``dt``; returns how many were taken (fewer if the run
+        blew up: it is then stopped, with the guard's message in :attr:`blow_up`)."""
+        dynamics, state, work = self.integrator.dynamics, self.state, self.ledger.work
+        dt, (w0, w1) = self.scene.dt, self.integrator.force_weights
+        for n in range(count):
+            if self.blow_up is not None:
+                return n
+            before = self._forces if self._forces is not None else self._unstored_forces()
+            v0 = state.v.copy()
+            with np.errstate(over="ignore", invalid="ignore"):
+                self.integrator.step(state, dt)
+                self._forces = self._unstored_forces()
+                mean_v = 0.5 * (v0 + state.v)
+                for name, force in self._forces.items():
+                    kick = w0 * before[name] + w1 * force
+                    work[name] = work.get(name, 0.0) + dt * float(np.vdot(kick, mean_v))
+            work["contact"] += dynamics.constraint_work
+            dynamics.constraint_work = 0.0
+            self.steps += 1
+            if self.steps % CHECK_EVERY == 0:
+                self.check()
+        return count
+
+    def check(self) -> None:
+        """Stop the run if it has diverged, with the guard's message in :attr:`blow_up`."""
+        try:
+            with np.errstate(over="ignore", invalid="ignore"):
+                energies = self.energies()
+                self.guard.check(self.state, self.steps, energies, unexplained=self.residual(energies))
+        except BlowUpError as error:
+            self.blow_up = str(error)
+
+    def change(self, **values) -> None:
+        """Set scene values (``km``, ``kc``, ``damping``, ``gravity``, ``dt``, ``integrator``,
+        ``fixed``) on the running simulation: a new model, the same state. The energy that the
+        change itself adds (the same positions, stiffer springs) goes to the ledger's "sliders"."""
+        before = self._total()
+        self.scene = self.scene.replace(**values)
+        self._build()
+        self.ledger.work["sliders"] += self._total() - before
+        self._forces = None
+
+    # -- the hand --------------------------------------------------------------------------
+
+    def grab(self, point: tuple[int, int], target) -> None:
+        """Hold ``point`` (i, j), pulled towards ``target`` [m] (a fixed point is carried there)."""
+        self.hand = Hand(tuple(int(k) for k in point), np.array(target, float))
+        self._build()
+        self.move(target)
+
+    def move(self, target) -> None:
+        """Move the cursor to ``target`` [m]. A held fixed point goes there with it, and the
+        energy that costs is the hand's work."""
+        hand = self.hand
+        if hand.point is None:
+            return
+        hand.target = np.array(target, float)
+        if self.surface.fixed[hand.point]:
+            before = self._total()
+            self.state.x[hand.point] = hand.target
+            self.ledger.work["mouse"] += self._total() - before
+        self._forces = None
+        self.integrator.forget()
+
+    def release(self) -> None:
+        """Let go of the point held."""
+        if self.hand.point is not None:
+            self.hand = Hand()
+            self._build()
+            self._forces = None
+
+    def toggle_pin(self, point: tuple[int, int]) -> None:
+        """Pin a free point where it is (the hand takes its kinetic energy) or unpin a fixed one."""
+        i, j = (int(k) for k in point)
+        if not self.surface.present[i, j]:
+            return
+        fixed = set(self.scene.fixed)
+        if (i, j) in fixed:
+            fixed.discard((i, j))
+        else:
+            fixed.add((i, j))
+            v = self.state.v[i, j]
+            self.ledger.work["mouse"] -= 0.5 * self.surface.mass[i, j] * float(v @ v)
+            self.state.v[i, j] = 0.0
+        self.change(fixed=[list(p) for p in sorted(fixed)])
+
+    # -- what the window shows -------------------------------------------------------------
+
+    def energies(self) -> dict[str, float]:
+        """The energies stored now [J]: kinetic, gravitational, elastic, curvature, bodies."""
+        return self.model.energies_of(self.state, self._geometry)
+
+    def residual(self, energies: dict[str, float] | None = None) -> float:
+        """What the ledger cannot explain [J]: the energy now, less the energy at the start and
+        every work done since. The integrator's own error (and round-off)."""
+        energies = self.energies() if energies is None else energies
+        return sum(energies.values()) - self.ledger.start - sum(self.ledger.work.values())
+
+    def strains(self) -> list[np.ndarray]:
+        """Each spring family's strain ``(l - L0) / L0`` now, flat as in
+        :attr:`Surface.spring_present` (meaningless where no spring is)."""
+        springs = self._geometry.measure(self.state.x)
+        return [length / rest - 1.0 for length, rest in zip(springs.length, self.surface.spring_rest_length)]
+
+    def warning(self) -> str | None:
+        """Why the current dt and integrator will blow up, or None: the guard's stability limit."""
+        name, dt = self.scene.integrator, self.scene.dt
+        limit = self._stability.max_dt(name)
+        if limit is None:
+            return f"{name} gains energy at every dt: watch the residual grow"
+        if dt > limit:
+            return f"dt = {dt:.3g} s is above {name}'s stable limit of {limit:.3g} s: it will blow up"
+        return None
+
+    @property
+    def surface(self) -> Surface:
+        return self.model.surface
+
+    # -- inside ------------------------------------------------------------------------------
+
+    def _build(self) -> None:
+        """The model of the current scene (with the hand's spring while a point is held), its
+        integrator and its guard; the state stays."""
+        hand = self.hand
+        model = build_model(self.scene, self._world)
+        if hand.point is not None:
+            self._hold(model)
+            model = build_model(self.scene, self._world, forces=(lambda surface: Pull(surface, hand),))
+        self.model = model
+        self.integrator = make_integrator(self.scene.integrator, model)
+        self.integrator.dynamics.constraint_work = 0.0
+        self._geometry = SpringGeometry(model.surface)
+        if self._stable_for != self._stability_key():
+            self._stable_for, self._stability = self._stability_key(), stability(build_model(self.scene, self._world))
+        state = self.state if self.state is not None else model.initial_state()
+        self.guard = Guard(model, self.scene, state, explained=True)
+
+    def _stability_key(self):
+        s = self.scene
+        return s.km, s.kc, s.damping, s.gravity, s.fixed
+
+    def _hold(self, model) -> None:
+        """Set the hand's spring for the point held (``model``: without it): stiff, yet stable
+        for the integrator. It is as stiff as the scene's own dt allows, and softer at a larger
+        dt, but no stiffer at a smaller one: so that a smaller dt resolves the same hand better."""
+        hand = self.hand
+        i, j = hand.point
+        mass = model.surface.mass[i, j]
+        stiffness = mass * (HAND_OMEGA_DT / max(self.scene.dt, self.opened.dt)) ** 2
+        if self.scene.integrator == "implicit-euler":
+            stiffness = max(stiffness, HAND_OVER_SPRINGS * model.diagonal()[0][i, j])
+        hand.stiffness = stiffness
+        hand.damping = HAND_DAMPING_RATIO * 2 * np.sqrt(stiffness * mass)
+
+    def _unstored_forces(self) -> dict[str, np.ndarray]:
+        return self.integrator.dynamics.unstored_forces(self.state.x, self.state.v, self.state.t)
+
+    def _total(self) -> float:
+        return sum(self.energies().values())

@@ -1,0 +1,569 @@
+"""The live window: a run that plays in real time, that the mouse pulls and the sliders change.
+
+The window owns nothing physical: it shows a :class:`~sim3d.core.live.LiveRun` and passes the
+user's actions on to it (a slider builds a new model and keeps the state; reset makes a new
+state). It is built on matplotlib's own interactive backends and widgets, so it opens wherever
+matplotlib can open a window (and in a notebook with an interactive backend). Each frame:
+
+- the simulation keeps its fixed ``dt`` and takes as many steps as the requested speed needs
+  for the time since the last frame, within a budget that keeps the window responsive; when
+  the steps do not fit in it, the achieved speed is shown ("0.4x real time");
+- the artists are updated in place (``set_segments``, ``set_data``, bar widths), never made anew.
+
+The surface is drawn by its front end's drawing module (``Live`` in :mod:`sim2d.render2d` and
+:mod:`sim3d.render3d`): springs coloured by strain on a diverging map centred on the rest length.
+"""
+
+import os
+import textwrap
+import time
+from collections import deque
+
+import numpy as np
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import BoundaryNorm, LinearSegmentedColormap
+from matplotlib.transforms import Bbox
+from matplotlib.widgets import Button, RadioButtons, Slider
+
+from .atomic import atomic_path
+from .errors import SimulationError
+from .keys import INTEGRATOR_NAMES
+from .live import WORKS, LiveRun
+from .simulate import with_world
+from .trajectory import ENERGY_KINDS, Trajectory
+
+__all__ = ["FRAME_SECONDS", "NoDisplayError", "Viewer", "open_window"]
+
+#: The time between frames that the window asks for [s] (60 frames a second).
+FRAME_SECONDS = 1 / 60
+#: The share of a frame that simulation steps may take; the rest is for drawing.
+STEP_BUDGET = 0.4
+#: A frame never simulates more than this much wall time (after a pause of the event loop).
+MAX_ELAPSED = 0.1
+#: Frames between redraws of the words, and of the ledger (text is slow to draw: 2-3 ms a line).
+TEXT_EVERY = 12
+#: How far (in pixels) from a point a click still takes it.
+PICK_PIXELS = 20
+#: The strain that the colour map spans at least, either side of the rest length; it widens to
+#: hold all but the most strained springs (this percentile of them), which show the end colours.
+STRAIN_RANGE = 0.05
+STRAIN_PERCENTILE = 95
+#: Compressed blue, at rest grey (seen on white, in 2D and 3D), stretched red.
+STRAIN_MAP = LinearSegmentedColormap.from_list("strain", ["#2166ac", "#8c8c8c", "#b2182b"])
+#: Grids of more points than this show their springs only (dots would hide the colours).
+MOST_POINTS_DRAWN = 300
+#: Bands of strain that the springs are coloured by (odd: the middle one is the rest length).
+STRAIN_BANDS = 11
+#: Colours of the ledger's bars.
+LEDGER_COLOURS = {"kinetic": "#d62728", "gravitational": "#2ca02c", "elastic": "#1f77b4",
+                  "curvature": "#9467bd", "bodies": "#ff7f0e", "damping": "#8c564b", "wind": "#2a7f62",
+                  "mouse": "#e377c2", "contact": "#7f7f7f", "sliders": "#bcbd22", "left over": "#000000"}
+LEDGER_LABELS = {"curvature": "curvature", "bodies": "rigid bodies", "damping": "work: damping",
+                 "wind": "work: wind", "mouse": "work: mouse", "contact": "work: contact",
+                 "sliders": "work: sliders", "left over": "left over (error)"}
+
+
+class Viewer:
+    """A live window on ``live`` (a :class:`LiveRun`), drawn into ``figure``.
+
+    frames: close after that many frames (None: when the user closes it); screenshot: a PNG
+    file that gets the window as last drawn; clock: the wall clock [s] (tests pass their own).
+    """
+
+    def __init__(self, live: LiveRun, figure, *, frames: int | None = None, screenshot=None,
+                 clock=time.perf_counter):
+        self.live, self.figure, self.max_frames, self.screenshot = live, figure, frames, screenshot
+        self.clock = clock
+        #: called when the window is done (after ``frames``): the caller closes its window
+        self.on_close = None
+        self.closed = False
+        self.playing, self.speed = True, 1.0
+        self.frames, self.simulated, self.started = 0, 0.0, None
+        self._last = None
+        self._recent = deque(maxlen=60)          # (wall seconds, simulated seconds) of the last frames played
+        self._frame_times = deque(maxlen=60)     # wall seconds of the last frames
+        self._pending: dict = {}
+        self._held_anchor = None
+        self._background = None              # part -> (its box, its still picture), after a full draw
+        self._layout()
+        # what moves, by the part of the window it is in: the surface every frame; the words
+        # and the ledger a few times a second, for text is slow to draw
+        # (its artists, its axes or figure box, every how many frames, at which frame of those)
+        self._parts = {"surface": (self.drawing.artists, self.ax, 1, 0),
+                       "words": ([self.title, self.status, self.warning_text], (0.0, 0.88, 0.72, 1.0), TEXT_EVERY, 0),
+                       "ledger": (list(self.bars) + self.ledger_values + [self.balance], (0.75, 0.38, 1.0, 0.935),
+                                  TEXT_EVERY, TEXT_EVERY // 2),
+                       "colour bar": ([self.colorbar.ax], self.colorbar.ax, TEXT_EVERY, TEXT_EVERY // 4)}
+        for artists, *_ in self._parts.values():
+            for artist in artists:
+                artist.set_animated(True)
+        self._connect()
+        self.draw()
+
+    # -- the loop -------------------------------------------------------------------------------
+
+    def frame(self) -> None:
+        """One frame: apply the sliders' changes, simulate the time since the last frame, draw."""
+        now = self.clock()
+        if self.started is None:
+            self.started = now
+        elapsed = min(now - self._last, MAX_ELAPSED) if self._last is not None else FRAME_SECONDS
+        self._last = now
+        self._apply_pending()
+        advanced = 0.0
+        if self.playing and self.live.blow_up is None:
+            advanced = self._simulate(elapsed, deadline=now + STEP_BUDGET * FRAME_SECONDS)
+        if self.playing:
+            self._recent.append((elapsed, advanced))
+        self._frame_times.append(elapsed)
+        self.frames += 1
+        self.draw()
+        # the timer counts from the end of this frame: ask for what is left of the frame's time
+        self.timer.interval = max(1, int(1000 * (FRAME_SECONDS - (self.clock() - now))))
+        if self.max_frames is not None and self.frames >= self.max_frames:
+            self.close()
+
+    def _simulate(self, elapsed: float, deadline: float) -> float:
+        """Steps for ``speed * elapsed`` simulated seconds, until ``deadline``; returns the
+        simulated time advanced [s]."""
+        live = self.live
+        dt = live.scene.dt
+        wanted = self.speed * elapsed + self._owed
+        steps = int(wanted / dt + 1e-9)
+        taken = 0
+        while taken < steps and live.blow_up is None:
+            taken += live.step(min(8, steps - taken))
+            if self.clock() > deadline:
+                break
+        self._owed = wanted - taken * dt if taken == steps else 0.0      # behind: drop it, say so
+        if live.blow_up is not None:
+            self._show_playing(False)
+        self.simulated += taken * dt
+        return taken * dt
+
+    _owed = 0.0
+
+    def achieved_speed(self) -> float | None:
+        """Simulated seconds per wall second over the last second or so of play (None before)."""
+        wall = sum(e for e, _ in self._recent)
+        return sum(a for _, a in self._recent) / wall if wall >= 0.5 else None
+
+    def fps(self) -> float:
+        """Frames per second over the last frames."""
+        wall = sum(self._frame_times)
+        return len(self._frame_times) / wall if wall > 0 else 0.0
+
+    def summary(self) -> str:
+        """``N frames in S s (F fps), simulated T s (R× real time)``."""
+        wall = (self._last - self.started) if self.started is not None else 0.0
+        fps = (self.frames - 1) / wall if wall > 0 else 0.0
+        ratio = self.simulated / wall if wall > 0 else 0.0
+        return (f"{self.frames} frames in {wall:.2f} s ({fps:.1f} fps), "
+                f"simulated {self.simulated:.3g} s ({ratio:.2f}× real time)")
+
+    def close(self) -> None:
+        """Write the screenshot (if asked for) and close the window."""
+        if self.screenshot is not None:
+            self.save_screenshot(self.screenshot)
+            self.screenshot = None
+        self.timer.stop()
+        self.closed = True
+        if self.on_close is not None:
+            self.on_close()
+
+    def save_screenshot(self, path) -> None:
+        """The window's pixels as last drawn, as a PNG (written atomically)."""
+        import imageio.v3 as iio
+        canvas = self.figure.canvas
+        canvas.draw()
+        pixels = np.asarray(canvas.buffer_rgba())[..., :3]
+        with atomic_path(path) as tmp:
+            iio.imwrite(tmp, pixels, extension=".png")
+
+    # -- drawing ----------------------------------------------------------------------------------
+
+    def _layout(self) -> None:
+        live, fig = self.live, self.figure
+        state = live.state
+        scene = with_world(live.scene, state.world) if state.world is not None else live.scene   # a user's shapes too
+        drawing = scene.front_end.drawing()
+        self.ax = fig.add_axes((0.05, 0.35, 0.52, 0.52), projection=drawing.PROJECTION)
+        self._strain_range = STRAIN_RANGE
+        colours = STRAIN_MAP.resampled(STRAIN_BANDS)
+        self._strain_colours = ScalarMappable(BoundaryNorm(self._strain_edges(), STRAIN_BANDS), colours)
+        start = Trajectory(scene, np.zeros(1), state.x[None].copy(), state.v[None].copy(),
+                           poses=state.world.poses()[None] if state.world is not None else None)
+        low, high = drawing.limits(start)
+        middle, half = (low + high) / 2, (high - low) / 2
+        self.drawing = drawing.Live(self.ax, scene, (middle - 1.15 * half, middle + 1.15 * half),
+                                    state.world.poses() if state.world is not None else None,
+                                    [colours(k) for k in range(STRAIN_BANDS)])
+        bar = fig.add_axes((0.575, 0.38, 0.012, 0.5))
+        self.colorbar = fig.colorbar(self._strain_colours, cax=bar, extend="both")
+        self._show_strain_range()
+        self.colorbar.set_label("strain (l − L0) / L0 of each spring: blue shorter, red longer", fontsize="small")
+        self.title = fig.text(0.05, 0.965, "", fontsize="large", weight="bold")
+        self.status = fig.text(0.05, 0.935, "", fontsize="medium", family="monospace")
+        self.warning_text = fig.text(0.05, 0.905, "", color="#c0392b", fontsize="medium", wrap=True)
+        self.ledger_ax = fig.add_axes((0.76, 0.45, 0.15, 0.48))
+        self._ledger_layout()
+        self._widgets()
+
+    def _ledger_lines(self) -> list[str]:
+        """The ledger's lines for this scene: every energy and work that can be nonzero here."""
+        live = self.live
+        model_terms = {term.name for term in live.model.terms}
+        stored = [k for k in ENERGY_KINDS if k != "bodies" or live.state.world is not None]
+        works = [w for w in WORKS if w in ("mouse", "sliders") or w in model_terms
+                 or (w == "contact" and live.model.contacts is not None)]
+        return stored + works + ["left over"]
+
+    def _ledger_layout(self) -> None:
+        ax = self.ledger_ax
+        self.ledger_names = self._ledger_lines()
+        n = len(self.ledger_names)
+        self.bars = ax.barh(range(n), np.zeros(n), color=[LEDGER_COLOURS[k] for k in self.ledger_names])
+        ax.set_yticks(range(n), [LEDGER_LABELS.get(k, k) for k in self.ledger_names], fontsize="small")
+        ax.invert_yaxis()
+        ax.axvline(0.0, color="#333333", lw=0.8)
+        ax.set_xlim(-1.05, 1.05)            # bars are fractions of the ledger's span: no axis to redraw
+        ax.set_xticks([])
+        ax.set_title("energy ledger [J]: stored, and work done since the start", fontsize="small")
+        self.ledger_values = [ax.text(1.03, k, "", va="center", fontsize="small", family="monospace",
+                                      transform=ax.get_yaxis_transform()) for k in range(n)]
+        self.balance = ax.text(0.0, -0.12, "", transform=ax.transAxes, fontsize="small", family="monospace")
+        # the bars' scale [J]: to start with, the size of the system's energy (the work of
+        # gravity over its size, springs stretched by a hundredth); it widens as needed
+        self._ledger_span = self.live.model.energy_scale()
+
+    def ledger(self) -> dict[str, float]:
+        """The ledger as drawn: each stored energy (relative to the start, summed with the works
+        it balances the start) and each work [J], and what is left over."""
+        energies = self.live.energies()
+        values = {**energies, **self.live.ledger.work}
+        values["left over"] = self.live.residual(energies)
+        return values
+
+    def draw(self) -> None:
+        """Update every artist for the state now and ask the canvas to draw."""
+        live = self.live
+        surface, state = live.surface, live.state
+        strains = live.strains()
+        present = [s[p] for s, p in zip(strains, surface.spring_present) if p.any()]
+        typical = float(np.percentile(np.abs(np.concatenate(present)), STRAIN_PERCENTILE)) if present else 0.0
+        wanted = max(typical, STRAIN_RANGE)
+        if np.isfinite(wanted) and not 0.2 * self._strain_range <= wanted <= self._strain_range:
+            self._strain_range = _round_up(wanted)         # 1, 2 or 5 times a power of ten
+            self._show_strain_range()
+        springs = _spring_bands(surface, state.x, strains, self._strain_edges())
+        free = state.x[surface.free] if surface.present.sum() <= MOST_POINTS_DRAWN else np.zeros((0, surface.dim))
+        pins = state.x[surface.fixed & surface.present]
+        held = state.x[live.hand.point] if live.hand.point is not None else None
+        poses = state.world.poses() if state.world is not None else None
+        regrown = self.drawing.show(springs, free, pins, held, poses)
+        self._draw_ledger()
+        self._draw_text()
+        canvas = self.figure.canvas
+        if regrown or self._background is None:
+            canvas.draw_idle()              # the axes changed: all of it, then _on_draw
+            return
+        for name, (artists, _, every, offset) in self._parts.items():   # blitting: the still picture, then what moves
+            if self.frames % every == offset:
+                box, still = self._background[name]
+                canvas.restore_region(still)
+                self._draw_artists(artists)
+                canvas.blit(box)
+
+    def _box(self, where):
+        """The window's pixels of an axes with its labels, or of a (left, bottom, right, top)
+        box of the figure."""
+        if isinstance(where, tuple):
+            return Bbox.from_extents(*where).transformed(self.figure.transFigure)
+        return Bbox.union([where.bbox.padded(8), where.get_tightbbox(self.figure.canvas.get_renderer()).padded(2)])
+
+    def _show_strain_range(self) -> None:
+        """The colour bar for the range of strain now: bands, and ticks at round numbers."""
+        self._strain_colours.norm = BoundaryNorm(self._strain_edges(), STRAIN_BANDS)
+        self.colorbar.update_normal(self._strain_colours)
+        r = self._strain_range
+        self.colorbar.set_ticks([-r, -r / 2, 0.0, r / 2, r], labels=[f"{t:+.3g}" if t else "0 (rest)"
+                                                                     for t in (-r, -r / 2, 0.0, r / 2, r)])
+
+    def _strain_edges(self) -> np.ndarray:
+        """The bounds of the bands of strain, symmetric about the rest length."""
+        return np.linspace(-self._strain_range, self._strain_range, STRAIN_BANDS + 1)
+
+    def _on_draw(self, _event) -> None:
+        """After a full draw (the first, a slider, a rotation, a resize): keep the still picture
+        and draw what moves over it."""
+        canvas = self.figure.canvas
+        boxes = {name: self._box(where) for name, (_, where, *_) in self._parts.items()}
+        self._background = {name: (box, canvas.copy_from_bbox(box)) for name, box in boxes.items()}
+        for artists, *_ in self._parts.values():
+            self._draw_artists(artists)
+
+    def _draw_artists(self, artists) -> None:
+        for artist in artists:
+            if hasattr(artist, "do_3d_projection"):
+                artist.do_3d_projection()
+            self.figure.draw_artist(artist)
+
+    def _draw_ledger(self) -> None:
+        """Update the ledger's bars (as fractions of its span, which widens as needed) and numbers."""
+        values = self.ledger()
+        shown = [values.get(k, 0.0) for k in self.ledger_names]
+        span = max([abs(v) for v in shown if np.isfinite(v)] + [1e-12])
+        if span > self._ledger_span or span < 0.05 * self._ledger_span:
+            self._ledger_span = 2 * span
+        for bar, text, value in zip(self.bars, self.ledger_values, shown):
+            bar.set_width(value / self._ledger_span if np.isfinite(value) else 0.0)
+            text.set_text(f"{value:+.3g}")
+        total = sum(values[k] for k in ENERGY_KINDS)
+        scale = self.live.model.energy_scale()
+        self.balance.set_text(f"start {_rounded(self.live.ledger.start, scale)} J, now {_rounded(total, scale)} J; "
+                              f"bars: ±{self._ledger_span:.2g} J")
+
+    def _draw_text(self) -> None:
+        live = self.live
+        scene = live.scene
+        self.title.set_text(f"{scene.name}: {scene.integrator}, dt = {scene.dt:.3g} s")
+        state = "playing" if self.playing else "paused"
+        achieved = self.achieved_speed()
+        speed = f"{achieved if achieved is not None else self.speed:.2g}× real time" if self.playing else "paused"
+        behind = self.playing and achieved is not None and achieved < 0.9 * self.speed
+        self.status.set_text(f"t = {live.state.t:8.3f} s   {speed:>17}   (asked {self.speed:g}×)   "
+                             f"{self.fps():4.0f} fps   {state}")
+        self.status.set_color("#c0392b" if behind else "#222222")
+        message = live.blow_up or live.warning()
+        if live.blow_up:
+            message = "paused: " + live.blow_up + " — press reset (r)"
+        elif behind:
+            message = (message + "; " if message else "") + f"the computer cannot keep up: {achieved:.2g}× real time"
+        self.warning_text.set_text(_wrapped(message or "", 120))
+
+    # -- widgets and events --------------------------------------------------------------------------
+
+    def _widgets(self) -> None:
+        fig, scene = self.figure, self.live.scene
+        self.buttons = {}
+        for n, (name, action) in enumerate((("pause", self.toggle_play), ("step", self.step_once),
+                                            ("reset", self.reset))):
+            button = Button(fig.add_axes((0.05 + n * 0.085, 0.235, 0.075, 0.045)), name)
+            button.on_clicked(lambda _event, action=action: action())
+            self.buttons[name] = button
+        self.speed_slider = _LogSlider(fig.add_axes((0.36, 0.245, 0.2, 0.03)), "speed", 1 / 16, 4.0, 1.0,
+                                       self._set_speed, unit="×")
+        g0 = np.asarray(scene.gravity, float)
+        self._gravity_direction = g0 / np.linalg.norm(g0) if np.any(g0) else np.eye(scene.dim)[1] * -1
+        magnitude = float(np.linalg.norm(g0))
+        km, kc, c = scene.km, scene.kc, scene.damping
+        mass = float(np.mean(self.live.surface.mass[self.live.surface.present]))
+        kc_reference = kc or 0.01 * max(km, 1e-12) * scene.spacing ** 2
+        damping_reference = c or 0.1 * np.sqrt(max(km, 1e-12) * mass)
+        column = [("km", "km [N/m]", km / 100, km * 100 if km else 1.0, km, False),
+                  ("kc", "kc [N·m/rad²]", kc_reference / 100, kc_reference * 100, kc, True),
+                  ("damping", "damping [kg/s]", damping_reference / 100, damping_reference * 100, c, True),
+                  ("dt", "dt [s]", scene.dt / 20, scene.dt * 20, scene.dt, False)]
+        self.sliders = {}
+        for n, (key, label, low, high, value, can_be_off) in enumerate(column):
+            ax = fig.add_axes((0.12 + (n % 2) * 0.32, 0.15 - (n // 2) * 0.06, 0.2, 0.03))
+            self.sliders[key] = _LogSlider(ax, label, low, high, value,
+                                           lambda v, key=key: self._pending.update({key: v}), off=can_be_off)
+        ax = fig.add_axes((0.12, 0.03, 0.2, 0.03))
+        self.sliders["gravity"] = Slider(ax, "gravity [m/s²]", 0.0, 2 * magnitude if magnitude else 20.0,
+                                         valinit=magnitude)
+        self.sliders["gravity"].on_changed(
+            lambda g: self._pending.update({"gravity": [float(a) for a in g * self._gravity_direction]}))
+        self.integrators = RadioButtons(fig.add_axes((0.76, 0.02, 0.2, 0.3)), INTEGRATOR_NAMES,
+                                        active=INTEGRATOR_NAMES.index(scene.integrator))
+        self.integrators.on_clicked(lambda name: self._pending.update({"integrator": name}))
+        fig.text(0.76, 0.33, "integrator", fontsize="small")
+        fig.text(0.6, 0.245, "drag a point: pull it · right-click: pin/unpin\n"
+                 "space: play/pause · → step · r reset", fontsize="x-small", va="center")
+
+    def _connect(self) -> None:
+        canvas = self.figure.canvas
+        canvas.mpl_connect("button_press_event", self._press)
+        canvas.mpl_connect("motion_notify_event", self._drag)
+        canvas.mpl_connect("button_release_event", self._release)
+        canvas.mpl_connect("key_press_event", self._key)
+        canvas.mpl_connect("draw_event", self._on_draw)
+        self.timer = canvas.new_timer(interval=int(1000 * FRAME_SECONDS))
+        self.timer.add_callback(self.frame)
+
+    def toggle_play(self) -> None:
+        if self.live.blow_up is not None:
+            return
+        self._show_playing(not self.playing)
+
+    def step_once(self) -> None:
+        """Pause, then take one step of dt."""
+        self._show_playing(False)
+        self._apply_pending()
+        self.simulated += self.live.step(1) * self.live.scene.dt
+        self.draw()
+
+    def reset(self) -> None:
+        """The scene as opened: a new state; the sliders back to where they started."""
+        for slider in self.sliders.values():
+            slider.reset()
+        self.integrators.set_active(INTEGRATOR_NAMES.index(self.live.opened.integrator))
+        self._pending.clear()
+        self.live.reset()
+        self._strain_range = STRAIN_RANGE
+        self._show_strain_range()
+        self._show_playing(True)
+        self.draw()
+
+    def _show_playing(self, playing: bool) -> None:
+        """Play or pause, and say so on the button (which is in the still picture: all is redrawn)."""
+        self.playing = playing
+        self.buttons["pause"].label.set_text("pause" if playing else "play")
+        self.figure.canvas.draw_idle()
+
+    def _set_speed(self, speed: float) -> None:
+        self.speed = speed
+
+    def _apply_pending(self) -> None:
+        if self._pending:
+            changes, self._pending = self._pending, {}
+            self.live.change(**changes)
+
+    def _pick(self, event) -> tuple[int, int] | None:
+        """The present point nearest the mouse, if within :data:`PICK_PIXELS`."""
+        surface = self.live.surface
+        where = np.argwhere(surface.present)
+        screen = self.drawing.screen(self.live.state.x[surface.present])
+        distance = np.hypot(screen[:, 0] - event.x, screen[:, 1] - event.y)
+        nearest = int(np.argmin(distance))
+        return tuple(int(k) for k in where[nearest]) if distance[nearest] <= PICK_PIXELS else None
+
+    def _press(self, event) -> None:
+        toolbar = getattr(self.figure.canvas, "toolbar", None)
+        if event.inaxes is not self.ax or (toolbar is not None and toolbar.mode):   # zooming or panning
+            return
+        point = self._pick(event)
+        if point is None:
+            return
+        if event.button == 3:
+            self.live.toggle_pin(point)
+        elif event.button == 1:
+            if hasattr(self.ax, "disable_mouse_rotation"):
+                self.ax.disable_mouse_rotation()
+            self.live.grab(point, self.drawing.cursor(event, self.live.state.x[point]))
+        self.draw()
+
+    def _drag(self, event) -> None:
+        live = self.live
+        if live.hand.point is None or event.x is None:
+            return
+        live.move(self.drawing.cursor(event, live.state.x[live.hand.point]))
+
+    def _release(self, event) -> None:
+        if self.live.hand.point is None:
+            return
+        self.live.release()
+        if hasattr(self.ax, "mouse_init"):
+            self.ax.mouse_init()
+        self.draw()
+
+    def _key(self, event) -> None:
+        actions = {" ": self.toggle_play, "right": self.step_once, ".": self.step_once, "r": self.reset,
+                   "+": lambda: self.speed_slider.set(self.speed * 2),
+                   "-": lambda: self.speed_slider.set(self.speed / 2)}
+        if event.key in actions:
+            actions[event.key]()
+
+
+class _LogSlider:
+    """A slider over a quantity that spans decades (its track is log10 of the value); with
+    ``off``, its leftmost notch means 0 (a force turned off)."""
+
+    def __init__(self, ax, label: str, low: float, high: float, value: float, changed, *, off=False, unit=""):
+        self.low, self.off, self.unit, self.changed = low, off, unit, changed
+        start = np.log10(low) - (0.3 if off else 0.0)
+        position = np.log10(value) if value > 0 else start
+        self.slider = Slider(ax, label, start, np.log10(high), valinit=float(np.clip(position, start, np.log10(high))))
+        self.slider.on_changed(self._moved)
+        self._show(self.value)
+
+    @property
+    def value(self) -> float:
+        position = self.slider.val
+        return 0.0 if self.off and position < np.log10(self.low) else float(10 ** position)
+
+    def set(self, value: float) -> None:
+        self.slider.set_val(float(np.clip(np.log10(value), self.slider.valmin, self.slider.valmax)))
+
+    def reset(self) -> None:
+        self.slider.reset()
+
+    def _moved(self, _position) -> None:
+        self._show(self.value)
+        self.changed(self.value)
+
+    def _show(self, value: float) -> None:
+        self.slider.valtext.set_text("off" if value == 0 else f"{value:.3g}{self.unit}")
+
+
+def _spring_bands(surface, x: np.ndarray, strains: list[np.ndarray], edges: np.ndarray):
+    """For the structural springs, then the shear springs: one polyline a band of strain
+    (``edges``: the bands' bounds, the first and last open), its springs (start, end) apart by a
+    row of NaN, each (3 n, dim)."""
+    flat = np.ascontiguousarray(x).reshape(-1, surface.dim)
+    out = []
+    for diagonal in (False, True):
+        ends, values = [], []
+        for family, present, strain in zip(surface.families, surface.spring_present, strains):
+            if family.is_diagonal == diagonal and present.any():
+                ends.append(np.stack([flat[family.start][present], flat[family.end][present]], axis=1))
+                values.append(strain[present])
+        ends = np.concatenate(ends) if ends else np.zeros((0, 2, surface.dim))
+        band = np.digitize(np.concatenate(values) if values else np.zeros(0), edges[1:-1])
+        gaps = np.full((len(ends), 1, surface.dim), np.nan)
+        springs = np.concatenate([ends, gaps], axis=1)
+        out.append([springs[band == k].reshape(-1, surface.dim) for k in range(len(edges) - 1)])
+    return out
+
+
+def _rounded(value: float, scale: float) -> str:
+    """An energy [J] to 5 digits, and 0 where it is round-off against the energy ``scale``."""
+    return f"{0.0 if abs(value) < 1e-12 * scale else value:.5g}"
+
+
+def _round_up(value: float) -> float:
+    """The least of 1, 2 and 5 times a power of ten that is at least ``value`` (> 0)."""
+    power = 10.0 ** np.floor(np.log10(value))
+    return float(next(m * power for m in (1, 2, 5, 10) if m * power >= value))
+
+
+def _wrapped(text: str, width: int) -> str:
+    """``text`` broken into lines of about ``width`` characters."""
+    return "\n".join(textwrap.wrap(text, width)) if text else ""
+
+
+class NoDisplayError(SimulationError):
+    """No window can be opened here (no display, or a backend that draws only to files)."""
+
+
+def open_window(live: LiveRun, *, frames: int | None = None, screenshot=None, block: bool = True) -> Viewer:
+    """Open the live window on ``live`` with pyplot's interactive backend and run it until it is
+    closed (or, with ``frames``, after that many frames). Raises :class:`NoDisplayError`."""
+    import matplotlib.pyplot as plt
+    from matplotlib.backends import BackendFilter, backend_registry
+
+    backend = plt.get_backend()
+    if backend.lower() in backend_registry.list_builtin(BackendFilter.NON_INTERACTIVE):
+        reason = "DISPLAY is not set" if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")) \
+            else f"matplotlib's backend is {backend}, which draws only to files"
+        raise NoDisplayError(f"no display to open a window on ({reason})")
+    try:
+        figure = plt.figure(figsize=(13, 7.5))
+    except Exception as error:      # a toolkit that cannot reach its display raises its own kind
+        raise NoDisplayError(f"cannot open a window: {str(error).splitlines()[0] if str(error) else error!r}") from None
+    figure.canvas.manager.set_window_title(f"{live.scene.name} — live")
+    viewer = Viewer(live, figure, frames=frames, screenshot=screenshot)
+    viewer.on_close = lambda: plt.close(figure)
+    viewer.timer.start()
+    plt.show(block=block)
+    return viewer
