@@ -131,7 +131,7 @@ class Live:
         ax.view_init(elev=scene.view[0], azim=scene.view[1])
         _fit(ax, limits, zoom=0.9)
 
-    def show(self, springs, free: np.ndarray, pins: np.ndarray, held, poses) -> bool:
+    def show(self, springs, free: np.ndarray, pins: np.ndarray, held, poses, grow: bool = True) -> bool:
         """springs: for the structural springs, then the shear springs, one polyline (n, 3) a
         band of strain (springs apart by rows of NaN); free, pins: (n, 3) positions; held: where
         the point the hand holds is (or None); poses: unused. Returns whether the axes' limits
@@ -142,7 +142,7 @@ class Live:
         for line, points in zip(lines, polylines):
             points = _plot(points)
             line.set_data_3d(points[:, 0], points[:, 1], points[:, 2])
-        grown = grown_limits(self.limits, np.concatenate([free, pins]), self.scene.spacing)
+        grown = grown_limits(self.limits, np.concatenate([free, pins]), self.scene.spacing) if grow else None
         if grown is not None:
             self.limits = grown
             _fit(self.ax, grown, zoom=0.9)

@@ -101,6 +101,26 @@ def test_a_dragged_point_follows_the_cursor():
     assert viewer.ledger()["mouse"] != 0.0
 
 
+def test_the_picture_holds_still_while_a_point_is_dragged():
+    """Were the axes to grow while the mouse holds a point, the same pixel would mean a point
+    further away, which the hand would pull to, and the axes would grow again: a runaway."""
+    viewer, clock = open_viewer(paper())
+    frames(viewer, clock, 30)
+    box = viewer.ax.bbox
+    mouse(viewer, "button_press_event", np.round(on_screen(viewer, (4, 4))))
+    edge = np.round([box.x1 - 5, box.y1 - 5])             # the top right corner of the picture
+    limits = viewer.ax.get_xlim(), viewer.ax.get_ylim()
+    targets = []
+    for _ in range(60):
+        mouse(viewer, "motion_notify_event", edge)
+        targets.append(viewer.live.hand.target.copy())
+        frames(viewer, clock, 2)
+    assert (viewer.ax.get_xlim(), viewer.ax.get_ylim()) == limits
+    np.testing.assert_array_equal(targets[-1], targets[0])
+    assert viewer.live.blow_up is None
+    mouse(viewer, "button_release_event", edge)
+
+
 def test_a_click_away_from_every_point_takes_none():
     viewer, clock = open_viewer(paper())
     corner = viewer.ax.bbox

@@ -90,7 +90,7 @@ class Viewer:
         # and the ledger a few times a second, for text is slow to draw
         # (its artists, its axes or figure box, every how many frames, at which frame of those)
         self._parts = {"surface": (self.drawing.artists, self.ax, 1, 0),
-                       "words": ([self.title, self.status, self.warning_text], (0.0, 0.88, 0.72, 1.0), TEXT_EVERY, 0),
+                       "words": ([self.title, self.status, self.warning_text], (0.0, 0.86, 0.72, 1.0), TEXT_EVERY, 0),
                        "ledger": (list(self.bars) + self.ledger_values + [self.balance], (0.75, 0.38, 1.0, 0.935),
                                   TEXT_EVERY, TEXT_EVERY // 2),
                        "colour bar": ([self.colorbar.ax], self.colorbar.ax, TEXT_EVERY, TEXT_EVERY // 4)}
@@ -187,7 +187,7 @@ class Viewer:
         state = live.state
         scene = with_world(live.scene, state.world) if state.world is not None else live.scene   # a user's shapes too
         drawing = scene.front_end.drawing()
-        self.ax = fig.add_axes((0.05, 0.35, 0.52, 0.52), projection=drawing.PROJECTION)
+        self.ax = fig.add_axes((0.05, 0.35, 0.52, 0.5), projection=drawing.PROJECTION)
         self._strain_range = STRAIN_RANGE
         colours = STRAIN_MAP.resampled(STRAIN_BANDS)
         self._strain_colours = ScalarMappable(BoundaryNorm(self._strain_edges(), STRAIN_BANDS), colours)
@@ -204,7 +204,7 @@ class Viewer:
         self.colorbar.set_label("strain (l − L0) / L0 of each spring: blue shorter, red longer", fontsize="small")
         self.title = fig.text(0.05, 0.965, "", fontsize="large", weight="bold")
         self.status = fig.text(0.05, 0.935, "", fontsize="medium", family="monospace")
-        self.warning_text = fig.text(0.05, 0.905, "", color="#c0392b", fontsize="medium", wrap=True)
+        self.warning_text = fig.text(0.05, 0.925, "", color="#c0392b", fontsize="medium", va="top")
         self.ledger_ax = fig.add_axes((0.76, 0.45, 0.15, 0.48))
         self._ledger_layout()
         self._widgets()
@@ -214,7 +214,7 @@ class Viewer:
         live = self.live
         model_terms = {term.name for term in live.model.terms}
         stored = [k for k in ENERGY_KINDS if k != "bodies" or live.state.world is not None]
-        works = [w for w in WORKS if w in ("mouse", "sliders") or w in model_terms
+        works = [w for w in WORKS if w in ("damping", "mouse", "sliders") or w in model_terms   # sliders: damping
                  or (w == "contact" and live.model.contacts is not None)]
         return stored + works + ["left over"]
 
@@ -260,7 +260,7 @@ class Viewer:
         pins = state.x[surface.fixed & surface.present]
         held = state.x[live.hand.point] if live.hand.point is not None else None
         poses = state.world.poses() if state.world is not None else None
-        regrown = self.drawing.show(springs, free, pins, held, poses)
+        regrown = self.drawing.show(springs, free, pins, held, poses, grow=live.hand.point is None)
         self._draw_ledger()
         self._draw_text()
         canvas = self.figure.canvas
@@ -339,7 +339,7 @@ class Viewer:
             message = "paused: " + live.blow_up + " — press reset (r)"
         elif behind:
             message = (message + "; " if message else "") + f"the computer cannot keep up: {achieved:.2g}× real time"
-        self.warning_text.set_text(_wrapped(message or "", 120))
+        self.warning_text.set_text(_wrapped(message or "", 150))
 
     # -- widgets and events --------------------------------------------------------------------------
 
