@@ -66,3 +66,35 @@ def thin_wall_crossings(state, before, after) -> int:
         for k in crossed:               # pymunk decides whether the straight move met the segment
             count += o.shape.segment_query(tuple(before[k]), tuple(after[k])) is not None
     return count
+
+
+def one_spring_scene():
+    """The paper's scene cut to one free point on one horizontal spring (km = 1, mass 1, no
+    gravity): its period is 2 pi sqrt(m / km)."""
+    import sim2d
+    return sim2d.load_scene("paper-5x5").replace(rows=2, cols=2, absent=[[1, 0], [1, 1]], gravity=[0.0, 0.0],
+                                                 dt=0.001)
+
+
+def stretch_and_let_go(live, amount=0.1):
+    """Pull the free point of :func:`one_spring_scene` out by ``amount`` with the hand, hold it
+    there half a second (the hand's damping settles it), and let go."""
+    live.grab((0, 1), live.state.x[0, 1])
+    live.move(live.state.x[0, 1] + [amount, 0.0])
+    live.step(500)
+    live.release()
+
+
+def period_along_x(live, point=(0, 1), periods=4) -> float:
+    """The mean period [s] of a point's oscillation along x, from the times its velocity turns
+    from negative to positive, stepping the live run one dt at a time."""
+    crossings, last = [], live.state.v[point][0]
+    for _ in range(100_000):
+        if len(crossings) == periods + 1:
+            break
+        assert live.step(1) == 1, live.blow_up
+        v = live.state.v[point][0]
+        if last < 0 <= v:
+            crossings.append(live.state.t)
+        last = v
+    return float(np.mean(np.diff(crossings)))

@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import imageio.v3 as iio
+import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -103,3 +104,15 @@ def test_same_runs_script_records_and_finds_the_runs_unchanged(tmp_path):
                                 capture_output=True, text=True)
         assert result.returncode == 0, result.stderr
     assert result.stdout.count("bitwise the same") == len(list(tmp_path.glob("*.npz"))) >= 15
+
+
+def test_live_window_script_draws_the_window_with_a_point_pinned(tmp_path):
+    out = tmp_path / "live.png"
+    result = subprocess.run([sys.executable, "-P", str(ROOT / "figures" / "live_window.py"), "--out", str(out)],
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr
+    assert "wrote" in result.stdout and "(60.0 fps)" in result.stdout       # its own clock: 60 frames a second
+    image = iio.imread(out)
+    assert image.shape[:2] == (750, 1300)
+    pins = np.all(np.abs(image[..., :3].astype(int) - [0xd6, 0x27, 0x28]) < 30, axis=2)
+    assert pins.sum() > 40                                                   # the corner and the pinned point

@@ -8,6 +8,8 @@ import sim2d
 import sim3d
 from sim3d.core.live import LiveRun
 
+from helpers import one_spring_scene, period_along_x, stretch_and_let_go
+
 
 def paper(**changes) -> LiveRun:
     return LiveRun(sim2d.load_scene("paper-5x5").replace(**changes))
@@ -186,29 +188,12 @@ def test_pinning_holds_a_point_where_it_is_and_takes_its_kinetic_energy():
 
 def test_a_changed_km_changes_the_period_as_sqrt_m_over_k():
     """One free point on one spring: its period is 2 pi sqrt(m / km), before and after km changes."""
-    live = LiveRun(sim2d.load_scene("paper-5x5").replace(rows=2, cols=2, absent=[[1, 0], [1, 1]], gravity=[0.0, 0.0],
-                                                         dt=0.001))
+    live = LiveRun(one_spring_scene())
     assert live.surface.spring_count == 1
-    live.grab((0, 1), live.state.x[0, 1])
-    live.move(live.state.x[0, 1] + [0.1, 0.0])      # stretched by the hand a tenth of its length
-    live.step(500)
-    live.release()
-
-    def period() -> float:
-        crossings, last = [], live.state.v[0, 1, 0]
-        for _ in range(100_000):
-            if len(crossings) == 5:
-                break
-            assert live.step(1) == 1, live.blow_up
-            v = live.state.v[0, 1, 0]
-            if last < 0 <= v:
-                crossings.append(live.state.t)
-            last = v
-        return float(np.mean(np.diff(crossings)))
-
-    assert period() == pytest.approx(2 * np.pi * np.sqrt(1.0 / 1.0), rel=2e-3)
+    stretch_and_let_go(live)
+    assert period_along_x(live) == pytest.approx(2 * np.pi * np.sqrt(1.0 / 1.0), rel=2e-3)
     live.change(km=4.0)
-    assert period() == pytest.approx(2 * np.pi * np.sqrt(1.0 / 4.0), rel=2e-3)
+    assert period_along_x(live) == pytest.approx(2 * np.pi * np.sqrt(1.0 / 4.0), rel=2e-3)
 
 
 def test_a_blow_up_stops_the_run_with_the_guards_message():

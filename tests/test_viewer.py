@@ -22,6 +22,8 @@ import sim3d
 from sim3d.core.live import LiveRun
 from sim3d.core.viewer import Viewer
 
+from helpers import one_spring_scene, period_along_x, stretch_and_let_go
+
 SUMMARY = re.compile(r"^(\d+) frames in ([\d.]+) s \(([\d.]+) fps\), simulated ([\d.e+-]+) s \(([\d.]+)× real time\)$")
 
 
@@ -154,31 +156,15 @@ def slider_press(viewer: Viewer, name: str, value: float) -> None:
 def test_the_km_slider_changes_the_period_as_sqrt_m_over_k():
     """One free point on one spring, stretched by the hand and let go: its period is
     2 pi sqrt(m / km); the km slider, moved with the mouse, changes it as that predicts."""
-    scene = paper().replace(rows=2, cols=2, absent=[[1, 0], [1, 1]], gravity=[0.0, 0.0], dt=0.001)
-    viewer, clock = open_viewer(scene)
+    viewer, clock = open_viewer(one_spring_scene())
     live = viewer.live
-    live.grab((0, 1), live.state.x[0, 1])
-    live.move(live.state.x[0, 1] + [0.1, 0.0])
-    live.step(500)
-    live.release()
-
-    def period() -> float:
-        crossings, last = [], live.state.v[0, 1, 0]
-        for _ in range(100_000):
-            if len(crossings) == 5:
-                break
-            assert live.step(1) == 1, live.blow_up
-            if last < 0 <= live.state.v[0, 1, 0]:
-                crossings.append(live.state.t)
-            last = live.state.v[0, 1, 0]
-        return float(np.mean(np.diff(crossings)))
-
-    before = period()
+    stretch_and_let_go(live)
+    before = period_along_x(live)
     slider_press(viewer, "km", 4.0)
     frames(viewer, clock, 1)                             # the change applies at the next frame
     km = live.scene.km
     assert km == pytest.approx(4.0, rel=0.03)            # a pixel of the slider's track
-    after = period()
+    after = period_along_x(live)
     assert before == pytest.approx(2 * np.pi, rel=2e-3)
     assert after == pytest.approx(2 * np.pi / np.sqrt(km), rel=2e-3)
     assert before / after == pytest.approx(np.sqrt(km / 1.0), rel=3e-3)

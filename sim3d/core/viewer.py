@@ -8,7 +8,8 @@ matplotlib can open a window (and in a notebook with an interactive backend). Ea
 - the simulation keeps its fixed ``dt`` and takes as many steps as the requested speed needs
   for the time since the last frame, within a budget that keeps the window responsive; when
   the steps do not fit in it, the achieved speed is shown ("0.4x real time");
-- the artists are updated in place (``set_segments``, ``set_data``, bar widths), never made anew.
+- the artists are updated in place (``set_data``, bar widths, texts), never made anew, and
+  blitted: the surface every frame, the words and the ledger a few times a second.
 
 The surface is drawn by its front end's drawing module (``Live`` in :mod:`sim2d.render2d` and
 :mod:`sim3d.render3d`): springs coloured by strain on a diverging map centred on the rest length.
@@ -83,7 +84,8 @@ class Viewer:
         self._recent = deque(maxlen=60)          # (wall seconds, simulated seconds) of the last frames played
         self._frame_times = deque(maxlen=60)     # wall seconds of the last frames
         self._pending: dict = {}
-        self._held_anchor = None
+        self._owed = 0.0                         # simulated time a frame asked for but did not get [s]
+        self._scale = None                       # (model, its energy scale [J])
         self._background = None              # part -> (its box, its still picture), after a full draw
         self._layout()
         # what moves, by the part of the window it is in: the surface every frame; the words
@@ -107,15 +109,15 @@ class Viewer:
         now = self.clock()
         if self.started is None:
             self.started = now
-        elapsed = min(now - self._last, MAX_ELAPSED) if self._last is not None else FRAME_SECONDS
+        wall = now - self._last if self._last is not None else FRAME_SECONDS
         self._last = now
         self._apply_pending()
         advanced = 0.0
         if self.playing and self.live.blow_up is None:
-            advanced = self._simulate(elapsed, deadline=now + STEP_BUDGET * FRAME_SECONDS)
+            advanced = self._simulate(min(wall, MAX_ELAPSED), deadline=now + STEP_BUDGET * FRAME_SECONDS)
         if self.playing:
-            self._recent.append((elapsed, advanced))
-        self._frame_times.append(elapsed)
+            self._recent.append((wall, advanced))
+        self._frame_times.append(wall)
         self.frames += 1
         self.draw()
         # the timer counts from the end of this frame: ask for what is left of the frame's time
@@ -140,8 +142,6 @@ class Viewer:
             self._show_playing(False)
         self.simulated += taken * dt
         return taken * dt
-
-    _owed = 0.0
 
     def achieved_speed(self) -> float | None:
         """Simulated seconds per wall second over the last second or so of play (None before)."""
@@ -237,8 +237,8 @@ class Viewer:
         self._ledger_span = self.live.model.energy_scale()
 
     def ledger(self) -> dict[str, float]:
-        """The ledger as drawn: each stored energy (relative to the start, summed with the works
-        it balances the start) and each work [J], and what is left over."""
+        """The ledger as drawn [J]: each energy stored now, each work done since the start, and
+        what is left over (stored now = stored at the start + the works + what is left over)."""
         energies = self.live.energies()
         values = {**energies, **self.live.ledger.work}
         values["left over"] = self.live.residual(energies)
@@ -261,18 +261,22 @@ class Viewer:
         held = state.x[live.hand.point] if live.hand.point is not None else None
         poses = state.world.poses() if state.world is not None else None
         regrown = self.drawing.show(springs, free, pins, held, poses, grow=live.hand.point is None)
-        self._draw_ledger()
-        self._draw_text()
         canvas = self.figure.canvas
-        if regrown or self._background is None:
+        full = regrown or self._background is None
+        due = [name for name, (_, _, every, offset) in self._parts.items() if full or self.frames % every == offset]
+        if "ledger" in due:
+            self._draw_ledger()
+        if "words" in due:
+            self._draw_text()
+        if full:
             canvas.draw_idle()              # the axes changed: all of it, then _on_draw
             return
-        for name, (artists, _, every, offset) in self._parts.items():   # blitting: the still picture, then what moves
-            if self.frames % every == offset:
-                box, still = self._background[name]
-                canvas.restore_region(still)
-                self._draw_artists(artists)
-                canvas.blit(box)
+        for name in due:                    # blitting: the still picture, then what moves
+            artists = self._parts[name][0]
+            box, still = self._background[name]
+            canvas.restore_region(still)
+            self._draw_artists(artists)
+            canvas.blit(box)
 
     def _box(self, where):
         """The window's pixels of an axes with its labels, or of a (left, bottom, right, top)
@@ -319,7 +323,9 @@ class Viewer:
             bar.set_width(value / self._ledger_span if np.isfinite(value) else 0.0)
             text.set_text(f"{value:+.3g}")
         total = sum(values[k] for k in ENERGY_KINDS)
-        scale = self.live.model.energy_scale()
+        if self._scale is None or self._scale[0] is not self.live.model:
+            self._scale = self.live.model, self.live.model.energy_scale()
+        scale = self._scale[1]
         self.balance.set_text(f"start {_rounded(self.live.ledger.start, scale)} J, now {_rounded(total, scale)} J; "
                               f"bars: ±{self._ledger_span:.2g} J")
 
@@ -358,12 +364,17 @@ class Viewer:
         magnitude = float(np.linalg.norm(g0))
         km, kc, c = scene.km, scene.kc, scene.damping
         mass = float(np.mean(self.live.surface.mass[self.live.surface.present]))
-        kc_reference = kc or 0.01 * max(km, 1e-12) * scene.spacing ** 2
-        damping_reference = c or 0.1 * np.sqrt(max(km, 1e-12) * mass)
-        column = [("km", "km [N/m]", km / 100, km * 100 if km else 1.0, km, False),
-                  ("kc", "kc [N·m/rad²]", kc_reference / 100, kc_reference * 100, kc, True),
-                  ("damping", "damping [kg/s]", damping_reference / 100, damping_reference * 100, c, True),
-                  ("dt", "dt [s]", scene.dt / 20, scene.dt * 20, scene.dt, False)]
+        # each slider spans a hundredth to a hundred times the scene's value (or, where the scene
+        # has none, a value of the scene's own scale), and kc and damping can be turned off
+        km_reference = km or 1.0
+        kc_reference = kc or 0.01 * km_reference * scene.spacing ** 2
+        damping_reference = c or 0.1 * np.sqrt(km_reference * mass)
+        column = [("km", "km [N/m]", km_reference, km, not km),
+                  ("kc", "kc [N·m/rad²]", kc_reference, kc, True),
+                  ("damping", "damping [kg/s]", damping_reference, c, True)]
+        column = [(key, label, reference / 100, reference * 100, value, off)
+                  for key, label, reference, value, off in column]
+        column.append(("dt", "dt [s]", scene.dt / 20, scene.dt * 20, scene.dt, False))
         self.sliders = {}
         for n, (key, label, low, high, value, can_be_off) in enumerate(column):
             ax = fig.add_axes((0.12 + (n % 2) * 0.32, 0.15 - (n // 2) * 0.06, 0.2, 0.03))
