@@ -259,7 +259,8 @@ def test_the_ledger_on_screen_balances():
     works = sum(ledger[k] for k in ("damping", "wind", "mouse", "contact", "sliders"))
     assert stored == pytest.approx(viewer.live.ledger.start + works + ledger["left over"], abs=1e-12)
     assert ledger["damping"] < 0 and ledger["mouse"] != 0
-    frames(viewer, clock, 12)
+    key(viewer, " ")                                     # paused, the ledger holds still
+    frames(viewer, clock, 12)                            # and is drawn again within a dozen frames
     shown = {name: float(text.get_text()) for name, text in zip(viewer.ledger_names, viewer.ledger_values)}
     for name, value in shown.items():
         assert value == pytest.approx(viewer.ledger()[name], rel=0.01, abs=1e-9), name

@@ -55,8 +55,13 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
     describe_cmd = commands.add_parser("describe", help="what a scene models: points, springs, forces, constraints")
     run = commands.add_parser("run", help="simulate a scene; optionally save it, render a GIF or a PNG")
     bench = commands.add_parser("bench", help="speed against error: every integrator over a ladder of dt")
-    view = commands.add_parser("view", help="a live window: play the scene, drag points, change km, kc, dt... "
-                                            "as it runs")
+    view = commands.add_parser(
+        "view", help="a live window: play the scene, drag points, change km, kc, dt... as it runs",
+        description="A live window on the scene: it plays in real time (or says how far behind it is), "
+                    "with sliders for km, kc, damping, gravity, dt and the speed, a choice of integrator, "
+                    "and an energy ledger. The mouse: drag a point to pull it (3D: elsewhere, turn the view); "
+                    "right-click a point to pin or unpin it. The keys: space plays or pauses, the right arrow "
+                    "takes one step, r resets, + and - change the speed, q closes.")
     render = commands.add_parser("render", help="draw a saved run (run --save) without simulating it again")
     render.add_argument("run_file", metavar="RUN.npz", help="a run saved by 'run --save'")
     for cmd in (describe_cmd, run, bench, view):
