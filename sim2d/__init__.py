@@ -82,11 +82,10 @@ def simulate(scene: Scene, model=None, space=None, timers=None, progress=None) -
     return _simulate.simulate(scene, model or build_model(scene, space), timers, progress)
 
 
-
 def view(scene, *, space=None, frames=None, screenshot=None, block=True):
     """Open the live window on a 2D scene (a :class:`Scene`, or a name or path as for
     :func:`load_scene`), with the shapes of ``space`` (a ``pymunk.Space``) as obstacles if
     given; the other options as for :func:`sim3d.view`."""
     scene = scene if isinstance(scene, Scene) else load_scene(scene)
     return _view(scene, frames=frames, screenshot=screenshot, block=block,
-                      world=build_world(scene, space) if space is not None else None)
+                 world=build_world(scene, space) if space is not None else None)

@@ -24,6 +24,8 @@ __all__ = ["PROJECTION", "BodyDrawing", "Frame", "draw_obstacle", "limits"]
 PROJECTION = None
 
 STRUCTURAL, SHEAR, POINTS, FIXED = "#1f3b73", "#9bb0d6", "#1f3b73", "#d62728"
+#: The live window's points and pins: dark greys, apart from its springs' blue-grey-red strain map.
+LIVE_POINTS, LIVE_PINS = "#444444", "#111111"
 SOLID, EDGE = "#cccccc", "#555555"
 BODY_COLORS = {"static": SOLID, "kinematic": "#f4c27a", "dynamic": "#e8836b"}
 
@@ -142,12 +144,12 @@ class Live:
         # collection of segments
         self.springs = [[ax.plot([], [], color=colour, lw=width, zorder=2, solid_capstyle="round")[0]
                          for colour in band_colours] for width in (2.0, 0.8)]
-        self.points = ax.plot([], [], "o", color=POINTS, ms=3.5, zorder=3)[0]
-        self.pins = ax.plot([], [], "^", color=FIXED, ms=8, zorder=4)[0]
-        self.held = ax.plot([], [], "o", mfc="none", mec="#111111", ms=12, mew=1.5, zorder=5)[0]
+        self.points = ax.plot([], [], "o", color=LIVE_POINTS, ms=3.5, zorder=3)[0]
+        self.pins = ax.plot([], [], "^", color=LIVE_PINS, ms=9, zorder=4)[0]
+        self.held = ax.plot([], [], "o", mfc="none", mec=LIVE_PINS, ms=12, mew=1.5, zorder=5)[0]
         #: what changes from frame to frame (the window redraws only these)
         self.artists = [a for a in ax.get_children() if a not in still]
-        self._fit()
+        self.fit(limits)
         ax.set_aspect("equal")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
@@ -168,8 +170,7 @@ class Live:
             body(pose)
         grown = grown_limits(self.limits, np.concatenate([free, pins]), self.scene.spacing) if grow else None
         if grown is not None:
-            self.limits = grown
-            self._fit()
+            self.fit(grown)
         return grown is not None
 
     def screen(self, x: np.ndarray) -> np.ndarray:
@@ -180,7 +181,9 @@ class Live:
         """The point of the surface's plane under the mouse [m]."""
         return self.ax.transData.inverted().transform((event.x, event.y))
 
-    def _fit(self) -> None:
-        low, high = self.limits
+    def fit(self, limits) -> None:
+        """Show the world within ``limits`` (low, high)."""
+        self.limits = limits
+        low, high = limits
         self.ax.set_xlim(low[0], high[0])
         self.ax.set_ylim(low[1], high[1])

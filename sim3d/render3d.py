@@ -31,6 +31,8 @@ WIND = "#2a7f62"
 MAST = "#6b5a45"
 LIGHT = np.array([0.4, 0.8, 0.45]) / np.linalg.norm([0.4, 0.8, 0.45])   # from above, in world axes
 FIXED = "#d62728"
+#: The live window's points and pins: dark greys, apart from its springs' blue-grey-red strain map.
+LIVE_POINTS, LIVE_PINS = "#444444", "#111111"
 
 
 def _plot(points: np.ndarray) -> np.ndarray:
@@ -117,9 +119,9 @@ class Live:
         still = set(ax.get_children())
         self.springs = [[ax.plot([], [], [], color=colour, lw=width, zorder=3)[0] for colour in band_colours]
                         for width in (1.6, 0.5)]
-        self.points = ax.plot([], [], [], "o", color=CLOTH_EDGE[:3], ms=2, zorder=5)[0]
-        self.pins = ax.plot([], [], [], "^", color=FIXED, ms=7, zorder=5)[0]
-        self.held = ax.plot([], [], [], "o", mfc="none", mec="#111111", ms=11, mew=1.5, zorder=6)[0]
+        self.points = ax.plot([], [], [], "o", color=LIVE_POINTS, ms=2.5, zorder=5)[0]
+        self.pins = ax.plot([], [], [], "^", color=LIVE_PINS, ms=8, zorder=5)[0]
+        self.held = ax.plot([], [], [], "o", mfc="none", mec=LIVE_PINS, ms=11, mew=1.5, zorder=6)[0]
         #: what changes from frame to frame (the window redraws only these)
         self.artists = [a for a in ax.get_children() if a not in still]
         ax.set_xlabel("x [m]")
@@ -129,7 +131,7 @@ class Live:
             axis.set_major_locator(MaxNLocator(4))
         ax.tick_params(labelsize="small")
         ax.view_init(elev=scene.view[0], azim=scene.view[1])
-        _fit(ax, limits, zoom=0.9)
+        self.fit(limits)
 
     def show(self, springs, free: np.ndarray, pins: np.ndarray, held, poses, grow: bool = True) -> bool:
         """springs: for the structural springs, then the shear springs, one polyline (n, 3) a
@@ -144,9 +146,13 @@ class Live:
             line.set_data_3d(points[:, 0], points[:, 1], points[:, 2])
         grown = grown_limits(self.limits, np.concatenate([free, pins]), self.scene.spacing) if grow else None
         if grown is not None:
-            self.limits = grown
-            _fit(self.ax, grown, zoom=0.9)
+            self.fit(grown)
         return grown is not None
+
+    def fit(self, limits) -> None:
+        """Show the world within ``limits`` (low, high)."""
+        self.limits = limits
+        _fit(self.ax, limits, zoom=0.9)
 
     def screen(self, x: np.ndarray) -> np.ndarray:
         """Where the points ``x`` (n, 3) are on the screen, in pixels, as the camera is now."""

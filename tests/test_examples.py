@@ -114,5 +114,6 @@ def test_live_window_script_draws_the_window_with_a_point_pinned(tmp_path):
     assert "wrote" in result.stdout and "(60.0 fps)" in result.stdout       # its own clock: 60 frames a second
     image = iio.imread(out)
     assert image.shape[:2] == (750, 1300)
-    pins = np.all(np.abs(image[..., :3].astype(int) - [0xd6, 0x27, 0x28]) < 30, axis=2)
-    assert pins.sum() > 40                                                   # the corner and the pinned point
+    surface = image[int(0.15 * 750):int(0.65 * 750), int(0.05 * 1300):int(0.57 * 1300), :3].astype(int)
+    pins = np.all(surface < 0x20, axis=2)                                    # the live window's pins are near black
+    assert pins.sum() > 2 * 40                                               # the corner and the pinned point

@@ -52,7 +52,7 @@ def test_velocity_verlet_evaluates_forces_once_a_step_without_velocity_dependent
     model = sim2d.build_model(scene)
     calls = []
     original = Dynamics.acceleration
-    monkeypatch.setattr(Dynamics, "acceleration", lambda *a: calls.append(1) or original(*a))
+    monkeypatch.setattr(Dynamics, "acceleration", lambda *a, **k: calls.append(1) or original(*a, **k))
     sim2d.simulate(scene, model)
     assert len(calls) == scene.step_count + 1
 

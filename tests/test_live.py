@@ -15,7 +15,7 @@ def paper(**changes) -> LiveRun:
     return LiveRun(sim2d.load_scene("paper-5x5").replace(**changes))
 
 
-def drag_in_a_circle(live: LiveRun, point=(4, 4), seconds=2.0, radius=1.0, frame=1 / 60):
+def drag_in_a_circle(live: LiveRun, point=(4, 4), seconds=2.0, radius=1.0, frame=0.02):
     """Hold ``point`` and move the cursor once round a circle, a frame at a time, then let go."""
     dt = live.scene.dt
     centre = live.state.x[point].copy()
@@ -101,10 +101,12 @@ def test_a_fixed_point_is_carried_by_the_hand_and_the_ledger_counts_the_work():
     assert abs(live.residual()) < 0.01 * live.ledger.work["mouse"]
 
 
-def test_the_hands_work_is_the_kinetic_energy_it_gives_to_round_off_with_semi_implicit_euler():
-    """With no other force, all the work of the hand goes into kinetic energy, and the
-    ledger counts it as semi-implicit Euler applies it: the books balance to round-off."""
-    live = paper(km=0.0, gravity=[0.0, 0.0])
+@pytest.mark.parametrize("integrator", ["semi-implicit-euler", "explicit-euler", "velocity-verlet", "rk4"])
+def test_the_hands_work_is_the_kinetic_energy_it_gives_to_round_off(integrator):
+    """With no other force, all the work of the hand goes into kinetic energy, and the ledger
+    counts it as each explicit method applies it (every stage of RK4, the acceleration velocity
+    Verlet reuses): the books balance to round-off."""
+    live = paper(km=0.0, gravity=[0.0, 0.0], integrator=integrator)
     drag_in_a_circle(live, seconds=1.0)
     live.step(30)
     kinetic = live.energies()["kinetic"]
@@ -131,9 +133,10 @@ def test_semi_implicit_euler_leaves_over_a_fraction_of_the_hands_work():
         assert abs(live.residual()) < 0.005 * live.ledger.work["mouse"]
 
 
-def test_what_velocity_verlet_leaves_over_shrinks_at_its_order():
+@pytest.mark.parametrize("integrator", ["velocity-verlet", "rk4"])
+def test_what_second_order_or_better_methods_leave_over_shrinks_as_dt_squared(integrator):
     """The same hand at a smaller dt: what is left over shrinks at least as dt^2."""
-    left_over = [abs(dragged("velocity-verlet", dt).residual()) for dt in (0.01, 0.005, 0.0025)]
+    left_over = [abs(dragged(integrator, dt).residual()) for dt in (0.01, 0.005, 0.0025)]
     assert left_over[0] < 0.01 * 4.0
     assert left_over[0] / left_over[1] > 3.5 and left_over[1] / left_over[2] > 3.5
 

@@ -100,7 +100,7 @@ def test_a_dragged_point_follows_the_cursor():
     assert np.linalg.norm(viewer.live.state.x[4, 4] - viewer.live.hand.target) < 0.02 * viewer.live.scene.spacing
     mouse(viewer, "button_release_event", end)
     assert viewer.live.hand.point is None
-    assert viewer.ledger()["mouse"] != 0.0
+    assert viewer.energy_ledger()["mouse"] != 0.0
 
 
 def test_the_picture_holds_still_while_a_point_is_dragged():
@@ -207,15 +207,15 @@ def test_the_simulation_keeps_its_dt_and_keeps_up_with_the_speed_asked():
 
 
 def test_when_it_cannot_keep_up_it_says_so():
-    """Each read of the clock costs 5 ms: the steps of a frame do not fit in its budget."""
-    viewer, clock = open_viewer(sim2d.load_scene("hanging-cloth"), cost=0.005)
+    """Each read of the clock costs 10 ms: the steps of a frame do not fit in its budget."""
+    viewer, clock = open_viewer(sim2d.load_scene("hanging-cloth"), cost=0.01)
     frames(viewer, clock, 60)
+    assert viewer.achieved_speed() < 0.5
+    key(viewer, " ")
+    key(viewer, " ")                                     # a pause and play again: the words drawn now
     achieved = viewer.achieved_speed()
-    assert achieved < 0.5
-    viewer.draw()
-    frames(viewer, clock, 12)                            # the words are redrawn a few times a second
-    assert f"{achieved:.2g}"[:3] in viewer.status.get_text() or "× real time" in viewer.status.get_text()
-    assert "cannot keep up" in viewer.warning_text.get_text()
+    assert f"{achieved:.2g}× real time" in viewer.status.get_text() and viewer.status.get_color() == "#c0392b"
+    assert f"cannot keep up: {achieved:.2g}× real time" in viewer.warning_text.get_text()
 
 
 def test_an_unstable_dt_warns_and_a_blow_up_pauses_with_the_guards_message():
@@ -254,16 +254,16 @@ def test_the_ledger_on_screen_balances():
     mouse(viewer, "button_press_event", on_screen(viewer, (4, 4)))
     mouse(viewer, "motion_notify_event", on_screen(viewer, (4, 4)) + [40.0, 0.0])
     frames(viewer, clock, 60)
-    ledger = viewer.ledger()
+    ledger = viewer.energy_ledger()
     stored = sum(ledger[k] for k in ("kinetic", "gravitational", "elastic", "curvature", "bodies"))
     works = sum(ledger[k] for k in ("damping", "wind", "mouse", "contact", "sliders"))
     assert stored == pytest.approx(viewer.live.ledger.start + works + ledger["left over"], abs=1e-12)
     assert ledger["damping"] < 0 and ledger["mouse"] != 0
     key(viewer, " ")                                     # paused, the ledger holds still
     frames(viewer, clock, 12)                            # and is drawn again within a dozen frames
-    shown = {name: float(text.get_text()) for name, text in zip(viewer.ledger_names, viewer.ledger_values)}
+    shown = {name: float(text.get_text()) for name, text in zip(viewer.ledger_names, viewer.ledger_numbers)}
     for name, value in shown.items():
-        assert value == pytest.approx(viewer.ledger()[name], rel=0.01, abs=1e-9), name
+        assert value == pytest.approx(viewer.energy_ledger()[name], rel=0.01, abs=1e-9), name
 
 
 def test_what_is_blitted_is_what_a_full_draw_shows():
@@ -419,9 +419,40 @@ def test_a_real_window_opens_plays_and_shows_itself(xvfb, tmp_path):
     assert frames_drawn == 60 and simulated > 0.3 and fps > 0
     image = iio.imread(shot)[..., :3].astype(int)
     assert image.shape[0] > 500 and image.shape[1] > 900       # the window, not a thumbnail
-    # the pinned corner (red triangle), the springs (strain colours) and the ledger's bars are there
-    red_pin = np.all(np.abs(image - [0xd6, 0x27, 0x28]) < 30, axis=2).sum()
+    # in the picture of the net: the pinned corner (a near-black triangle) and springs in the
+    # colours of strain; beside it, the ledger's bars
+    surface = image[int(0.15 * image.shape[0]):int(0.65 * image.shape[0]), int(0.05 * image.shape[1]):int(0.57 * image.shape[1])]
+    pin = np.all(surface < 0x20, axis=2).sum()
+    stretched = np.all(np.abs(surface - [0xb2, 0x18, 0x2b]) < 40, axis=2).sum()     # the map's red end
+    at_rest = np.all(np.abs(surface - [0x8c, 0x8c, 0x8c]) < 12, axis=2).sum()       # its grey middle
     gravity_bar = np.all(np.abs(image - [0x2c, 0xa0, 0x2c]) < 30, axis=2).sum()
-    assert red_pin > 20 and gravity_bar > 20
-    surface = image[int(0.13 * image.shape[0]):int(0.65 * image.shape[0]), :int(0.57 * image.shape[1])]
-    assert len(np.unique(surface.reshape(-1, 3), axis=0)) > 50  # a drawn net, not an empty box
+    assert pin > 20 and stretched + at_rest > 200 and gravity_bar > 20, (pin, stretched, at_rest, gravity_bar)
+
+
+def test_a_3d_blow_up_leaves_the_window_whole_and_reset_brings_back_its_view():
+    """A flag at ten times its dt reaches 1e200 m in a few steps, between two of the guard's
+    checks: the window must stop it before drawing it, and keep its picture sane."""
+    viewer, clock = open_viewer(sim3d.load_scene("flag"))
+    limits = viewer.ax.get_xlim(), viewer.ax.get_ylim(), viewer.ax.get_zlim()
+    slider_press(viewer, "dt", 0.005)
+    frames(viewer, clock, 120)
+    assert viewer.live.blow_up is not None and not viewer.playing
+    assert all(np.all(np.isfinite(lim)) and np.ptp(lim) < 100 for lim in
+               (viewer.ax.get_xlim(), viewer.ax.get_ylim(), viewer.ax.get_zlim()))
+    viewer.figure.canvas.draw()                          # a full draw works
+    key(viewer, "r")
+    assert (viewer.ax.get_xlim(), viewer.ax.get_ylim(), viewer.ax.get_zlim()) == limits
+    frames(viewer, clock, 5)
+    assert viewer.live.blow_up is None and viewer.live.state.t > 0
+
+
+def test_a_right_click_while_dragging_neither_pins_nor_lets_go_and_reset_gives_the_view_back():
+    viewer, clock = open_viewer(sim3d.load_scene("paper-5x5-3d"))
+    frames(viewer, clock, 10)
+    start = np.round(on_screen(viewer, (4, 4)))
+    mouse(viewer, "button_press_event", start)
+    click(viewer, start, button=3)
+    assert viewer.live.hand.point == (4, 4) and (4, 4) not in viewer.live.scene.fixed
+    key(viewer, "r")                                     # reset in the middle of a drag
+    mouse(viewer, "button_release_event", start)
+    assert viewer.live.hand.point is None and viewer.ax._rotate_btn == [1]

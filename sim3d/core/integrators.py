@@ -22,14 +22,12 @@ __all__ = ["INTEGRATORS", "RK4", "ExplicitEuler", "ImplicitEuler", "Integrator",
 
 
 class Integrator(Protocol):
-    """name and summary: what the command line shows; force_weights: how the step's velocity
-    change weighs the force at its start and at its end, ``dv = dt (w0 F0 + w1 F1) / m`` (for
-    RK4, the trapezoid its stages approach), so that an energy ledger counts each force's work
-    as the integrator applies it."""
+    """name and summary: what the command line shows. Each step passes the weight of every
+    acceleration in its velocity change (``kick``) to its dynamics, so that an energy ledger
+    (:class:`~sim3d.core.model.StepBooks`) counts each force's work as the step applies it."""
 
     name: str
     summary: str
-    force_weights: tuple[float, float]
 
     def step(self, state: State, dt: float) -> None: ...
 
@@ -64,11 +62,10 @@ class SemiImplicitEuler(_Buffered):
     """The paper's scheme (section 5): first order, symplectic; energy stays bounded."""
 
     name = "semi-implicit-euler"
-    force_weights = (1.0, 0.0)
     summary = "v += a dt; x += v dt (the paper's method; symplectic, 1st order)"
 
     def step(self, state: State, dt: float) -> None:
-        a = self.dynamics.acceleration(state.x, state.v, self._a, state.t)
+        a = self.dynamics.acceleration(state.x, state.v, self._a, state.t, kick=1.0)
         a *= dt
         state.v += a              # v1 = v0 + a dt
         np.multiply(state.v, dt, out=a)
@@ -80,7 +77,6 @@ class ExplicitEuler(_Buffered):
     """Forward Euler: first order, gains energy on every oscillation (kept for teaching)."""
 
     name = "explicit-euler"
-    force_weights = (1.0, 0.0)
     summary = "x += v dt; v += a dt (forward Euler; gains energy, 1st order)"
 
     def __init__(self, model: Model, timers: Timers | None = None):
@@ -88,7 +84,7 @@ class ExplicitEuler(_Buffered):
         self._step = self._field()
 
     def step(self, state: State, dt: float) -> None:
-        a = self.dynamics.acceleration(state.x, state.v, self._a, state.t)
+        a = self.dynamics.acceleration(state.x, state.v, self._a, state.t, kick=1.0)
         a *= dt
         state.x += np.multiply(state.v, dt, out=self._step)   # x1 = x0 + v0 dt
         state.v += a                                          # v1 = v0 + a(x0, v0) dt
@@ -107,7 +103,6 @@ class VelocityVerlet(_Buffered):
     """
 
     name = "velocity-verlet"
-    force_weights = (0.5, 0.5)
     summary = "v += a dt/2; x += v dt; v += a(x) dt/2 (symplectic, 2nd order)"
 
     def __init__(self, model: Model, timers: Timers | None = None):
@@ -129,17 +124,21 @@ class VelocityVerlet(_Buffered):
 
     def step(self, state: State, dt: float) -> None:
         a, dynamics = self._a, self.dynamics
-        if not self._still_valid(state, dt):
-            dynamics.acceleration(state.x, state.v, a, state.t)
+        if self._still_valid(state, dt):
+            dynamics.repeat_kick(0.5)
+        else:
+            dynamics.acceleration(state.x, state.v, a, state.t, kick=0.5)
         t1 = state.t + dt
         state.v += 0.5 * dt * a                  # v(t + dt/2)
         state.x += dt * state.v                  # x1 = x0 + v(t + dt/2) dt
-        dynamics.acceleration(state.x, state.v, a, t1)
         if self.model.velocity_dependent:        # predict v1, then a(x1, v1) once more
+            dynamics.acceleration(state.x, state.v, a, t1)
             self._half[...] = state.v
             state.v += 0.5 * dt * a
-            dynamics.acceleration(state.x, state.v, a, t1)
+            dynamics.acceleration(state.x, state.v, a, t1, kick=0.5)
             state.v[...] = self._half
+        else:
+            dynamics.acceleration(state.x, state.v, a, t1, kick=0.5)
         state.v += 0.5 * dt * a                  # v1 = v(t + dt/2) + a(x1, v1) dt/2
         self.finish(state, dt)
         self._valid_for = None
@@ -159,7 +158,6 @@ class RK4(_Buffered):
     reference in practice. Not symplectic: over very long runs its energy drifts, slowly."""
 
     name = "rk4"
-    force_weights = (0.5, 0.5)
     summary = "classical Runge-Kutta (4 force evaluations a step, 4th order)"
 
     def __init__(self, model: Model, timers: Timers | None = None):
@@ -169,13 +167,13 @@ class RK4(_Buffered):
     def step(self, state: State, dt: float) -> None:
         x0, v0, t0, a = state.x, state.v, state.t, self._a
         xs, vs, dx, dv = self._x, self._v, self._dx, self._dv
-        self.dynamics.acceleration(x0, v0, a, t0)                    # k1 = (v0, a0)
+        self.dynamics.acceleration(x0, v0, a, t0, kick=1 / 6)        # k1 = (v0, a0)
         dx[...], dv[...] = v0, a
         kx = v0
         for weight, fraction in ((2, 0.5), (2, 0.5), (1, 1.0)):      # k2, k3, k4
             np.add(x0, fraction * dt * kx, out=xs)
             np.add(v0, fraction * dt * a, out=vs)                    # the new k's position part
-            self.dynamics.acceleration(xs, vs, a, t0 + fraction * dt)  # and its velocity part
+            self.dynamics.acceleration(xs, vs, a, t0 + fraction * dt, kick=weight / 6)  # its velocity part
             dx += weight * vs
             dv += weight * a
             kx = vs
@@ -198,7 +196,6 @@ class ImplicitEuler(_Buffered):
     """
 
     name = "implicit-euler"
-    force_weights = (0.0, 1.0)
     summary = "backward Euler, Newton + conjugate gradients (stable for stiff springs; damps; 1st order)"
 
     #: Newton steps at most, and the residual (relative to the first) that ends them earlier.
@@ -253,6 +250,8 @@ class ImplicitEuler(_Buffered):
             v1 += delta
         self.last_newton_steps = newton
         np.multiply(v1, dt, out=x1)
+        if self.dynamics.books is not None:      # v1 - v0 = dt F(x1, v1) / m, to the Newton tolerance
+            self.dynamics.book_kick(x0 + x1, v1, t1, 1.0)
         x0 += x1
         v0[...] = v1
         self.finish(state, dt)

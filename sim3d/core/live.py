@@ -13,11 +13,15 @@ here, so that the tests drive it without a window.
   guard see it, and no term at all otherwise. A fixed point is carried instead.
 - A right-click pins a point (the hand takes its kinetic energy) or unpins it.
 - The ledger: the energies stored now; the work done on the surface by each force that stores
-  none (damping, wind, the hand), by contact and by changed sliders; and what is left over,
-  the integrator's own error. Each force's work over a step is the kinetic energy it gave in
-  the integrator's own velocity update, ``dt (w0 F0 + w1 F1) . (v0 + v1) / 2`` with the
-  integrator's ``force_weights``: exact for forward, semi-implicit and implicit Euler and for
-  velocity Verlet, so that the hand's stiff spring adds no error of the ledger's own.
+  none (damping, wind, the hand), by the constraint pass and by changed sliders; and what is
+  left over, the integrator's own error. Each such force's work over a step is the kinetic
+  energy it gave in the integrator's own velocity update, ``dt kick . (v0 + v1) / 2`` with
+  the kick the integrator booked (:class:`~sim3d.core.model.StepBooks`: every stage of RK4,
+  the reused acceleration of velocity Verlet): exact for every explicit method, and for
+  implicit Euler to its Newton tolerance, so that the ledger adds no error of its own.
+- A step in which the constraint pass acts is charged to it whole: its work and the step's
+  own mismatch, for the two cannot be told apart there (a point resting on the floor sinks
+  ``g dt^2`` into it each step and is put back).
 """
 
 from dataclasses import dataclass, field
@@ -37,13 +41,16 @@ __all__ = ["Hand", "LiveRun", "Pull"]
 #: How stiff the hand's spring is for explicit integrators: its own ``omega dt``, far inside
 #: every explicit method's stability limit (2 for the symplectic ones).
 HAND_OMEGA_DT = 0.25
-#: The hand's spring's damping ratio: enough that a dragged point follows without ringing.
-HAND_DAMPING_RATIO = 0.1
+#: The hand's spring's damping ratio: a dragged point follows with little ringing.
+HAND_DAMPING_RATIO = 0.5
+#: Points this many times the surface's size away mean a blow-up, whatever the guard's last check.
+MAX_REACH = 1e6
 #: Implicit Euler is stable at any dt: there the hand is at least this many times stiffer than
 #: the springs that meet at the point, so that it follows the cursor at a dt far above the limit.
 HAND_OVER_SPRINGS = 20.0
 #: The ledger's lines of work, in the order shown: the force terms that store no energy (by
-#: their names; a front end's other such terms get lines of their own), contact and sliders.
+#: their names; a front end's other such terms get lines of their own, after these), the
+#: constraint pass and the sliders.
 WORKS = ("damping", "wind", "mouse", "contact", "sliders")
 
 
@@ -126,34 +133,42 @@ class LiveRun:
         self.scene, self.hand, self.state = self.opened, Hand(), None
         self._build()
         self.state = self.model.initial_state()
+        self.guard = Guard(self.model, self.scene, self.state, explained=True)     # guards the new state
         self.ledger = Ledger(self._total())
         self.steps = 0
         self.blow_up: str | None = None
-        self._forces = None
+        self._energy = None             # the total energy at the state now [J], if known
 
     def step(self, count: int = 1) -> int:
         """Take up to ``count`` steps of ``dt``; returns how many were taken (fewer if the run
         blew up: it is then stopped, with the guard's message in :attr:`blow_up`)."""
-        dynamics, state, work = self.integrator.dynamics, self.state, self.ledger.work
-        dt, (w0, w1) = self.scene.dt, self.integrator.force_weights
-        for n in range(count):
-            if self.blow_up is not None:
-                return n
-            before = self._forces if self._forces is not None else self._unstored_forces()
-            v0 = state.v.copy()
-            with np.errstate(over="ignore", invalid="ignore"):
+        books, state, work, dt = self.integrator.dynamics.books, self.state, self.ledger.work, self.scene.dt
+        constrained = state.world is not None or state.contact is not None
+        taken = 0
+        with np.errstate(over="ignore", invalid="ignore"):
+            while taken < count and self.blow_up is None:
+                if constrained and self._energy is None:
+                    self._energy = self._total()
+                books.start()
+                v0 = state.v.copy()
                 self.integrator.step(state, dt)
-                self._forces = self._unstored_forces()
-                mean_v = 0.5 * (v0 + state.v)
-                for name, force in self._forces.items():
-                    kick = w0 * before[name] + w1 * force
-                    work[name] = work.get(name, 0.0) + dt * float(np.vdot(kick, mean_v))
-            work["contact"] += dynamics.constraint_work
-            dynamics.constraint_work = 0.0
-            self.steps += 1
-            if self.steps % CHECK_EVERY == 0:
-                self.check()
-        return count
+                mean_v = 0.5 * (v0 + (books.v_free if books.constrained else state.v))
+                kicked = 0.0
+                for name, kick in books.kicks.items():
+                    done = dt * float(np.vdot(kick, mean_v))
+                    work[name] = work.get(name, 0.0) + done
+                    kicked += done
+                if books.constrained:
+                    if books.constraint_work != 0.0:    # the pass acted: it takes the step's mismatch too
+                        work["contact"] += books.energy - self._energy - kicked
+                    self._energy = books.energy
+                taken += 1
+                self.steps += 1
+                if self.steps % CHECK_EVERY == 0:
+                    self.check()
+        if self.blow_up is None and taken:
+            self._check_finite()
+        return taken
 
     def check(self) -> None:
         """Stop the run if it has diverged, with the guard's message in :attr:`blow_up`."""
@@ -164,6 +179,16 @@ class LiveRun:
         except BlowUpError as error:
             self.blow_up = str(error)
 
+    def _check_finite(self) -> None:
+        """Between the guard's checks, the cheap one: a blow-up that has reached infinity (or
+        left any sane size) in fewer steps is stopped before it is drawn."""
+        x = self.state.x
+        if not np.isfinite(x).all() or np.abs(x).max() > MAX_REACH * (self.model.size() + np.abs(x[0, 0]).max()):
+            self.check()
+            if self.blow_up is None:
+                self.blow_up = (f"{self.scene.name}: the run blew up at step {self.steps} "
+                                f"(t = {self.state.t:.6g} s): points left any sane size; try a smaller dt")
+
     def change(self, **values) -> None:
         """Set scene values (``km``, ``kc``, ``damping``, ``gravity``, ``dt``, ``integrator``,
         ``fixed``) on the running simulation: a new model, the same state. The energy that the
@@ -172,7 +197,7 @@ class LiveRun:
         self.scene = self.scene.replace(**values)
         self._build()
         self.ledger.work["sliders"] += self._total() - before
-        self._forces = None
+        self._energy = None
 
     # -- the hand --------------------------------------------------------------------------
 
@@ -193,7 +218,7 @@ class LiveRun:
             before = self._total()
             self.state.x[hand.point] = hand.target
             self.ledger.work["mouse"] += self._total() - before
-        self._forces = None
+        self._energy = None
         self.integrator.forget()
 
     def release(self) -> None:
@@ -201,7 +226,7 @@ class LiveRun:
         if self.hand.point is not None:
             self.hand = Hand()
             self._build()
-            self._forces = None
+            self._energy = None
 
     def toggle_pin(self, point: tuple[int, int]) -> None:
         """Pin a free point where it is (the hand takes its kinetic energy) or unpin a fixed one."""
@@ -230,6 +255,14 @@ class LiveRun:
         energies = self.energies() if energies is None else energies
         return sum(energies.values()) - self.ledger.start - sum(self.ledger.work.values())
 
+    def works_shown(self) -> list[str]:
+        """The ledger's lines of work that this run can make nonzero: damping, the hand and the
+        sliders always (a slider can turn damping on), the others where the scene has them."""
+        names = [term.name for term in self.model.terms if not term.energy_name]
+        lines = [w for w in WORKS if w in ("damping", "mouse", "sliders") or w in names
+                 or (w == "contact" and (self.state.world is not None or self.state.contact is not None))]
+        return lines + [name for name in names if name not in WORKS]
+
     def strains(self) -> list[np.ndarray]:
         """Each spring family's strain ``(l - L0) / L0`` now, flat as in
         :attr:`Surface.spring_present` (meaningless where no spring is)."""
@@ -254,20 +287,20 @@ class LiveRun:
 
     def _build(self) -> None:
         """The model of the current scene (with the hand's spring while a point is held), its
-        integrator and its guard; the state stays."""
+        integrator, which keeps the books, and the guard of the state, which stays."""
         hand = self.hand
         model = build_model(self.scene, self._world)
+        if self._stable_for != self._stability_key():      # of the scene, without the hand
+            self._stable_for, self._stability = self._stability_key(), stability(model)
         if hand.point is not None:
             self._hold(model)
             model = build_model(self.scene, self._world, forces=(lambda surface: Pull(surface, hand),))
         self.model = model
         self.integrator = make_integrator(self.scene.integrator, model)
-        self.integrator.dynamics.constraint_work = 0.0
+        self.integrator.dynamics.keep_books()
         self._geometry = SpringGeometry(model.surface)
-        if self._stable_for != self._stability_key():
-            self._stable_for, self._stability = self._stability_key(), stability(build_model(self.scene, self._world))
-        state = self.state if self.state is not None else model.initial_state()
-        self.guard = Guard(model, self.scene, state, explained=True)
+        if self.state is not None:
+            self.guard = Guard(model, self.scene, self.state, explained=True)
 
     def _stability_key(self):
         s = self.scene
@@ -285,9 +318,6 @@ class LiveRun:
             stiffness = max(stiffness, HAND_OVER_SPRINGS * model.diagonal()[0][i, j])
         hand.stiffness = stiffness
         hand.damping = HAND_DAMPING_RATIO * 2 * np.sqrt(stiffness * mass)
-
-    def _unstored_forces(self) -> dict[str, np.ndarray]:
-        return self.integrator.dynamics.unstored_forces(self.state.x, self.state.v, self.state.t)
 
     def _total(self) -> float:
         return sum(self.energies().values())

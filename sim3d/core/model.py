@@ -29,7 +29,7 @@ from .profile import Timers
 from .springs import SpringGeometry
 from .surface import Surface
 
-__all__ = ["Dynamics", "Model", "State"]
+__all__ = ["Dynamics", "Model", "State", "StepBooks"]
 
 _UNTIMED = contextlib.nullcontext()
 
@@ -180,10 +180,9 @@ class Dynamics:
     def __init__(self, model: Model, timers: Timers | None = None):
         self.model, self.timers = model, timers
         self.springs = SpringGeometry(model.surface)
-        #: the energy the constraints added over the steps [J] (the contact's and the bodies'
-        #: engine's), measured only when set to a number (an energy ledger's wish): None
-        self.constraint_work: float | None = None
-        self._dissipative = [n for n, term in enumerate(model.terms) if not term.energy_name]
+        #: what each step did, for an energy ledger (see :meth:`keep_books`), or None
+        self.books: StepBooks | None = None
+        self._unstored = [n for n, term in enumerate(model.terms) if not term.energy_name]
         self.work = [term.workspace() for term in model.terms]
         self._terms = list(zip(model.terms, self.work))
         self._needs_springs = any(term.uses_springs for term in model.terms)
@@ -218,26 +217,45 @@ class Dynamics:
         """The timer called ``name``, or a context that does nothing when the run is not timed."""
         return _UNTIMED if self.timers is None else self.timers[name]
 
-    def acceleration(self, x: np.ndarray, v: np.ndarray, out: np.ndarray, t: float = 0.0) -> np.ndarray:
-        """``a = F / m`` [m/s^2] into ``out``; zero at fixed points (their constraint force)."""
+    def acceleration(self, x: np.ndarray, v: np.ndarray, out: np.ndarray, t: float = 0.0,
+                     kick: float | None = None) -> np.ndarray:
+        """``a = F / m`` [m/s^2] into ``out``; zero at fixed points (their constraint force).
+        kick: the weight of this acceleration in the step's velocity change (``dv = dt sum of
+        kick a``), for the books, if kept (:meth:`keep_books`)."""
         self.resultant(x, v, out, t)
         out *= self.model.inverse_mass
+        if kick is not None and self.books is not None:
+            self.book_kick(x, v, t, kick)
         return out
 
-    def unstored_forces(self, x: np.ndarray, v: np.ndarray, t: float = 0.0) -> dict[str, np.ndarray]:
-        """The force [N] of each term that stores no energy (damping, wind, a hand's pull), by
-        name, as new arrays: what an energy ledger needs for the work they do."""
-        forces = {}
-        for n in self._dissipative:
-            force = vector_field(*x.shape)
-            forces[self.model.terms[n].name] = self._sum([n], x, v, force, t, self.springs)
-        return forces
+    def keep_books(self) -> "StepBooks":
+        """From now on, keep the books of each step (a live window's energy ledger asks)."""
+        self.books = StepBooks([self.model.terms[n].name for n in self._unstored], self.model.surface)
+        return self.books
+
+    def book_kick(self, x: np.ndarray, v: np.ndarray, t: float, weight: float) -> None:
+        """Add ``weight`` times the force of each term that stores no energy at (x, v, t) to the
+        books' kicks (an integrator whose velocity change uses that force with that weight)."""
+        if self.books is None:
+            return
+        for n, last, kick in zip(self._unstored, self.books.last.values(), self.books.kicks.values()):
+            self._sum([n], x, v, last, t, self.springs)
+            kick += weight * last
+
+    def repeat_kick(self, weight: float) -> None:
+        """Add ``weight`` times the forces last booked again (an integrator that reuses the
+        acceleration it computed at the end of the last step)."""
+        if self.books is None:
+            return
+        for last, kick in zip(self.books.last.values(), self.books.kicks.values()):
+            kick += weight * last
 
     def constrain(self, state: State, dt: float) -> None:
         """Apply the position constraints (contact) at the end of a step of ``dt`` [s], after
         moving the run's rigid bodies over the same step."""
-        measured = self.constraint_work is not None and (state.world is not None or state.contact is not None)
-        if measured:
+        books = self.books if state.world is not None or state.contact is not None else None
+        if books is not None:
+            books.v_free[...] = state.v
             before = sum(self.model.energies_of(state, self.springs).values())
         if state.world is not None:
             with self._timer("rigid bodies"):
@@ -245,8 +263,10 @@ class Dynamics:
         if state.contact is not None:
             with self._timer("contact"):
                 self.model.contacts.apply(state.x, state.v, dt, state.t, state.contact)
-        if measured:
-            self.constraint_work += sum(self.model.energies_of(state, self.springs).values()) - before
+        if books is not None:
+            books.energy = sum(self.model.energies_of(state, self.springs).values())
+            books.constraint_work = books.energy - before
+            books.constrained = True
 
     def derivative(self, x: np.ndarray, v: np.ndarray, t: float, analytic: bool = False):
         """``apply(dx, dv, out)``: the directional derivative ``dF/dx dx + dF/dv dv`` [N] of the
@@ -287,3 +307,30 @@ class Dynamics:
             return out
 
         return apply
+
+
+class StepBooks:
+    """What one step did, for an energy ledger (kept only when asked, :meth:`Dynamics.keep_books`).
+
+    kicks: for each force term that stores no energy (damping, wind, a hand's pull), by name,
+        the sum over the step's force evaluations of its weight in the velocity change times
+        the force [N]: the step changes the velocity by ``dt (sum of the kicks of every
+        term) / m``, so ``dt kick . (v0 + v1) / 2`` is exactly the kinetic energy that term gave;
+    v_free: the velocities before the constraints acted (v1 there);
+    constrained: whether a constraint pass ran this step; constraint_work: the energy it
+        changed [J]; energy: the total energy after it [J];
+    last: the forces of the last evaluation booked (an integrator may reuse them).
+    """
+
+    def __init__(self, names: list[str], surface):
+        shape = (surface.rows, surface.cols, surface.dim)
+        self.kicks = {name: vector_field(*shape) for name in names}
+        self.last = {name: vector_field(*shape) for name in names}
+        self.v_free = vector_field(*shape)
+        self.start()
+
+    def start(self) -> None:
+        """A new step: nothing kicked, no constraint pass yet."""
+        for kick in self.kicks.values():
+            kick.fill(0.0)
+        self.constrained, self.constraint_work, self.energy = False, 0.0, 0.0

@@ -29,7 +29,7 @@ from matplotlib.widgets import Button, RadioButtons, Slider
 from .atomic import atomic_path
 from .errors import SimulationError
 from .keys import INTEGRATOR_NAMES
-from .live import WORKS, LiveRun
+from .live import LiveRun
 from .simulate import with_world
 from .trajectory import ENERGY_KINDS, Trajectory
 
@@ -37,8 +37,11 @@ __all__ = ["FRAME_SECONDS", "NoDisplayError", "Viewer", "open_window"]
 
 #: The time between frames that the window asks for [s] (60 frames a second).
 FRAME_SECONDS = 1 / 60
-#: The share of a frame that simulation steps may take; the rest is for drawing.
+#: The share of a frame that simulation steps may take at least; the rest is for drawing...
 STEP_BUDGET = 0.4
+#: ... and, when the steps fall behind, they may take all of a frame at this rate but for the
+#: time drawing takes: the window stays above 30 frames a second and gets as near real time as it can.
+SLOWEST_FRAME = 1 / 40
 #: A frame never simulates more than this much wall time (after a pause of the event loop).
 MAX_ELAPSED = 0.1
 #: Frames between redraws of the words, and of the ledger (text is slow to draw: 2-3 ms a line).
@@ -52,15 +55,16 @@ STRAIN_PERCENTILE = 95
 #: Compressed blue, at rest grey (seen on white, in 2D and 3D), stretched red.
 STRAIN_MAP = LinearSegmentedColormap.from_list("strain", ["#2166ac", "#8c8c8c", "#b2182b"])
 #: Grids of more points than this show their springs only (dots would hide the colours).
-MOST_POINTS_DRAWN = 300
+MOST_POINTS_DRAWN = 150
 #: Bands of strain that the springs are coloured by (odd: the middle one is the rest length).
 STRAIN_BANDS = 11
-#: Colours of the ledger's bars.
+#: Colours of the ledger's bars; and the lines' labels (a step in which the contact pass acts
+#: is charged to it whole, the integrator's mismatch in that step too: see sim3d.core.live).
 LEDGER_COLOURS = {"kinetic": "#d62728", "gravitational": "#2ca02c", "elastic": "#1f77b4",
                   "curvature": "#9467bd", "bodies": "#ff7f0e", "damping": "#8c564b", "wind": "#2a7f62",
                   "mouse": "#e377c2", "contact": "#7f7f7f", "sliders": "#bcbd22", "left over": "#000000"}
 LEDGER_LABELS = {"curvature": "curvature", "bodies": "rigid bodies", "damping": "work: damping",
-                 "wind": "work: wind", "mouse": "work: mouse", "contact": "work: contact",
+                 "wind": "work: wind", "mouse": "work: mouse", "contact": "work: contact (+ error)",
                  "sliders": "work: sliders", "left over": "left over (error)"}
 
 
@@ -86,6 +90,8 @@ class Viewer:
         self._pending: dict = {}
         self._owed = 0.0                         # simulated time a frame asked for but did not get [s]
         self._scale = None                       # (model, its energy scale [J])
+        self._dragging = False                   # the left button holds a point
+        self._drawing_time = 0.0                 # what a frame's drawing takes, lately [s]
         self._background = None              # part -> (its box, its still picture), after a full draw
         self._layout()
         # what moves, by the part of the window it is in: the surface every frame; the words
@@ -93,7 +99,7 @@ class Viewer:
         # (its artists, its axes or figure box, every how many frames, at which frame of those)
         self._parts = {"surface": (self.drawing.artists, self.ax, 1, 0),
                        "words": ([self.title, self.status, self.warning_text], (0.0, 0.86, 0.72, 1.0), TEXT_EVERY, 0),
-                       "ledger": (list(self.bars) + self.ledger_values + [self.balance], (0.75, 0.38, 1.0, 0.935),
+                       "ledger": (list(self.bars) + self.ledger_numbers + [self.balance], (0.75, 0.38, 1.0, 0.935),
                                   TEXT_EVERY, TEXT_EVERY // 2),
                        "colour bar": ([self.colorbar.ax], self.colorbar.ax, TEXT_EVERY, TEXT_EVERY // 4)}
         for artists, *_ in self._parts.values():
@@ -114,12 +120,15 @@ class Viewer:
         self._apply_pending()
         advanced = 0.0
         if self.playing and self.live.blow_up is None:
-            advanced = self._simulate(min(wall, MAX_ELAPSED), deadline=now + STEP_BUDGET * FRAME_SECONDS)
+            budget = max(STEP_BUDGET * FRAME_SECONDS, SLOWEST_FRAME - self._drawing_time)
+            advanced = self._simulate(min(wall, MAX_ELAPSED), deadline=now + budget)
         if self.playing:
             self._recent.append((wall, advanced))
         self._frame_times.append(wall)
         self.frames += 1
+        drawn = self.clock()
         self.draw()
+        self._drawing_time = 0.9 * self._drawing_time + 0.1 * (self.clock() - drawn)   # a running mean
         # the timer counts from the end of this frame: ask for what is left of the frame's time
         self.timer.interval = max(1, int(1000 * (FRAME_SECONDS - (self.clock() - now))))
         if self.max_frames is not None and self.frames >= self.max_frames:
@@ -175,6 +184,7 @@ class Viewer:
         """The window's pixels as last drawn, as a PNG (written atomically)."""
         import imageio.v3 as iio
         canvas = self.figure.canvas
+        self.draw(everything=True)              # the words and the ledger as of now
         canvas.draw()
         pixels = np.asarray(canvas.buffer_rgba())[..., :3]
         with atomic_path(path) as tmp:
@@ -195,7 +205,8 @@ class Viewer:
                            poses=state.world.poses()[None] if state.world is not None else None)
         low, high = drawing.limits(start)
         middle, half = (low + high) / 2, (high - low) / 2
-        self.drawing = drawing.Live(self.ax, scene, (middle - 1.15 * half, middle + 1.15 * half),
+        self._opening_limits = (middle - 1.15 * half, middle + 1.15 * half)
+        self.drawing = drawing.Live(self.ax, scene, self._opening_limits,
                                     state.world.poses() if state.world is not None else None,
                                     [colours(k) for k in range(STRAIN_BANDS)])
         bar = fig.add_axes((0.575, 0.38, 0.012, 0.5))
@@ -209,34 +220,27 @@ class Viewer:
         self._ledger_layout()
         self._widgets()
 
-    def _ledger_lines(self) -> list[str]:
-        """The ledger's lines for this scene: every energy and work that can be nonzero here."""
-        live = self.live
-        model_terms = {term.name for term in live.model.terms}
-        stored = [k for k in ENERGY_KINDS if k != "bodies" or live.state.world is not None]
-        works = [w for w in WORKS if w in ("damping", "mouse", "sliders") or w in model_terms   # sliders: damping
-                 or (w == "contact" and live.model.contacts is not None)]
-        return stored + works + ["left over"]
-
     def _ledger_layout(self) -> None:
         ax = self.ledger_ax
-        self.ledger_names = self._ledger_lines()
+        live = self.live
+        stored = [k for k in ENERGY_KINDS if k != "bodies" or live.state.world is not None]
+        self.ledger_names = stored + live.works_shown() + ["left over"]
         n = len(self.ledger_names)
-        self.bars = ax.barh(range(n), np.zeros(n), color=[LEDGER_COLOURS[k] for k in self.ledger_names])
+        self.bars = ax.barh(range(n), np.zeros(n), color=[LEDGER_COLOURS.get(k, "#17becf") for k in self.ledger_names])
         ax.set_yticks(range(n), [LEDGER_LABELS.get(k, k) for k in self.ledger_names], fontsize="small")
         ax.invert_yaxis()
         ax.axvline(0.0, color="#333333", lw=0.8)
         ax.set_xlim(-1.05, 1.05)            # bars are fractions of the ledger's span: no axis to redraw
         ax.set_xticks([])
         ax.set_title("energy ledger [J]: stored, and work done since the start", fontsize="small")
-        self.ledger_values = [ax.text(1.03, k, "", va="center", fontsize="small", family="monospace",
+        self.ledger_numbers = [ax.text(1.03, k, "", va="center", fontsize="small", family="monospace",
                                       transform=ax.get_yaxis_transform()) for k in range(n)]
         self.balance = ax.text(0.0, -0.12, "", transform=ax.transAxes, fontsize="small", family="monospace")
         # the bars' scale [J]: to start with, the size of the system's energy (the work of
         # gravity over its size, springs stretched by a hundredth); it widens as needed
         self._ledger_span = self.live.model.energy_scale()
 
-    def ledger(self) -> dict[str, float]:
+    def energy_ledger(self) -> dict[str, float]:
         """The ledger as drawn [J]: each energy stored now, each work done since the start, and
         what is left over (stored now = stored at the start + the works + what is left over)."""
         energies = self.live.energies()
@@ -244,8 +248,13 @@ class Viewer:
         values["left over"] = self.live.residual(energies)
         return values
 
-    def draw(self) -> None:
-        """Update every artist for the state now and ask the canvas to draw."""
+    def draw(self, everything: bool = False) -> None:
+        """Update the artists for the state now and draw them: the surface, and the words and
+        the ledger when due (or with ``everything``). A state that blew up draws quietly."""
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            self._draw(everything)
+
+    def _draw(self, everything: bool) -> None:
         live = self.live
         surface, state = live.surface, live.state
         strains = live.strains()
@@ -260,10 +269,12 @@ class Viewer:
         pins = state.x[surface.fixed & surface.present]
         held = state.x[live.hand.point] if live.hand.point is not None else None
         poses = state.world.poses() if state.world is not None else None
-        regrown = self.drawing.show(springs, free, pins, held, poses, grow=live.hand.point is None)
+        grow = live.hand.point is None and live.blow_up is None    # a pixel keeps its meaning under the hand
+        regrown = self.drawing.show(springs, free, pins, held, poses, grow=grow)
         canvas = self.figure.canvas
         full = regrown or self._background is None
-        due = [name for name, (_, _, every, offset) in self._parts.items() if full or self.frames % every == offset]
+        due = [name for name, (_, _, every, offset) in self._parts.items()
+               if full or everything or self.frames % every == offset]
         if "ledger" in due:
             self._draw_ledger()
         if "words" in due:
@@ -314,12 +325,12 @@ class Viewer:
 
     def _draw_ledger(self) -> None:
         """Update the ledger's bars (as fractions of its span, which widens as needed) and numbers."""
-        values = self.ledger()
+        values = self.energy_ledger()
         shown = [values.get(k, 0.0) for k in self.ledger_names]
         span = max([abs(v) for v in shown if np.isfinite(v)] + [1e-12])
         if span > self._ledger_span or span < 0.05 * self._ledger_span:
             self._ledger_span = 2 * span
-        for bar, text, value in zip(self.bars, self.ledger_values, shown):
+        for bar, text, value in zip(self.bars, self.ledger_numbers, shown):
             bar.set_width(value / self._ledger_span if np.isfinite(value) else 0.0)
             text.set_text(f"{value:+.3g}")
         total = sum(values[k] for k in ENERGY_KINDS)
@@ -333,19 +344,18 @@ class Viewer:
         live = self.live
         scene = live.scene
         self.title.set_text(f"{scene.name}: {scene.integrator}, dt = {scene.dt:.3g} s")
-        state = "playing" if self.playing else "paused"
         achieved = self.achieved_speed()
         speed = f"{achieved if achieved is not None else self.speed:.2g}× real time" if self.playing else "paused"
         behind = self.playing and achieved is not None and achieved < 0.9 * self.speed
         self.status.set_text(f"t = {live.state.t:8.3f} s   {speed:>17}   (asked {self.speed:g}×)   "
-                             f"{self.fps():4.0f} fps   {state}")
+                             f"{self.fps():4.0f} fps")
         self.status.set_color("#c0392b" if behind else "#222222")
         message = live.blow_up or live.warning()
         if live.blow_up:
             message = "paused: " + live.blow_up + " — press reset (r)"
         elif behind:
             message = (message + "; " if message else "") + f"the computer cannot keep up: {achieved:.2g}× real time"
-        self.warning_text.set_text(_wrapped(message or "", 150))
+        self.warning_text.set_text(_wrapped(message or "", 95))
 
     # -- widgets and events --------------------------------------------------------------------------
 
@@ -412,7 +422,7 @@ class Viewer:
         self._show_playing(False)
         self._apply_pending()
         self.simulated += self.live.step(1) * self.live.scene.dt
-        self.draw()
+        self.draw(everything=True)
 
     def reset(self) -> None:
         """The scene as opened: a new state; the sliders back to where they started."""
@@ -420,16 +430,19 @@ class Viewer:
             slider.reset()
         self.integrators.set_active(INTEGRATOR_NAMES.index(self.live.opened.integrator))
         self._pending.clear()
+        self._release_hold()
         self.live.reset()
         self._strain_range = STRAIN_RANGE
         self._show_strain_range()
+        self.drawing.fit(self._opening_limits)
         self._show_playing(True)
-        self.draw()
+        self.draw(everything=True)
 
     def _show_playing(self, playing: bool) -> None:
         """Play or pause, and say so on the button (which is in the still picture: all is redrawn)."""
         self.playing = playing
         self.buttons["pause"].label.set_text("pause" if playing else "play")
+        self._draw_text()
         self.figure.canvas.draw_idle()
 
     def _set_speed(self, speed: float) -> None:
@@ -456,11 +469,12 @@ class Viewer:
         point = self._pick(event)
         if point is None:
             return
-        if event.button == 3:
+        if event.button == 3 and not self._dragging:
             self.live.toggle_pin(point)
         elif event.button == 1:
-            if hasattr(self.ax, "disable_mouse_rotation"):
+            if hasattr(self.ax, "disable_mouse_rotation"):     # 3D: the mouse drags the point, not the view
                 self.ax.disable_mouse_rotation()
+            self._dragging = True
             self.live.grab(point, self.drawing.cursor(event, self.live.state.x[point]))
         self.draw()
 
@@ -471,12 +485,17 @@ class Viewer:
         live.move(self.drawing.cursor(event, live.state.x[live.hand.point]))
 
     def _release(self, event) -> None:
-        if self.live.hand.point is None:
-            return
-        self.live.release()
-        if hasattr(self.ax, "mouse_init"):
-            self.ax.mouse_init()
-        self.draw()
+        if event.button == 1 and self._dragging:
+            self._release_hold()
+            self.draw()
+
+    def _release_hold(self) -> None:
+        """Let go of the point held, if any, and give the mouse back to the 3D view."""
+        if self._dragging:
+            self._dragging = False
+            self.live.release()
+            if hasattr(self.ax, "mouse_init"):
+                self.ax.mouse_init()
 
     def _key(self, event) -> None:
         actions = {" ": self.toggle_play, "right": self.step_once, ".": self.step_once, "r": self.reset,
