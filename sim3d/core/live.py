@@ -43,7 +43,8 @@ __all__ = ["Hand", "LiveRun", "Pull"]
 HAND_OMEGA_DT = 0.25
 #: The hand's spring's damping ratio: a dragged point follows with little ringing.
 HAND_DAMPING_RATIO = 0.5
-#: Points this many times the surface's size away mean a blow-up, whatever the guard's last check.
+#: Points this many times the surface's size from where they started mean a blow-up, whatever
+#: the guard's last check said.
 MAX_REACH = 1e6
 #: Implicit Euler is stable at any dt: there the hand is at least this many times stiffer than
 #: the springs that meet at the point, so that it follows the cursor at a dt far above the limit.
@@ -183,7 +184,7 @@ class LiveRun:
         """Between the guard's checks, the cheap one: a blow-up that has reached infinity (or
         left any sane size) in fewer steps is stopped before it is drawn."""
         x = self.state.x
-        if not np.isfinite(x).all() or np.abs(x).max() > MAX_REACH * (self.model.size() + np.abs(x[0, 0]).max()):
+        if not np.isfinite(x).all() or np.abs(x - self.surface.positions).max() > MAX_REACH * self.model.size():
             self.check()
             if self.blow_up is None:
                 self.blow_up = (f"{self.scene.name}: the run blew up at step {self.steps} "
