@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sim3d.core.errors import shown
 from sim3d.core.frontend import ObstacleKind
 from sim3d.core.keys import OPTIONAL, REQUIRED, Key
 from sim3d.core.scene import MAX_LENGTH
@@ -159,14 +160,14 @@ def read_vertices(reader, key: Key, value) -> tuple[tuple[float, float], ...]:
     """The corners of a convex polygon with an area, in either order (the "vertices" key type)."""
     name = key.name
     if not isinstance(value, list) or any(not isinstance(p, list) or len(p) != 2 for p in value):
-        reader.fail(name, f"must be a list of [x, y] points, got {value!r}")
+        reader.fail(name, f"must be a list of [x, y] points, got {shown(value)}")
     if len(value) < 3:
         reader.fail(name, f"must have at least 3 points (a polygon), got {len(value)}")
     for p in value:
         if any(isinstance(c, bool) or not isinstance(c, (int, float)) or not math.isfinite(c) for c in p):
-            reader.fail(name, f"must be a list of [x, y] points of finite numbers, got {p!r}")
+            reader.fail(name, f"must be a list of [x, y] points of finite numbers, got {shown(p)}")
         if max(abs(p[0]), abs(p[1])) > MAX_LENGTH:
-            reader.fail(name, f"must have coordinates of at most {MAX_LENGTH:g}, got {p!r}")
+            reader.fail(name, f"must have coordinates of at most {MAX_LENGTH:g}, got {shown(p)}")
     points = np.array(value, float)
     size = float(np.max(np.ptp(points, axis=0)))
     if size < MIN_SIZE:

@@ -38,7 +38,7 @@ def test_bench_prints_a_row_per_integrator_and_dt(capsys):
 
 def test_bench_refuses_an_unknown_integrator(capsys):
     assert sim2d.__main__.main(["bench", "paper-5x5", "--integrators", "rk4,leapfrog"]) == 2
-    assert "unknown leapfrog" in capsys.readouterr().err
+    assert "unknown 'leapfrog'" in capsys.readouterr().err
 
 
 def test_run_profile_gives_each_terms_share(capsys):

@@ -45,6 +45,7 @@ class Reference:
     x: np.ndarray            # positions at the sample times, (T, rows, cols, dim)
     dt: float
     self_error: float        # in spacings: how much halving its dt changed it
+    duration: float = 0.0    # the simulated time [s] (the scene's, rounded to whole coarsest steps)
 
 
 @dataclass(frozen=True)
@@ -65,8 +66,11 @@ def ladder(scene: Scene, rungs: int = 6, coarsest: float | None = None) -> list[
 
 
 def _sampled(scene: Scene, dts) -> Scene:
-    """The scene sampled every ``max(dts)`` seconds, which every dt of the ladder divides."""
-    return scene.replace(sample_every=max(dts))
+    """The scene sampled every ``max(dts)`` seconds, which every dt of the ladder divides, for
+    a whole number of them (the duration rounded to the nearest, at least one): every run of
+    the ladder then has its samples at the same times."""
+    coarsest = max(dts)
+    return scene.replace(sample_every=coarsest, duration=coarsest * max(1, round(scene.duration / coarsest)))
 
 
 def reference(scene: Scene, finest: float, refine: int = 8) -> Reference:
@@ -74,7 +78,7 @@ def reference(scene: Scene, finest: float, refine: int = 8) -> Reference:
     dt = finest / refine
     run = simulate(scene.replace(integrator="rk4", dt=dt))
     finer = simulate(scene.replace(integrator="rk4", dt=dt / 2))
-    return Reference(run.x, dt, _distances(finer.x, run.x, scene.spacing).max())
+    return Reference(run.x, dt, _distances(finer.x, run.x, scene.spacing).max(), scene.duration)
 
 
 def _distances(x, ref, spacing):
@@ -114,7 +118,7 @@ def _measure(scene: Scene, ref: Reference, repeat: int, scale: float) -> Row:
 
 def format_table(scene: Scene, rows, ref: Reference) -> str:
     """The rows as a Markdown table, with a line on the reference."""
-    lines = [f"{scene.name}: error in grid spacings against RK4 at dt = {ref.dt:.3g} s "
+    lines = [f"{scene.name}, {ref.duration:g} s simulated: error in grid spacings against RK4 at dt = {ref.dt:.3g} s "
              f"(itself within {ref.self_error:.1e} spacings of RK4 at half that dt)", "",
              "| integrator | dt [s] | wall time [s] | max error | RMS error | final error | energy drift |",
              "|---|---:|---:|---:|---:|---:|---:|"]

@@ -6,10 +6,12 @@ stderr and exit with status 2; no output file is written unless the run succeeds
 """
 
 import argparse
+import contextlib
 import os
 import sys
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +20,7 @@ from tqdm import tqdm
 from .atomic import atomic_paths
 from .bench import format_table, ladder, work_precision
 from .describe import describe
-from .errors import SceneError, SimulationError
+from .errors import EnvironmentFault, SceneError, SimulationError, one_line, os_problem, shown
 from .frontend import FrontEnd
 from .keys import INTEGRATOR_NAMES, SCENE_KEYS, markdown_table
 from .profile import Timers, shares
@@ -31,6 +33,9 @@ from .trajectory import load_trajectory
 __all__ = ["main"]
 
 OUTPUT_SUFFIXES = {"save": ".npz", "gif": ".gif", "png": ".png", "energy_png": ".png"}
+#: The most rungs of a bench's ladder (each halves dt: 30 halvings are a billion times finer),
+#: and the most runs timed per rung.
+MAX_RUNGS = 30
 #: The GIF's defaults on the command line: large enough for a projector (480 pixels wide).
 GIF = {"fps": 20.0, "speed": 1.0, "size": 6.0, "dpi": 80}
 
@@ -113,7 +118,7 @@ def _scene(args, front_end: FrontEnd) -> Scene:
         key, sep, value = item.partition("=")
         key = key.strip()
         if not sep or not key:
-            raise SceneError(f"--set {item!r}: expected KEY=VALUE, e.g. --set km=2")
+            raise SceneError(f"--set {shown(item)}: expected KEY=VALUE, e.g. --set km=2")
         if key not in SCENE_KEYS:
             raise SceneError(f"--set: unknown key '{key}'{did_you_mean(key, SCENE_KEYS)}")
         changes[key] = parse_value(value.strip())
@@ -131,15 +136,10 @@ def _outputs(args) -> dict[str, Path]:
         if value is None:
             continue
         flag = option.replace("_", "-")           # energy_png is --energy-png
-        path = Path(value)
-        if path.suffix.lower() != suffix:
-            raise SimulationError(f"--{flag} {value}: the file name must end in {suffix}")
-        if not path.parent.is_dir():
-            raise SimulationError(f"--{flag} {value}: directory '{path.parent}' does not exist")
-        if path.is_dir():
-            raise SimulationError(f"--{flag} {value}: is a directory")
-        _check_writable(flag, path)
-        outputs[option] = path
+        try:
+            outputs[option] = _output(flag, Path(value), suffix)
+        except OSError as error:                  # a name too long to look up, say
+            raise os_problem(f"--{flag} {shown(value)}", error) from None
     for option in ("fps", "speed", "size", "dpi"):
         value = getattr(args, option)
         if value is not None and not 0 < value < 1e4:
@@ -151,14 +151,37 @@ def _outputs(args) -> dict[str, Path]:
     return outputs
 
 
+def _output(flag: str, path: Path, suffix: str) -> Path:
+    """``path``, checked as the output of ``--flag``: its suffix, its folder, and that a file
+    can be made there now (not after the run)."""
+    if path.suffix.lower() != suffix:
+        raise SimulationError(f"--{flag} {shown(str(path))}: the file name must end in {suffix}")
+    if not path.parent.is_dir():
+        raise SimulationError(f"--{flag} {shown(str(path))}: directory '{path.parent}' does not exist")
+    if path.is_dir():
+        raise SimulationError(f"--{flag} {shown(str(path))}: is a directory")
+    _check_writable(flag, path)
+    return path
+
+
 def _check_writable(option: str, path: Path) -> None:
     """Fail now, not after the run, if a file cannot be made beside ``path``."""
     try:
-        fd, probe = tempfile.mkstemp(prefix=f".{path.stem}-probe-", dir=path.parent)
+        fd, probe = tempfile.mkstemp(prefix=f".{path.stem[:40]}-probe-", dir=path.parent)
     except OSError as error:
-        raise SimulationError(f"--{option} {path}: cannot write in '{path.parent}': {error.strerror}") from None
+        raise os_problem(f"--{option} {shown(str(path))}: cannot write in '{path.parent}'", error) from None
     os.close(fd)
     os.unlink(probe)
+    if len(path.name.encode()) > _longest_name(path.parent):
+        raise SimulationError(f"--{option} {shown(str(path))}: the file name is longer than "
+                              f"{_longest_name(path.parent)} bytes, the most this folder's file system allows")
+
+
+def _longest_name(folder: Path) -> int:
+    try:
+        return os.pathconf(folder, "PC_NAME_MAX")
+    except (OSError, ValueError):
+        return 255
 
 
 def _times(text: str | None, scene: Scene) -> list[float]:
@@ -170,7 +193,7 @@ def _times(text: str | None, scene: Scene) -> list[float]:
     except ValueError:
         raise SimulationError(f"--at {text}: expected times in seconds separated by commas, e.g. --at 0,5,10") from None
     if not times:
-        raise SimulationError(f"--at {text!r}: expected times in seconds separated by commas, e.g. --at 0,5,10")
+        raise SimulationError(f"--at {shown(text)}: expected times in seconds separated by commas, e.g. --at 0,5,10")
     if any(not 0 <= t <= end for t in times):
         raise SimulationError(f"--at {text}: every time must be between 0 and the duration, {end:g} s")
     return times
@@ -191,12 +214,14 @@ def _stability_warning(model, scene: Scene) -> str | None:
 
 
 def _bench(args, scene: Scene) -> None:
-    names = [n.strip() for n in args.integrators.split(",")] if args.integrators else list(INTEGRATOR_NAMES)
-    unknown = [n for n in names if n not in INTEGRATOR_NAMES]
+    names = [n.strip() for n in args.integrators.split(",")] if args.integrators is not None else list(INTEGRATOR_NAMES)
+    unknown = [shown(n) for n in names if n not in INTEGRATOR_NAMES]
     if unknown:
         raise SimulationError(f"--integrators: unknown {', '.join(unknown)} (known: {', '.join(INTEGRATOR_NAMES)})")
-    if args.rungs < 1 or args.repeat < 1 or (args.coarsest is not None and args.coarsest <= 0):
-        raise SimulationError("--rungs and --repeat must be at least 1, --coarsest positive")
+    if not 1 <= args.rungs <= MAX_RUNGS or not 1 <= args.repeat <= MAX_RUNGS:
+        raise SimulationError(f"--rungs {args.rungs} and --repeat {args.repeat}: each must be from 1 to {MAX_RUNGS}")
+    if args.coarsest is not None and not 0 < args.coarsest < float("inf"):
+        raise SimulationError(f"--coarsest {args.coarsest:g}: must be a positive time step [s]")
     dts = ladder(scene, args.rungs, args.coarsest)
     if max(dts) > scene.duration:
         raise SimulationError(f"--coarsest {max(dts):g} s is longer than the duration, {scene.duration:g} s")
@@ -279,8 +304,9 @@ def _write(trajectory, outputs: dict, times, say, labels=None, pictures=None, qu
                 _render().save_energy_png(trajectory, staged["energy_png"], **pictures["png"])
                 shown = [kind for kind, values in trajectory.energy.items() if kind != "total" and np.any(values)]
                 details["energy_png"] = f"{', '.join(shown)} and total"
-    except OSError as error:
-        raise SimulationError(f"cannot write {error.filename or 'an output'}: {error.strerror}") from None
+    except OSError as error:                 # the disk filled, a limit was hit: nothing was kept
+        names = ", ".join(shown(str(path)) for path in outputs.values())
+        raise os_problem(f"cannot write {names} (none was kept)", error) from None
     for option, path in outputs.items():
         say(f"wrote {path} ({details[option]})")
 
@@ -340,6 +366,13 @@ def main(argv, front_end: FrontEnd) -> int:
     """Run the command line of ``front_end``; returns the exit status (0, or 2 for a user's error)."""
     prog = front_end.name
     args = _parser(prog, front_end.dim).parse_args(argv)
+    with warnings.catch_warnings():
+        # numpy's warnings of overflow are the run's business (the guard stops it, in one line)
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return _main(args, prog, front_end)
+
+
+def _main(args, prog: str, front_end: FrontEnd) -> int:
     try:
         if args.command == "list":
             for name in scene_names(front_end.scene_dir):
@@ -362,11 +395,23 @@ def main(argv, front_end: FrontEnd) -> int:
             _run(args, scene, prog)
         return 0
     except SimulationError as error:
-        print(f"{prog}: error: {error}", file=sys.stderr)
+        print(f"{prog}: error: {one_line(str(error))}", file=sys.stderr)
         return 2
+    except EnvironmentFault as error:
+        print(f"{prog}: error: {one_line(str(error))}", file=sys.stderr)
+        return 3
+    except MemoryError:
+        print(f"{prog}: error: out of memory: a smaller grid, a shorter duration or a larger "
+              "sample_every needs less", file=sys.stderr)
+        return 3
     except KeyboardInterrupt:
         print(f"{prog}: interrupted; no output written", file=sys.stderr)
         return 130
     except BrokenPipeError:            # e.g. piped into head: stop quietly
         sys.stdout = None
         return 0
+    except OSError as error:           # the machine's, not the input's: stdout on a full disk, say
+        problem = os_problem(f"{error.filename or 'output'}", error)
+        with contextlib.suppress(OSError):
+            print(f"{prog}: error: {one_line(str(problem))}", file=sys.stderr)
+        return 2 if isinstance(problem, SimulationError) else 3

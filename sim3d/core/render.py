@@ -104,8 +104,8 @@ def save_png(trajectory: Trajectory, path, times=None, *, size=4.0, dpi=100, tit
     for n, (ax, time) in enumerate(zip(axes, times)):
         k = trajectory.sample_at(time)
         drawing.Frame(ax, trajectory, limits).show(k)
-        ax.set_title(labels[n] if labels else f"t = {trajectory.t[k]:g} s")
-    fig.suptitle(title or trajectory.scene.name)
+        ax.set_title(labels[n] if labels else f"t = {trajectory.t[k]:g} s", parse_math=False)
+    fig.suptitle(title or trajectory.scene.name, parse_math=False)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png")
 
@@ -128,7 +128,7 @@ def energy_figure(trajectory: Trajectory, *, size=6.0, dpi=100) -> Figure:
             ax.plot(trajectory.t, values, color=colour, lw=2.0 if kind == "total" else 1.2, label=label)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("energy [J]")
-    ax.set_title(f"{trajectory.scene.name}: energy ({trajectory.scene.integrator})")
+    ax.set_title(f"{trajectory.scene.name}: energy ({trajectory.scene.integrator})", parse_math=False)
     fig.legend(loc="outside right upper", fontsize="small")
     ax.grid(alpha=0.3)
     return fig
@@ -148,7 +148,7 @@ def save_gif(trajectory: Trajectory, path, *, fps=20.0, speed=1.0, max_frames=30
     drawing = _drawing(trajectory)
     fig, (ax,) = _figure(drawing, 1, size, dpi)
     frame = _frame(ax, trajectory)
-    title = ax.set_title("")
+    title = ax.set_title("", parse_math=False)    # a scene's name is plain text, "$" and all
     images = []
     decimals = time_decimals(every * period)
     for k in range(0, trajectory.t.size, every):
@@ -158,9 +158,10 @@ def save_gif(trajectory: Trajectory, path, *, fps=20.0, speed=1.0, max_frames=30
         images.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
         if progress is not None:
             progress(1)
-    with atomic_path(path) as tmp:
-        iio.imwrite(tmp, np.stack(images), extension=".gif", duration=1000 * every * period / speed, loop=0,
-                    bits=int(np.log2(colors)))
+    gif = iio.imwrite("<bytes>", np.stack(images), extension=".gif", duration=1000 * every * period / speed,
+                      loop=0, bits=int(np.log2(colors)))
+    with atomic_path(path) as tmp:               # encoded in memory first: a full disk fails cleanly here
+        tmp.write_bytes(gif)
     return len(images)
 
 
@@ -211,7 +212,7 @@ def compare(trajectories, *, labels=None, fps=15.0, speed=1.0, max_frames=80, si
     def draw(n):
         for ax, frame, run, name in zip(axes, frames, trajectories, names):
             frame.show(run.sample_at(times[n]))
-            ax.set_title(f"{name}   t = {times[n]:.{decimals}f} s")
+            ax.set_title(f"{name}   t = {times[n]:.{decimals}f} s", parse_math=False)
 
     animation = FuncAnimation(fig, draw, frames=len(times), interval=1000 * every * period / speed)
     return Animation(animation.to_jshtml(default_mode="loop"), len(times))

@@ -14,6 +14,7 @@ the order of their dependencies): parsing depends on nothing above it.
 import dataclasses
 import difflib
 import math
+import stat
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import tomli_w
 
-from .errors import SceneError
+from .errors import SceneError, shown
 from .frontend import FrontEnd
 from .keys import FRICTION, OPTIONAL, REQUIRED, SCENE_KEYS, Key
 
@@ -30,6 +31,9 @@ __all__ = ["MAX_LENGTH", "Reader", "Scene", "did_you_mean", "load_scene", "parse
 
 #: Limits that keep a typo from asking for a run of hours or gigabytes, or from overflowing.
 MAX_STEPS, MAX_POINTS, MAX_SAVED_BYTES, MAX_LENGTH = 10**8, 10**6, 4 * 2**30, 1e9
+#: Levels of lists that a scene value may have (a rows x cols x dim array has 3); the largest
+#: scene file read (a scene of 1000 x 1000 masses written out is about 10 MiB).
+MAX_NESTING, MAX_FILE_BYTES = 3, 64 * 2**20
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,8 +81,8 @@ class Scene:
 
     @property
     def sample_stride(self) -> int:
-        """Steps between saved samples."""
-        return max(1, round(self.sample_every / self.dt))
+        """Steps between saved samples (at most the whole run)."""
+        return max(1, min(round(min(self.sample_every, self.duration) / self.dt), self.step_count))
 
     def bodies(self) -> list:
         """The obstacle tables that describe moving bodies of the front end's world, in order."""
@@ -144,9 +148,30 @@ def table_of(obstacle) -> dict:
 def parse_value(text: str):
     """A ``--set`` value: any TOML value (``2``, ``[0, -1]``, ``"rk4"``), else a bare string."""
     try:
-        return tomllib.loads(f"value = {text}")["value"]
+        return _toml(f"value = {text}", "--set")["value"]
     except tomllib.TOMLDecodeError:
         return text
+
+
+def _toml(text: str, source: str) -> dict:
+    """TOML, with nesting too deep for the parser said in one line (it recurses)."""
+    try:
+        return tomllib.loads(text)
+    except RecursionError:
+        raise SceneError(f"{source}: arrays nested too deeply (at most {MAX_NESTING} levels are meaningful)") from None
+
+
+def _nesting(value, limit: int) -> int:
+    """How deep lists and tables nest in ``value`` (counted without recursion, up to ``limit + 1``)."""
+    deepest, stack = 0, [(value, 0)]
+    while stack:
+        item, depth = stack.pop()
+        deepest = max(deepest, depth)
+        if deepest > limit:
+            break
+        children = item.values() if isinstance(item, dict) else item if isinstance(item, (list, tuple)) else ()
+        stack.extend((child, depth + 1) for child in children)
+    return deepest
 
 
 class Reader:
@@ -180,12 +205,12 @@ class Reader:
 
     def _text(self, key: Key, value) -> str:
         if not isinstance(value, str):
-            self.fail(key.name, f"must be a string, got {value!r}")
+            self.fail(key.name, f"must be a string, got {shown(value)}")
         return value
 
     def _integer(self, key: Key, value) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
-            self.fail(key.name, f"must be an integer, got {value!r}")
+            self.fail(key.name, f"must be an integer, got {shown(value)}")
         if key.minimum is not None and value < key.minimum:
             self.fail(key.name, f"must be at least {key.minimum}, got {value}")
         return value
@@ -195,13 +220,13 @@ class Reader:
             if self._integer(key, value) not in key.choices:
                 self.fail(key.name, f"must be {' or '.join(map(str, key.choices))}, got {value}")
         elif self._text(key, value) not in key.choices:
-            self.fail(key.name, f"must be one of {', '.join(key.choices)}, got {value!r}")
+            self.fail(key.name, f"must be one of {', '.join(key.choices)}, got {shown(value)}")
         return value
 
     def check_number(self, name: str, value, *, sign: str | None, what: str = "") -> float:
         """``value`` as a finite float; ``sign``: "positive", "nonnegative" or None (any)."""
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.fail(name, f"{what}must be a number, got {value!r}")
+            self.fail(name, f"{what}must be a number, got {shown(value)}")
         value = float(value)
         if not math.isfinite(value):
             self.fail(name, f"{what}must be finite, got {value}")
@@ -226,12 +251,12 @@ class Reader:
         default = key.default_for(self.dim)
         n = len(default) if isinstance(default, list) else self.dim
         if not isinstance(value, list) or len(value) != n:
-            self.fail(key.name, f"must be a list of {n} numbers (dim = {self.dim}), got {value!r}")
+            self.fail(key.name, f"must be a list of {n} numbers (dim = {self.dim}), got {shown(value)}")
         for v in value:
             if isinstance(v, bool) or not isinstance(v, (int, float)):
-                self.fail(key.name, f"must be a list of {n} numbers, got {value!r}")
+                self.fail(key.name, f"must be a list of {n} numbers, got {shown(value)}")
             if not math.isfinite(v):
-                self.fail(key.name, f"must be finite, got {value!r}")
+                self.fail(key.name, f"must be finite, got {shown(value)}")
         if bounded and self.bounded and max(map(abs, value)) > MAX_LENGTH:
             self.fail(key.name, f"must be at most {MAX_LENGTH:g} in size, got {value}")
         return tuple(float(v) for v in value)
@@ -260,12 +285,12 @@ class Reader:
     def _points(self, key: Key, value) -> tuple[tuple[int, int], ...]:
         rows, cols = self.rows, self.cols
         if not isinstance(value, list):
-            self.fail(key.name, f"must be a list of [i, j] pairs, got {value!r}")
+            self.fail(key.name, f"must be a list of [i, j] pairs, got {shown(value)}")
         points = []
         for p in value:
             if (not isinstance(p, list) or len(p) != 2
                     or any(isinstance(k, bool) or not isinstance(k, int) for k in p)):
-                self.fail(key.name, f"must be a list of [i, j] integer pairs, got {p!r}")
+                self.fail(key.name, f"must be a list of [i, j] integer pairs, got {shown(p)}")
             i, j = p
             if not (0 <= i < rows and 0 <= j < cols):
                 self.fail(key.name, f"point {p} is outside the {rows} x {cols} grid "
@@ -287,9 +312,12 @@ def parse_scene(data: dict, source: str, front_end: FrontEnd) -> Scene:
     """Validate a scene's values (as read from TOML) into a :class:`Scene` of ``front_end``."""
     if not isinstance(data, dict):
         raise SceneError(f"{source}: a scene must be a table of keys")
-    for key in data:
+    for key, value in data.items():
         if key not in SCENE_KEYS:
-            raise SceneError(f"{source}: unknown key '{key}'{did_you_mean(key, SCENE_KEYS)}")
+            raise SceneError(f"{source}: unknown key {shown(key)}{did_you_mean(str(key), SCENE_KEYS)}")
+        limit = MAX_NESTING + (2 if key == "obstacles" else 0)      # a list of tables of values
+        if _nesting(value, limit) > limit:
+            raise SceneError(f"{source}: '{key}' is nested more than {limit} levels deep")
     dim = Reader(data, source, front_end, 2).read(SCENE_KEYS["dim"])
     r = Reader(data, source, front_end, dim)
     rows, cols = r.read(SCENE_KEYS["rows"]), r.read(SCENE_KEYS["cols"])
@@ -326,13 +354,14 @@ def _check(r: Reader, scene: dict) -> None:
 
 
 def _check_size(r: Reader, scene: dict) -> None:
-    steps = round(scene["duration"] / scene["dt"])
-    if steps > MAX_STEPS:
-        r.fail("dt", f"gives {steps:.3g} steps for the duration {scene['duration']:g} s: more than {MAX_STEPS:.0e}")
+    ratio = scene["duration"] / scene["dt"]                  # inf for a subnormal dt
+    if not ratio <= MAX_STEPS:
+        r.fail("dt", f"gives {ratio:.3g} steps for the duration {scene['duration']:g} s: more than {MAX_STEPS:.0e}")
+    steps = round(ratio)
     points = scene["rows"] * scene["cols"]
     if points > MAX_POINTS:
         r.fail("rows", f"x cols = {points} points: more than {MAX_POINTS:.0e}")
-    samples = steps // max(1, round(scene["sample_every"] / scene["dt"])) + 2
+    samples = steps // max(1, round(min(scene["sample_every"], scene["duration"]) / scene["dt"])) + 2
     saved = samples * points * scene["dim"] * 2 * 8
     if saved > MAX_SAVED_BYTES:
         r.fail("sample_every", f"keeps {samples} samples ({saved / 2**30:.1f} GiB of positions and velocities): "
@@ -356,12 +385,12 @@ def _obstacles(r: Reader, tables) -> tuple:
             o.fail("shape", "is required")
         shape = table["shape"]
         if not isinstance(shape, str):
-            o.fail("shape", f"must be a string, got {shape!r}")
+            o.fail("shape", f"must be a string, got {shown(shape)}")
         if shape not in kinds:
             if shape in r.front_end.other_shapes:
-                o.fail("shape", f"{shape!r} is a {5 - dim}D obstacle, not a {dim}D one "
+                o.fail("shape", f"{shown(shape)} is a {5 - dim}D obstacle, not a {dim}D one "
                                 f"({dim}D shapes: {', '.join(kinds)})")
-            o.fail("shape", f"must be one of {', '.join(kinds)}, got {shape!r}")
+            o.fail("shape", f"must be one of {', '.join(kinds)}, got {shown(shape)}")
         kind = kinds[shape]
         keys = {key.name: key for key in (*kind.keys, FRICTION)}
         for key in table:
@@ -394,14 +423,27 @@ def load_scene(scene: str | Path, front_end: FrontEnd) -> Scene:
             names = ", ".join(scene_names(front_end.scene_dir)) or "none"
             raise SceneError(f"{scene}: no such scene file or shipped scene (shipped: {names})")
         path = shipped
+    text = _read_text(path)
     try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as e:
-        raise SceneError(f"{path}: cannot read scene file: {e.strerror}") from None
-    except UnicodeDecodeError:
-        raise SceneError(f"{path}: not a text (UTF-8) file") from None
-    try:
-        data = tomllib.loads(text)
+        data = _toml(text, str(path))
     except tomllib.TOMLDecodeError as e:
         raise SceneError(f"{path}: malformed TOML: {e}") from None
     return parse_scene(data, str(path), front_end)
+
+
+def _read_text(path: Path) -> str:
+    """A scene file's text: a regular file (not a pipe or a device, which may never end) of
+    at most :data:`MAX_FILE_BYTES`, in UTF-8."""
+    try:
+        if not stat.S_ISREG(path.stat().st_mode):
+            raise SceneError(f"{path}: not a regular file (a pipe, a device or a socket): give a scene file")
+        with open(path, "rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)
+    except OSError as e:
+        raise SceneError(f"{path}: cannot read scene file: {e.strerror}") from None
+    if len(data) > MAX_FILE_BYTES:
+        raise SceneError(f"{path}: larger than {MAX_FILE_BYTES // 2**20} MiB: not a scene file")
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError:
+        raise SceneError(f"{path}: not a text (UTF-8) file") from None

@@ -11,7 +11,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .errors import BlowUpError
+from .errors import BlowUpError, SceneError
 from .integrators import make_integrator
 from .model import Model, State
 from .profile import Timers
@@ -43,8 +43,30 @@ def build_model(scene: Scene, world=None, forces=()) -> Model:
     surface = Surface(x0, scene.mass, fixed, present)
     front_end = scene.front_end
     terms = tuple(front_end.forces(scene, surface)) + tuple(make(surface) for make in forces)
-    return Model(surface, km=scene.km, kc=scene.kc, damping=scene.damping, gravity=scene.gravity, forces=terms,
-                 obstacles=scene.solids(), world=world if world is not None else front_end.world(scene))
+    model = Model(surface, km=scene.km, kc=scene.kc, damping=scene.damping, gravity=scene.gravity, forces=terms,
+                  obstacles=scene.solids(), world=world if world is not None else front_end.world(scene))
+    _check_representable(model, scene)
+    return model
+
+
+def _check_representable(model: Model, scene: Scene) -> None:
+    """Refuse values that each pass their own check but together leave floating point (a
+    spacing of 1e300 m, a stiffness of 1e300 N/m on 1 kg, a mass of 5e-324 kg): the run would
+    be all inf and nan."""
+    s = model.surface
+    with np.errstate(all="ignore"):
+        rest = [r[m] for r, m in zip(s.spring_rest_length, s.spring_present) if m.any()]
+        if not np.isfinite(s.positions).all() or any(not np.isfinite(r).all() or (r <= 0).any() for r in rest):
+            raise SceneError(f"{scene.source}: 'spacing' {scene.spacing:g} m (with 'origin' and the grid) "
+                             "overflows the numbers a run can hold: use metres of a sane size")
+        if not np.isfinite(model.inverse_mass).all():
+            raise SceneError(f"{scene.source}: 'mass' is too small: 1 / mass overflows (at least 1e-300 kg a point)")
+        stiffness = model.diagonal()[0][s.free]
+        frequency = np.sqrt(2 * stiffness / s.mass[s.free]) if s.free.any() else np.zeros(1)
+        if not np.isfinite(frequency).all() or not np.isfinite(model.energy_scale()):
+            raise SceneError(f"{scene.source}: 'km' {scene.km:g} and 'kc' {scene.kc:g} on masses of "
+                             f"{float(s.mass[s.present].min()):g} kg overflow: the springs' frequency or energy "
+                             "is beyond floating point")
 
 
 def simulate(scene: Scene, model: Model | None = None, timers: Timers | None = None,
@@ -133,7 +155,10 @@ class Guard:
 
 
 def _advice(model: Model, scene: Scene) -> str:
-    limit = stability(model)
+    with np.errstate(all="ignore"):
+        limit = stability(model)
+    if not np.isfinite(limit.omega):
+        return f"its highest frequency is beyond floating point: try a smaller dt (e.g. --dt {scene.dt / 4:.3g})"
     bound = limit.max_dt(scene.integrator)
     if bound is None:
         return (f"{scene.integrator} gains energy at every dt; try semi-implicit-euler, whose largest stable dt "

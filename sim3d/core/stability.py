@@ -71,6 +71,7 @@ def stability(model: Model, iterations: int = 200, tolerance: float = 1e-6) -> S
     out = np.zeros_like(w)
     eigenvalue = 0.0
     for _ in range(iterations):
+        w /= np.abs(w).max() or 1.0         # first to its largest entry: its square cannot overflow
         w /= np.sqrt(np.sum(w * w))
         # symmetric form M^-1/2 K M^-1/2, so that the Rayleigh quotient converges from below
         derivative(w / np.sqrt(mass), np.zeros_like(w), out)

@@ -187,8 +187,9 @@ class Viewer:
         self.draw(everything=True)              # the words and the ledger as of now
         canvas.draw()
         pixels = np.asarray(canvas.buffer_rgba())[..., :3]
+        png = iio.imwrite("<bytes>", pixels, extension=".png")
         with atomic_path(path) as tmp:
-            iio.imwrite(tmp, pixels, extension=".png")
+            tmp.write_bytes(png)
 
     # -- drawing ----------------------------------------------------------------------------------
 
@@ -213,9 +214,9 @@ class Viewer:
         self.colorbar = fig.colorbar(self._strain_colours, cax=bar, extend="both")
         self._show_strain_range()
         self.colorbar.set_label("strain (l − L0) / L0 of each spring: blue shorter, red longer", fontsize="small")
-        self.title = fig.text(0.05, 0.965, "", fontsize="large", weight="bold")
+        self.title = fig.text(0.05, 0.965, "", fontsize="large", weight="bold", parse_math=False)
         self.status = fig.text(0.05, 0.935, "", fontsize="medium", family="monospace")
-        self.warning_text = fig.text(0.05, 0.925, "", color="#c0392b", fontsize="medium", va="top")
+        self.warning_text = fig.text(0.05, 0.925, "", color="#c0392b", fontsize="medium", va="top", parse_math=False)
         self.ledger_ax = fig.add_axes((0.76, 0.45, 0.15, 0.48))
         self._ledger_layout()
         self._widgets()
