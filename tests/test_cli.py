@@ -124,7 +124,8 @@ def test_an_output_path_that_is_a_directory_is_refused_before_the_run(tmp_path, 
 
 
 def test_outputs_are_all_written_or_none(tmp_path, monkeypatch, capsys):
-    """If the last picture fails, the run's .npz and .png are not left behind either."""
+    """If the last picture fails, the run's .npz and .png are not left behind either; a full
+    disk is the machine's fault, not the input's: status 3."""
     import sim3d.core.render
 
     def fail(*args, **kwargs):
@@ -132,7 +133,7 @@ def test_outputs_are_all_written_or_none(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(sim3d.core.render, "save_gif", fail)
     status = run2d("run", "paper-5x5", "--duration", "1", "--save", tmp_path / "run.npz",
                    "--png", tmp_path / "run.png", "--gif", tmp_path / "run.gif")
-    assert status == 2 and "No space left on device" in capsys.readouterr().err
+    assert status == 3 and "No space left on device" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
 
 

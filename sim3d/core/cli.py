@@ -8,8 +8,10 @@ stderr and exit with status 2; no output file is written unless the run succeeds
 import argparse
 import contextlib
 import os
+import signal
 import sys
 import tempfile
+import threading
 import time
 import warnings
 from pathlib import Path
@@ -259,8 +261,8 @@ def _run(args, scene: Scene, prog: str) -> None:
         f"{steps * scene.dt:g} s simulated) in {elapsed:.2f} s ({steps / elapsed:,.0f} steps/s)")
     total = trajectory.energy["total"]
     scale = model.energy_scale()
-    shown = [_energy(e, scale) for e in (total[0], total[-1], total.min(), total.max())]
-    say(f"total energy: {shown[0]} J at start, {shown[1]} J at end (range {shown[2]} .. {shown[3]} J)")
+    printed = [_energy(e, scale) for e in (total[0], total[-1], total.min(), total.max())]
+    say(f"total energy: {printed[0]} J at start, {printed[1]} J at end (range {printed[2]} .. {printed[3]} J)")
     if timers:
         say("time per term: " + ", ".join(f"{name} {share:.0%}" for name, share in shares(timers, elapsed).items()))
     _write(trajectory, outputs, times, say, pictures=_pictures(args), quiet=args.quiet)
@@ -302,8 +304,8 @@ def _write(trajectory, outputs: dict, times, say, labels=None, pictures=None, qu
                 details["gif"] = f"{frames} frames"
             if "energy_png" in staged:
                 _render().save_energy_png(trajectory, staged["energy_png"], **pictures["png"])
-                shown = [kind for kind, values in trajectory.energy.items() if kind != "total" and np.any(values)]
-                details["energy_png"] = f"{', '.join(shown)} and total"
+                drawn = [kind for kind, values in trajectory.energy.items() if kind != "total" and np.any(values)]
+                details["energy_png"] = f"{', '.join(drawn)} and total"
     except OSError as error:                 # the disk filled, a limit was hit: nothing was kept
         names = ", ".join(shown(str(path)) for path in outputs.values())
         raise os_problem(f"cannot write {names} (none was kept)", error) from None
@@ -366,10 +368,53 @@ def main(argv, front_end: FrontEnd) -> int:
     """Run the command line of ``front_end``; returns the exit status (0, or 2 for a user's error)."""
     prog = front_end.name
     args = _parser(prog, front_end.dim).parse_args(argv)
-    with warnings.catch_warnings():
+    interrupts = _Interrupts()
+    with warnings.catch_warnings(), interrupts:
         # numpy's warnings of overflow are the run's business (the guard stops it, in one line)
         warnings.simplefilter("ignore", RuntimeWarning)
-        return _main(args, prog, front_end)
+        try:
+            return _main(args, prog, front_end)
+        except Exception:
+            if interrupts.came is None:
+                raise
+            # a library that an interrupt broke into may fail with an error of its own
+            # (matplotlib, Pillow): the interrupt is what happened
+            return _interrupted(prog, interrupts.came)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the program is, so that it unwinds (and removes its temporary
+    files) as an interrupt does."""
+
+
+class _Interrupts:
+    """While the command runs: SIGINT raises KeyboardInterrupt and SIGTERM :class:`Terminated`
+    (in the main thread, where signals are handled), and the one that came is remembered."""
+
+    def __init__(self):
+        self.came = None
+        self._previous = {}
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            for number in (signal.SIGINT, signal.SIGTERM):
+                self._previous[number] = signal.signal(number, self._raise)
+        return self
+
+    def _raise(self, number, frame):
+        self.came = number
+        raise Terminated() if number == signal.SIGTERM else KeyboardInterrupt()
+
+    def __exit__(self, *exc):
+        for number, handler in self._previous.items():
+            signal.signal(number, handler)
+        return False
+
+
+def _interrupted(prog: str, number) -> int:
+    terminated = number == signal.SIGTERM
+    print(f"{prog}: {'terminated' if terminated else 'interrupted'}; no output written", file=sys.stderr)
+    return 143 if terminated else 130
 
 
 def _main(args, prog: str, front_end: FrontEnd) -> int:
@@ -404,9 +449,8 @@ def _main(args, prog: str, front_end: FrontEnd) -> int:
         print(f"{prog}: error: out of memory: a smaller grid, a shorter duration or a larger "
               "sample_every needs less", file=sys.stderr)
         return 3
-    except KeyboardInterrupt:
-        print(f"{prog}: interrupted; no output written", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as interrupt:
+        return _interrupted(prog, signal.SIGTERM if isinstance(interrupt, Terminated) else signal.SIGINT)
     except BrokenPipeError:            # e.g. piped into head: stop quietly
         sys.stdout = None
         return 0

@@ -18,7 +18,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .atomic import atomic_path
+from .atomic import atomic_path, signals_held
+from .errors import one_line
 from .trajectory import Trajectory
 
 __all__ = ["Animation", "Picture", "compare", "default_times", "energy_figure", "grown_limits", "padded",
@@ -105,7 +106,7 @@ def save_png(trajectory: Trajectory, path, times=None, *, size=4.0, dpi=100, tit
         k = trajectory.sample_at(time)
         drawing.Frame(ax, trajectory, limits).show(k)
         ax.set_title(labels[n] if labels else f"t = {trajectory.t[k]:g} s", parse_math=False)
-    fig.suptitle(title or trajectory.scene.name, parse_math=False)
+    fig.suptitle(one_line(title or trajectory.scene.name), parse_math=False)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png")
 
@@ -128,7 +129,7 @@ def energy_figure(trajectory: Trajectory, *, size=6.0, dpi=100) -> Figure:
             ax.plot(trajectory.t, values, color=colour, lw=2.0 if kind == "total" else 1.2, label=label)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("energy [J]")
-    ax.set_title(f"{trajectory.scene.name}: energy ({trajectory.scene.integrator})", parse_math=False)
+    ax.set_title(f"{one_line(trajectory.scene.name)}: energy ({trajectory.scene.integrator})", parse_math=False)
     fig.legend(loc="outside right upper", fontsize="small")
     ax.grid(alpha=0.3)
     return fig
@@ -153,13 +154,14 @@ def save_gif(trajectory: Trajectory, path, *, fps=20.0, speed=1.0, max_frames=30
     decimals = time_decimals(every * period)
     for k in range(0, trajectory.t.size, every):
         frame.show(k)
-        title.set_text(f"{trajectory.scene.name}   t = {trajectory.t[k]:.{decimals}f} s")
+        title.set_text(f"{one_line(trajectory.scene.name)}   t = {trajectory.t[k]:.{decimals}f} s")
         fig.canvas.draw()
         images.append(np.asarray(fig.canvas.buffer_rgba())[..., :3].copy())
         if progress is not None:
             progress(1)
-    gif = iio.imwrite("<bytes>", np.stack(images), extension=".gif", duration=1000 * every * period / speed,
-                      loop=0, bits=int(np.log2(colors)))
+    with signals_held():                         # Pillow, interrupted, fails with an error of its own
+        gif = iio.imwrite("<bytes>", np.stack(images), extension=".gif", duration=1000 * every * period / speed,
+                          loop=0, bits=int(np.log2(colors)))
     with atomic_path(path) as tmp:               # encoded in memory first: a full disk fails cleanly here
         tmp.write_bytes(gif)
     return len(images)

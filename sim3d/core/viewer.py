@@ -27,7 +27,7 @@ from matplotlib.transforms import Bbox
 from matplotlib.widgets import Button, RadioButtons, Slider
 
 from .atomic import atomic_path
-from .errors import SimulationError
+from .errors import SimulationError, one_line
 from .keys import INTEGRATOR_NAMES
 from .live import LiveRun
 from .simulate import with_world
@@ -344,7 +344,7 @@ class Viewer:
     def _draw_text(self) -> None:
         live = self.live
         scene = live.scene
-        self.title.set_text(f"{scene.name}: {scene.integrator}, dt = {scene.dt:.3g} s")
+        self.title.set_text(f"{one_line(scene.name)}: {scene.integrator}, dt = {scene.dt:.3g} s")
         achieved = self.achieved_speed()
         speed = f"{achieved if achieved is not None else self.speed:.2g}× real time" if self.playing else "paused"
         behind = self.playing and achieved is not None and achieved < 0.9 * self.speed
@@ -592,7 +592,7 @@ def open_window(live: LiveRun, *, frames: int | None = None, screenshot=None, bl
         figure = plt.figure(figsize=(13, 7.5))
     except Exception as error:      # a toolkit that cannot reach its display raises its own kind
         raise NoDisplayError(f"cannot open a window: {str(error).splitlines()[0] if str(error) else error!r}") from None
-    figure.canvas.manager.set_window_title(f"{live.scene.name} — live")
+    figure.canvas.manager.set_window_title(f"{one_line(live.scene.name)} — live")
     viewer = Viewer(live, figure, frames=frames, screenshot=screenshot)
     viewer.on_close = lambda: plt.close(figure)
     viewer.timer.start()

@@ -1,0 +1,159 @@
+"""Every input the command line can be given ends in one of two ways: exit 0 with the files it
+promised, or one line on stderr (exit 2 for the input's fault, 3 for the machine's, 130 or 143
+when interrupted) and no file at all. These are the cases that once ended in a traceback."""
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+import sim2d.__main__
+
+DEEP = "[" * 900 + "]" * 900
+
+
+def run_cli(tmp_path, capsys, *args):
+    """Run ``sim2d`` in this process, asking for a PNG in an empty folder: (status, stderr lines)."""
+    out = tmp_path / "out"
+    out.mkdir(exist_ok=True)
+    status = sim2d.__main__.main(["run", *args, "--png", str(out / "a.png"), "--quiet"])
+    err = capsys.readouterr().err.splitlines()
+    if status != 0:
+        assert list(out.iterdir()) == [], "nothing is written after an error"
+    return status, err
+
+
+@pytest.mark.parametrize("args, problem", [
+    (["paper-5x5", "--set", f"gravity={DEEP}"], "nested too deeply"),
+    (["paper-5x5", "--set", "mass=" + "[" * 6 + "1.0" + "]" * 6], "nested more than 3 levels"),
+    (["paper-5x5", "--dt", "1e-320"], "gives inf steps"),
+    (["paper-5x5", "--set", "dt=1e-300", "--set", "duration=1e300"], "steps"),
+    (["paper-5x5", "--set", "spacing=1e300"], "'spacing'"),
+    (["paper-5x5", "--set", "mass=5e-324"], "'mass' is too small"),
+    (["paper-5x5", "--set", "k\nm=2"], "'k\\nm'"),
+    (["pa\nper-5x5"], "pa\\nper-5x5: no such scene"),
+])
+def test_input_that_once_raised_a_traceback_gets_one_line_and_exit_2(tmp_path, capsys, args, problem):
+    status, err = run_cli(tmp_path, capsys, *args)
+    assert status == 2 and len(err) == 1 and problem in err[0], err
+
+
+@pytest.mark.parametrize("setting", ["km=1e300", "mass=1e-200"])
+def test_a_run_at_the_edge_of_floating_point_blows_up_with_finite_advice(tmp_path, capsys, setting):
+    status, err = run_cli(tmp_path, capsys, "paper-5x5", "--set", setting, "--duration", "1")
+    assert status == 2 and len(err) == 1 and "blew up" in err[0]
+    assert "nan" not in err[0], err[0]
+
+
+def test_a_scene_file_nested_900_deep_is_refused_in_one_line(tmp_path, capsys):
+    scene = tmp_path / "deep.toml"
+    scene.write_text(f"rows = 3\ncols = 3\nmass = {DEEP}\n")
+    status, err = run_cli(tmp_path, capsys, str(scene))
+    assert status == 2 and len(err) == 1 and "nested too deeply" in err[0]
+
+
+def test_a_scene_from_python_nested_900_deep_is_refused_without_recursing():
+    value = 1.0
+    for _ in range(900):
+        value = [value]
+    with pytest.raises(sim2d.SceneError, match="nested more than 3 levels"):
+        sim2d.parse_scene({"rows": 3, "cols": 3, "mass": value})
+
+
+def test_a_sample_interval_beyond_the_run_keeps_its_ends(tmp_path, capsys):
+    status, err = run_cli(tmp_path, capsys, "paper-5x5", "--set", "sample_every=1e308", "--duration", "1")
+    assert status == 0 and err == []
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no named pipes here")
+def test_a_pipe_or_a_device_as_scene_file_is_refused_not_read_forever(tmp_path, capsys):
+    fifo = tmp_path / "scene.toml"
+    os.mkfifo(fifo)
+    status, err = run_cli(tmp_path, capsys, str(fifo))
+    assert status == 2 and "not a regular file" in err[0]
+    endless = tmp_path / "zero.toml"
+    endless.symlink_to("/dev/zero")
+    status, err = run_cli(tmp_path, capsys, str(endless))
+    assert status == 2 and "not a regular file" in err[0]
+
+
+def test_a_scene_file_too_large_is_refused(tmp_path, capsys):
+    big = tmp_path / "big.toml"
+    with open(big, "wb") as f:
+        f.truncate(65 * 2**20)
+    status, err = run_cli(tmp_path, capsys, str(big))
+    assert status == 2 and "larger than 64 MiB" in err[0]
+
+
+def test_a_name_with_markup_is_drawn_as_plain_text(tmp_path, capsys):
+    status, err = run_cli(tmp_path, capsys, "paper-5x5", "--set", r'name="$x^$ \frac{$"', "--duration", "1")
+    assert status == 0 and err == []
+
+
+def test_an_output_name_too_long_for_the_file_system_is_the_inputs_fault(tmp_path, capsys):
+    status = sim2d.__main__.main(["run", "paper-5x5", "--png", str(tmp_path / ("a" * 300 + ".png")), "--quiet"])
+    err = capsys.readouterr().err.splitlines()
+    assert status == 2 and len(err) == 1 and "file name" in err[0].lower() and list(tmp_path.iterdir()) == []
+
+
+def test_a_full_stdout_is_the_machines_fault_exit_3():
+    if not os.path.exists("/dev/full"):
+        pytest.skip("no /dev/full here")
+    with open("/dev/full", "w") as full:
+        result = subprocess.run([sys.executable, "-P", "-m", "sim2d", "run", "paper-5x5", "--duration", "1"],
+                                stdout=full, stderr=subprocess.PIPE, text=True)
+    assert result.returncode == 3 and result.stderr.count("\n") == 1 and "No space left" in result.stderr
+
+
+def test_a_file_size_limit_hit_while_writing_leaves_nothing_and_exits_3(tmp_path):
+    limit = "import resource, runpy, sys; resource.setrlimit(resource.RLIMIT_FSIZE, (50_000, 50_000)); "
+    code = limit + "sys.argv = ['sim2d'] + sys.argv[1:]; runpy.run_module('sim2d', run_name='__main__')"
+    result = subprocess.run([sys.executable, "-P", "-c", code, "run", "paper-5x5", "--duration", "5", "--quiet",
+                             "--save", str(tmp_path / "r.npz"), "--gif", str(tmp_path / "r.gif")],
+                            capture_output=True, text=True)
+    assert result.returncode == 3, result.stderr
+    assert result.stderr.count("\n") == 1 and "File too large" in result.stderr and "none was kept" in result.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("args, problem", [
+    (["--rungs", "1100"], "--rungs 1100"),
+    (["--integrators", ""], "unknown ''"),
+    (["--coarsest", "inf"], "--coarsest"),
+])
+def test_bench_refuses_bad_options_in_one_line(capsys, args, problem):
+    assert sim2d.__main__.main(["bench", "paper-5x5", *args]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and problem in err[0]
+
+
+def test_bench_rounds_a_duration_that_is_not_whole_coarsest_steps(capsys):
+    assert sim2d.__main__.main(["bench", "paper-5x5", "--duration", "1", "--rungs", "1", "--repeat", "1"]) == 0
+    assert "0.96 s simulated" in capsys.readouterr().out
+
+
+def test_an_interrupt_at_any_moment_leaves_all_the_outputs_or_none(tmp_path):
+    """SIGINT and SIGTERM at random moments of a run that writes three files: each time, exit
+    0 with all three, or 130 / 143 with none (and no temporary file), in one line."""
+    rng = random.Random(3)
+    for trial in range(6):
+        folder = tmp_path / str(trial)
+        folder.mkdir()
+        number = (signal.SIGINT, signal.SIGTERM)[trial % 2]
+        process = subprocess.Popen(
+            [sys.executable, "-P", "-m", "sim2d", "run", "hanging-cloth", "--duration", "0.6", "--quiet",
+             "--save", str(folder / "r.npz"), "--gif", str(folder / "r.gif"), "--png", str(folder / "r.png")],
+            stderr=subprocess.PIPE, text=True)
+        time.sleep(rng.uniform(0.6, 2.5))
+        process.send_signal(number)
+        err = process.communicate(timeout=120)[1]
+        names = sorted(p.name for p in folder.iterdir())
+        if process.returncode == 0:
+            assert names == ["r.gif", "r.npz", "r.png"], names
+        else:
+            assert process.returncode == {signal.SIGINT: 130, signal.SIGTERM: 143}[number], err
+            assert names == [] and err.count("\n") == 1 and "no output written" in err, (names, err)
