@@ -27,14 +27,16 @@ from .frontend import FrontEnd
 from .keys import INTEGRATOR_NAMES, SCENE_KEYS, markdown_table
 from .profile import Timers, shares
 from .scene import Scene, did_you_mean, load_scene, parse_value, scene_names
-from .simulate import build_model, simulate
-from .stability import stability
+from .simulate import build_model, memory_needed, simulate
+from .stability import STABILITY_CONSTANT, gershgorin, stability
 from .static import solve_static
 from .trajectory import load_trajectory
 
 __all__ = ["main"]
 
 OUTPUT_SUFFIXES = {"save": ".npz", "gif": ".gif", "png": ".png", "energy_png": ".png"}
+#: Grids of more points than this say when the frequency estimate is skipped (it would cost seconds).
+LARGE_GRID = 10_000
 #: The most rungs of a bench's ladder (each halves dt: 30 halvings are a billion times finer),
 #: and the most runs timed per rung.
 MAX_RUNGS = 30
@@ -201,14 +203,61 @@ def _times(text: str | None, scene: Scene) -> list[float]:
     return times
 
 
-def _stability_warning(model, scene: Scene) -> str | None:
-    """Why this run may blow up, if ``dt`` exceeds the integrator's stable limit."""
-    if scene.integrator == "implicit-euler":
+def _check_memory(scene: Scene) -> None:
+    """Refuse, before any work, a run that needs more memory than the machine has free (or
+    than the limit the user set, ``ulimit -v``), naming the keys that would make it fit."""
+    samples, rest = memory_needed(scene)
+    free = _free_memory()
+    if free is None or samples + rest <= free:
+        return
+    gib, count = 2**30, scene.step_count // scene.sample_stride + 2
+    raise EnvironmentFault(
+        f"{scene.name}: this run needs about {(samples + rest) / gib:.2g} GiB ({count} samples of "
+        f"{scene.rows * scene.cols:,} points: {samples / gib:.2g} GiB; the step's arrays: {rest / gib:.2g} GiB) but "
+        f"{free / gib:.2g} GiB is free: sample less often (sample_every), run for less (duration) "
+        "or on a smaller grid (rows, cols)")
+
+
+def _free_memory() -> int | None:
+    """Bytes this process may still take: the machine's available memory, or less under a
+    limit on the address space; None if neither can be read."""
+    free = []
+    try:
+        with open("/proc/meminfo") as f:
+            free += [int(line.split()[1]) * 1024 for line in f if line.startswith("MemAvailable:")]
+    except OSError:
+        pass
+    try:
+        import resource
+        limit = resource.getrlimit(resource.RLIMIT_AS)[0]
+        if limit != resource.RLIM_INFINITY:
+            with open("/proc/self/statm") as f:
+                used = int(f.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+            free.append(max(limit - used, 0))
+    except (OSError, ValueError, ImportError):
+        pass
+    return min(free) if free else None
+
+
+def _stability_warning(model, scene: Scene, say) -> str | None:
+    """Why this run may blow up, if ``dt`` exceeds the integrator's stable limit. The estimate
+    of the highest frequency (power iteration) is skipped where Gershgorin's bound already
+    proves ``dt`` stable, and costs at most a twentieth of the run's steps where it is not."""
+    constant = STABILITY_CONSTANT[scene.integrator]
+    if constant == np.inf:
         return None
-    limit = stability(model)
-    bound = limit.max_dt(scene.integrator)
-    if bound is None:
+    if constant is None:
         return None if scene.damping else f"{scene.integrator} gains energy at every dt (a lesson, not a bug)"
+    bound = gershgorin(model)
+    if bound == 0:
+        return None
+    if scene.dt <= constant / bound:
+        if model.surface.rows * model.surface.cols > LARGE_GRID:
+            say(f"{scene.name}: dt is within Gershgorin's bound on the stable dt ({constant / bound:.3g} s): "
+                "the frequency estimate was skipped")
+        return None
+    limit = stability(model, iterations=int(np.clip(scene.step_count // 20, 10, 200)))
+    bound = limit.max_dt(scene.integrator)
     if scene.dt > bound:
         return (f"dt = {scene.dt:g} s exceeds the largest stable dt for {scene.integrator}, about {bound:.3g} s "
                 f"(highest frequency {limit.omega:.3g} rad/s): expect it to blow up")
@@ -244,11 +293,12 @@ def _penetration_warning(model) -> str | None:
 def _run(args, scene: Scene, prog: str) -> None:
     outputs = _outputs(args)
     say = (lambda *a: None) if args.quiet else print
+    _check_memory(scene)
     model = build_model(scene)
     if args.static:
         return _run_static(args, scene, model, outputs, say)
     times = _times(args.at, scene) if "png" in outputs else None
-    for warning in (_stability_warning(model, scene), _penetration_warning(model)):
+    for warning in (_stability_warning(model, scene, say), _penetration_warning(model)):
         if warning and not args.quiet:
             print(f"{prog}: warning: {warning}", file=sys.stderr)
     timers = Timers() if args.profile else None

@@ -118,8 +118,10 @@ class RigidWorld(Protocol):
 
 
 def unit(vector) -> np.ndarray:
-    """``vector`` (d,) scaled to unit length, as a float array."""
+    """``vector`` (d,) scaled to unit length, as a float array: first by its largest component,
+    so that no square overflows (``[0, 1e200]`` is ``[0, 1]``) or underflows."""
     vector = np.asarray(vector, dtype=float)
+    vector = vector / np.abs(vector).max()
     return vector / np.linalg.norm(vector)
 
 

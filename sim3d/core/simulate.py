@@ -21,7 +21,7 @@ from .stability import stability
 from .surface import Surface, grid_positions
 from .trajectory import ENERGY_KINDS, Trajectory
 
-__all__ = ["MAX_STRETCH", "Guard", "build_model", "simulate", "with_world"]
+__all__ = ["MAX_STRETCH", "Guard", "build_model", "memory_needed", "simulate", "with_world"]
 
 #: A spring longer than this many rest lengths means the run has diverged...
 MAX_STRETCH = 1000.0
@@ -29,6 +29,9 @@ MAX_STRETCH = 1000.0
 ENERGY_GROWTH = 100.0
 #: Steps between divergence checks (and at every sample).
 CHECK_EVERY = 25
+#: About how many (rows, cols, dim) arrays a run holds besides its samples: the model, the
+#: state, every term's and integrator's buffers (measured: 58 at 256 x 256 in 3D, rounded up).
+ARRAYS_A_RUN_HOLDS = 64
 
 
 def build_model(scene: Scene, world=None, forces=()) -> Model:
@@ -67,6 +70,14 @@ def _check_representable(model: Model, scene: Scene) -> None:
             raise SceneError(f"{scene.source}: 'km' {scene.km:g} and 'kc' {scene.kc:g} on masses of "
                              f"{float(s.mass[s.present].min()):g} kg overflow: the springs' frequency or energy "
                              "is beyond floating point")
+
+
+def memory_needed(scene: Scene) -> tuple[int, int]:
+    """(bytes the saved samples take, bytes the rest of a run takes), estimated before it starts:
+    positions and velocities of every sample, and :data:`ARRAYS_A_RUN_HOLDS` arrays of the grid."""
+    field = scene.rows * scene.cols * scene.dim * 8
+    samples = scene.step_count // scene.sample_stride + 2
+    return samples * (2 * field + 8 * 8), ARRAYS_A_RUN_HOLDS * field
 
 
 def simulate(scene: Scene, model: Model | None = None, timers: Timers | None = None,

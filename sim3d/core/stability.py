@@ -23,7 +23,7 @@ import numpy as np
 
 from .model import Model
 
-__all__ = ["STABILITY_CONSTANT", "Stability", "stability"]
+__all__ = ["STABILITY_CONSTANT", "Stability", "gershgorin", "stability"]
 
 #: Largest stable ``w dt`` of each explicit integrator (None: no stable dt; inf: any dt).
 STABILITY_CONSTANT = {"explicit-euler": None, "semi-implicit-euler": 2.0, "velocity-verlet": 2.0,
@@ -56,6 +56,16 @@ def _limit(dt) -> str:
     return "any" if dt == np.inf else f"{dt:.3g} s"
 
 
+def gershgorin(model: Model) -> float:
+    """Gershgorin's bound on the highest natural frequency [rad/s]: never below it, and as
+    cheap as one look at each point's stiffness."""
+    s = model.surface
+    if not s.free.any():
+        return 0.0
+    stiffness = model.diagonal()[0]
+    return float(np.sqrt(np.max(np.where(s.free, 2 * stiffness / np.where(s.free, s.mass, 1.0), 0.0))))
+
+
 def stability(model: Model, iterations: int = 200, tolerance: float = 1e-6) -> Stability:
     """The highest natural frequency of ``model`` at its initial state."""
     s = model.surface
@@ -63,8 +73,7 @@ def stability(model: Model, iterations: int = 200, tolerance: float = 1e-6) -> S
     if not free.any():
         return Stability(0.0, 0.0)
     mass = np.where(free > 0, s.mass[..., None], 1.0)
-    stiffness = model.diagonal()[0][..., None] * np.ones(s.dim)
-    gershgorin = float(np.sqrt(np.max(np.where(free > 0, 2 * stiffness / mass, 0.0))))
+    bound = gershgorin(model)
     x = model.surface.positions
     derivative = model.dynamics().derivative(x, np.zeros_like(x), 0.0)
     w = np.random.default_rng(0).standard_normal(free.shape) * free
@@ -80,4 +89,4 @@ def stability(model: Model, iterations: int = 200, tolerance: float = 1e-6) -> S
         w, out = out, w
         if abs(eigenvalue - previous) <= tolerance * abs(eigenvalue):
             break
-    return Stability(float(np.sqrt(max(eigenvalue, 0.0))), gershgorin)
+    return Stability(float(np.sqrt(max(eigenvalue, 0.0))), bound)
