@@ -9,6 +9,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 
 import sim2d.__main__
@@ -131,6 +132,30 @@ def test_bench_refuses_bad_options_in_one_line(capsys, args, problem):
     assert len(err) == 1 and problem in err[0]
 
 
+def test_a_direction_given_huge_is_normalised_without_overflow():
+    floor = sim2d.load_scene("floor-drop").replace(duration=0.5)
+    tables = floor.to_dict()["obstacles"]
+    tables[0]["normal"] = [0.0, 1e200]
+    assert np.array_equal(sim2d.simulate(floor).x, sim2d.simulate(floor.replace(obstacles=tables)).x)
+
+
+def test_the_frequency_estimate_is_skipped_where_gershgorin_proves_dt_stable(capsys):
+    assert sim2d.__main__.main(["run", "hanging-cloth", "--set", "rows=110", "--set", "cols=110",
+                                "--duration", "0.002"]) == 0
+    assert "the frequency estimate was skipped" in capsys.readouterr().out
+
+
+def test_a_run_that_needs_more_memory_than_is_left_is_refused_before_it_starts(tmp_path):
+    code = ("import resource, runpy, sys; resource.setrlimit(resource.RLIMIT_AS, (1_500_000_000, 1_500_000_000)); "
+            "sys.argv = ['sim3d'] + sys.argv[1:]; runpy.run_module('sim3d', run_name='__main__')")
+    result = subprocess.run([sys.executable, "-P", "-c", code, "run", "tablecloth", "--set", "rows=1000", "--set",
+                             "cols=1000", "--set", "duration=4.2", "--set", "sample_every=0.05", "--quiet",
+                             "--save", str(tmp_path / "r.npz")], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 3, result.stderr
+    assert result.stderr.count("\n") == 1 and "GiB" in result.stderr and "sample_every" in result.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_bench_rounds_a_duration_that_is_not_whole_coarsest_steps(capsys):
     assert sim2d.__main__.main(["bench", "paper-5x5", "--duration", "1", "--rungs", "1", "--repeat", "1"]) == 0
     assert "0.96 s simulated" in capsys.readouterr().out
@@ -157,3 +182,28 @@ def test_an_interrupt_at_any_moment_leaves_all_the_outputs_or_none(tmp_path):
         else:
             assert process.returncode == {signal.SIGINT: 130, signal.SIGTERM: 143}[number], err
             assert names == [] and err.count("\n") == 1 and "no output written" in err, (names, err)
+
+
+@pytest.mark.parametrize("name", ["paddle", "net-catch"])
+def test_two_runs_of_a_scene_with_pymunk_bodies_are_bitwise_the_same(name):
+    scene = sim2d.load_scene(name).replace(duration=0.3)
+    first, second = sim2d.simulate(scene), sim2d.simulate(scene)
+    assert np.array_equal(first.x, second.x) and np.array_equal(first.v, second.v)
+    assert np.array_equal(first.poses, second.poses)
+
+
+def test_at_rest_the_springs_pull_with_exactly_zero_and_a_pinned_cloth_stays_put():
+    """Rest lengths are measured by the code that measures lengths in a run, so Hooke's forces
+    at rest are 0.0 exactly. The angular springs' rest angle is the paper's 180 degrees, which
+    a grid in floating point meets only to round-off (1e-16 rad): forces of 1e-19 N, a drift
+    far below a femtometre."""
+    from sim3d.core.grid import vector_field
+    scene = sim2d.load_scene("hanging-cloth").replace(gravity=[0.0, 0.0], duration=2.0)
+    model = sim2d.build_model(scene)
+    dynamics, x = model.dynamics(), model.surface.positions
+    names = [term.name for term in model.terms]
+    force = vector_field(*x.shape)
+    dynamics._sum([names.index("elasticity")], x, np.zeros_like(x), force, 0.0, dynamics.springs)
+    assert np.all(force == 0.0)
+    run = sim2d.simulate(scene)
+    assert np.abs(run.x - run.x[0]).max() < 1e-15
