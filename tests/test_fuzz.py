@@ -123,6 +123,7 @@ def assert_the_contract(main, tmp_path, capsys, scene: str, changes: dict) -> No
 @example(changes={"name": r"$\frac{$"})
 @example(changes={"name": "a\nb"})
 @example(changes={"fixed": [[0, 99]]})
+@example(changes={"gravity": [0.0, -1e300]})
 def test_any_2d_scene_runs_or_fails_in_one_line(tmp_path, capsys, changes):
     assert_the_contract(sim2d.__main__.main, tmp_path, capsys, "paper-5x5", changes)
 

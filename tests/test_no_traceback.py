@@ -207,3 +207,15 @@ def test_at_rest_the_springs_pull_with_exactly_zero_and_a_pinned_cloth_stays_put
     assert np.all(force == 0.0)
     run = sim2d.simulate(scene)
     assert np.abs(run.x - run.x[0]).max() < 1e-15
+
+
+def test_a_folder_without_permission_is_the_machines_fault_exit_3(tmp_path, capsys, monkeypatch):
+    """(Root may write anywhere, so the refusal is played: the probe file cannot be made.)"""
+    import tempfile
+
+    def refuse(*args, **kwargs):
+        raise PermissionError(13, "Permission denied")
+    monkeypatch.setattr(tempfile, "mkstemp", refuse)
+    status = sim2d.__main__.main(["run", "paper-5x5", "--png", str(tmp_path / "a.png"), "--quiet"])
+    err = capsys.readouterr().err.splitlines()
+    assert status == 3 and len(err) == 1 and "Permission denied" in err[0] and list(tmp_path.iterdir()) == []

@@ -47,7 +47,10 @@ def atomic_paths(paths):
 
 def _temporary(path: Path) -> Path:
     """A new empty file beside ``path``, named as a partial copy of it, with a normal file's mode."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem[:80]}.partial-", suffix=path.suffix, dir=path.parent or ".")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.stem[:80]}.partial-", suffix=path.suffix, dir=path.parent or ".")
+    except OSError as error:                 # say the file asked for, not the temporary one
+        raise type(error)(error.errno, error.strerror, str(path)) from None
     os.close(fd)
     os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private
     return Path(tmp)

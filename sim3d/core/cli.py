@@ -37,6 +37,8 @@ __all__ = ["main"]
 OUTPUT_SUFFIXES = {"save": ".npz", "gif": ".gif", "png": ".png", "energy_png": ".png"}
 #: Grids of more points than this say when the frequency estimate is skipped (it would cost seconds).
 LARGE_GRID = 10_000
+#: Points times iterations that the frequency estimate may always take (about a tenth of a second).
+CHEAP_ESTIMATE = 2_000_000
 #: The most rungs of a bench's ladder (each halves dt: 30 halvings are a billion times finer),
 #: and the most runs timed per rung.
 MAX_RUNGS = 30
@@ -242,7 +244,8 @@ def _free_memory() -> int | None:
 def _stability_warning(model, scene: Scene, say) -> str | None:
     """Why this run may blow up, if ``dt`` exceeds the integrator's stable limit. The estimate
     of the highest frequency (power iteration) is skipped where Gershgorin's bound already
-    proves ``dt`` stable, and costs at most a twentieth of the run's steps where it is not."""
+    proves ``dt`` stable, and where it is not costs at most a twentieth of the run's steps (or
+    a tenth of a second, on a small grid)."""
     constant = STABILITY_CONSTANT[scene.integrator]
     if constant == np.inf:
         return None
@@ -256,7 +259,9 @@ def _stability_warning(model, scene: Scene, say) -> str | None:
             say(f"{scene.name}: dt is within Gershgorin's bound on the stable dt ({constant / bound:.3g} s): "
                 "the frequency estimate was skipped")
         return None
-    limit = stability(model, iterations=int(np.clip(scene.step_count // 20, 10, 200)))
+    points = model.surface.rows * model.surface.cols
+    cheap = points * 200 <= CHEAP_ESTIMATE                 # a small grid: the full estimate, in milliseconds
+    limit = stability(model, iterations=200 if cheap else int(np.clip(scene.step_count // 20, 10, 200)))
     bound = limit.max_dt(scene.integrator)
     if scene.dt > bound:
         return (f"dt = {scene.dt:g} s exceeds the largest stable dt for {scene.integrator}, about {bound:.3g} s "

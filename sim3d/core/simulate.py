@@ -66,10 +66,13 @@ def _check_representable(model: Model, scene: Scene) -> None:
             raise SceneError(f"{scene.source}: 'mass' is too small: 1 / mass overflows (at least 1e-300 kg a point)")
         stiffness = model.diagonal()[0][s.free]
         frequency = np.sqrt(2 * stiffness / s.mass[s.free]) if s.free.any() else np.zeros(1)
-        if not np.isfinite(frequency).all() or not np.isfinite(model.energy_scale()):
+        if not np.isfinite(frequency).all():
             raise SceneError(f"{scene.source}: 'km' {scene.km:g} and 'kc' {scene.kc:g} on masses of "
-                             f"{float(s.mass[s.present].min()):g} kg overflow: the springs' frequency or energy "
+                             f"{float(s.mass[s.present].min()):g} kg overflow: the springs' frequency "
                              "is beyond floating point")
+        if not np.isfinite(model.energy_scale()):
+            raise SceneError(f"{scene.source}: 'gravity' {list(scene.gravity)} on this surface overflows: "
+                             "its energy is beyond floating point")
 
 
 def memory_needed(scene: Scene) -> tuple[int, int]:
