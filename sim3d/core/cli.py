@@ -1,8 +1,10 @@
 """The command line shared by ``sim2d`` and ``sim3d``: list, describe and run scenes.
 
-Each front end calls :func:`main` with itself (its name, dimension and shipped scenes).
-Errors a user can cause (a bad scene, a bad option, a run that blows up) print one line on
-stderr and exit with status 2; no output file is written unless the run succeeds.
+Each front end calls :func:`main` with itself (its name, dimension and shipped scenes). Every
+error prints one line on stderr, and no output file is written unless the run succeeds: exit
+status 2 for what a user can cause (a bad scene, a bad option, a run that blows up), 3 for what
+the machine refuses (a disk full, a permission, a limit, memory), 130 and 143 for SIGINT and
+SIGTERM.
 """
 
 import argparse
