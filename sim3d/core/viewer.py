@@ -56,6 +56,9 @@ STRAIN_PERCENTILE = 95
 STRAIN_MAP = LinearSegmentedColormap.from_list("strain", ["#2166ac", "#8c8c8c", "#b2182b"])
 #: Grids of more points than this show their springs only (dots would hide the colours).
 MOST_POINTS_DRAWN = 150
+#: Grids of more points than this show their structural springs only: the shear springs, as
+#: many again, would halve the frame rate and hide the structural ones' colours.
+MOST_SHEAR_DRAWN = 40 * 40
 #: Bands of strain that the springs are coloured by (odd: the middle one is the rest length).
 STRAIN_BANDS = 11
 #: Colours of the ledger's bars; and the lines' labels (a step in which the contact pass acts
@@ -265,7 +268,8 @@ class Viewer:
         if np.isfinite(wanted) and not 0.2 * self._strain_range <= wanted <= self._strain_range:
             self._strain_range = _round_up(wanted)         # 1, 2 or 5 times a power of ten
             self._show_strain_range()
-        springs = _spring_bands(surface, state.x, strains, self._strain_edges())
+        springs = _spring_bands(surface, state.x, strains, self._strain_edges(),
+                                shear=surface.present.sum() <= MOST_SHEAR_DRAWN)
         free = state.x[surface.free] if surface.present.sum() <= MOST_POINTS_DRAWN else np.zeros((0, surface.dim))
         pins = state.x[surface.fixed & surface.present]
         held = state.x[live.hand.point] if live.hand.point is not None else None
@@ -537,16 +541,16 @@ class _LogSlider:
         self.slider.valtext.set_text("off" if value == 0 else f"{value:.3g}{self.unit}")
 
 
-def _spring_bands(surface, x: np.ndarray, strains: list[np.ndarray], edges: np.ndarray):
-    """For the structural springs, then the shear springs: one polyline a band of strain
-    (``edges``: the bands' bounds, the first and last open), its springs (start, end) apart by a
-    row of NaN, each (3 n, dim)."""
+def _spring_bands(surface, x: np.ndarray, strains: list[np.ndarray], edges: np.ndarray, shear: bool = True):
+    """For the structural springs, then the shear springs (none without ``shear``): one
+    polyline a band of strain (``edges``: the bands' bounds, the first and last open), its
+    springs (start, end) apart by a row of NaN, each (3 n, dim)."""
     flat = np.ascontiguousarray(x).reshape(-1, surface.dim)
     out = []
     for diagonal in (False, True):
         ends, values = [], []
         for family, present, strain in zip(surface.families, surface.spring_present, strains):
-            if family.is_diagonal == diagonal and present.any():
+            if family.is_diagonal == diagonal and present.any() and (shear or not diagonal):
                 ends.append(np.stack([flat[family.start][present], flat[family.end][present]], axis=1))
                 values.append(strain[present])
         ends = np.concatenate(ends) if ends else np.zeros((0, 2, surface.dim))
