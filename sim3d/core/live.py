@@ -151,14 +151,15 @@ class LiveRun:
                 if constrained and self._energy is None:
                     self._energy = self._total()
                 books.start()
-                v0 = state.v.copy()
+                v0 = state.v.copy() if books.kicks else None      # no force to book: no copy
                 self.integrator.step(state, dt)
-                mean_v = 0.5 * (v0 + (books.v_free if books.constrained else state.v))
                 kicked = 0.0
-                for name, kick in books.kicks.items():
-                    done = dt * float(np.vdot(kick, mean_v))
-                    work[name] = work.get(name, 0.0) + done
-                    kicked += done
+                if books.kicks:
+                    mean_v = 0.5 * (v0 + (books.v_free if books.constrained else state.v))
+                    for name, kick in books.kicks.items():
+                        done = dt * float(np.vdot(kick, mean_v))
+                        work[name] = work.get(name, 0.0) + done
+                        kicked += done
                 if books.constrained:
                     if books.constraint_work != 0.0:    # the pass acted: it takes the step's mismatch too
                         work["contact"] += books.energy - self._energy - kicked

@@ -199,13 +199,14 @@ class Dynamics:
         """The sum of the forces of ``terms`` (indices; None: all) into ``out``, measuring the
         springs into ``geometry`` first if a term needs them."""
         out.fill(0.0)
+        needs_springs = self._needs_springs if terms is None else any(self._terms[n][0].uses_springs for n in terms)
         if self.timers is None:             # the time step's path: nothing but the physics
-            springs = geometry.measure(x) if self._needs_springs else None
+            springs = geometry.measure(x) if needs_springs else None
             for term, work in (self._terms if terms is None else (self._terms[n] for n in terms)):
                 term.add_force(out, x, v, t, springs, work)
             return out
         springs = None
-        if self._needs_springs:
+        if needs_springs:
             with self.timers["spring geometry"]:
                 springs = geometry.measure(x)
         for term, work in (self._terms if terms is None else (self._terms[n] for n in terms)):

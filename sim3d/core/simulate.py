@@ -17,7 +17,7 @@ from .model import Model, State
 from .profile import Timers
 from .scene import Scene, table_of
 from .springs import SpringGeometry
-from .stability import stability
+from .stability import gershgorin, stability
 from .surface import Surface, grid_positions
 from .trajectory import ENERGY_KINDS, Trajectory
 
@@ -64,9 +64,7 @@ def _check_representable(model: Model, scene: Scene) -> None:
                              "overflows the numbers a run can hold: use metres of a sane size")
         if not np.isfinite(model.inverse_mass).all():
             raise SceneError(f"{scene.source}: 'mass' is too small: 1 / mass overflows (at least 1e-300 kg a point)")
-        stiffness = model.diagonal()[0][s.free]
-        frequency = np.sqrt(2 * stiffness / s.mass[s.free]) if s.free.any() else np.zeros(1)
-        if not np.isfinite(frequency).all():
+        if not np.isfinite(gershgorin(model)):
             raise SceneError(f"{scene.source}: 'km' {scene.km:g} and 'kc' {scene.kc:g} on masses of "
                              f"{float(s.mass[s.present].min()):g} kg overflow: the springs' frequency "
                              "is beyond floating point")

@@ -66,7 +66,7 @@ STRAIN_BANDS = 11
 LEDGER_COLOURS = {"kinetic": "#d62728", "gravitational": "#2ca02c", "elastic": "#1f77b4",
                   "curvature": "#9467bd", "bodies": "#ff7f0e", "damping": "#8c564b", "wind": "#2a7f62",
                   "mouse": "#e377c2", "contact": "#7f7f7f", "sliders": "#bcbd22", "left over": "#000000"}
-LEDGER_LABELS = {"curvature": "curvature", "bodies": "rigid bodies", "damping": "work: damping",
+LEDGER_LABELS = {"bodies": "rigid bodies", "damping": "work: damping",
                  "wind": "work: wind", "mouse": "work: mouse", "contact": "work: contact (+ error)",
                  "sliders": "work: sliders", "left over": "left over (error)"}
 
