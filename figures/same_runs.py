@@ -6,6 +6,7 @@ largest difference of times, positions, velocities, energies and rigid-body pose
 
 Run:  python figures/same_runs.py record DIR      (about a minute)
       python figures/same_runs.py compare DIR     (exit 1 if a difference exceeds --tolerance)
+      python figures/same_runs.py compare DIR --backend numpy   (every scene on one backend)
 """
 
 import argparse
@@ -18,12 +19,16 @@ import sim2d
 import sim3d
 
 
-def runs(duration: float | None):
-    """(name, run) of every shipped scene, 2D then 3D, for its own duration (or ``duration``)."""
+def runs(duration: float | None, backend: str | None = None):
+    """(name, run) of every shipped scene, 2D then 3D, for its own duration (or ``duration``),
+    on its own backend (or ``backend``)."""
     for package in (sim2d, sim3d):
         for path in sorted(Path(package.SCENE_DIR).glob("*.toml")):
             scene = package.load_scene(path.stem)
-            yield path.stem, package.simulate(scene.replace(duration=duration) if duration else scene)
+            changes = {"duration": duration} if duration else {}
+            if backend:
+                changes["backend"] = backend
+            yield path.stem, package.simulate(scene.replace(**changes) if changes else scene)
 
 
 def arrays(run) -> dict:
@@ -39,6 +44,7 @@ def main(argv=None) -> int:
     parser.add_argument("folder", type=Path, help="where the recorded runs are (one .npz a scene)")
     parser.add_argument("--duration", type=float, help="simulated time [s] (default: each scene's own)")
     parser.add_argument("--tolerance", type=float, default=0.0, help="largest difference allowed (default 0)")
+    parser.add_argument("--backend", choices=["numpy", "numba"], help="run every scene on it (default: its own)")
     args = parser.parse_args(argv)
     if args.action == "record":
         args.folder.mkdir(parents=True, exist_ok=True)
@@ -47,7 +53,7 @@ def main(argv=None) -> int:
         return 2
     worst = 0.0
     print("| scene | largest difference | where |\n|---|---:|---|")
-    for name, run in runs(args.duration):
+    for name, run in runs(args.duration, args.backend):
         path = args.folder / f"{name}.npz"
         if args.action == "record":
             np.savez(path, **arrays(run))

@@ -2,7 +2,7 @@
 
 The core's modules are listed in the order they may depend on each other: each imports only
 modules before it. pymunk is imported only where 2D obstacles are adapted, matplotlib only
-where pictures are drawn.
+where pictures are drawn, numba only where the compiled backend is.
 """
 
 import ast
@@ -20,7 +20,7 @@ CORE = Path(sim3d.__file__).parent / "core"
 
 #: The core's modules, each allowed to import only those listed before it.
 CORE_ORDER = ["errors", "keys", "atomic", "profile", "frontend", "scene", "grid", "surface", "springs", "trajectory",
-              "forces", "obstacles", "linear_solve", "constraints", "model", "integrators", "stability", "simulate", "live",
+              "forces", "kernels", "compiled", "updates", "obstacles", "linear_solve", "constraints", "model", "integrators", "stability", "simulate", "live",
               "static", "bench", "describe", "render", "viewer", "cli"]
 
 
@@ -76,6 +76,8 @@ def test_pymunk_is_imported_only_where_2d_obstacles_are_adapted_and_matplotlib_o
         name = path.relative_to(root).as_posix()
         if "pymunk" in imports:
             assert name in ("sim2d/rigid.py", "sim2d/rigid_scene.py", "sim2d/__init__.py"), name
+        if "numba" in imports:
+            assert name in ("sim3d/core/kernels.py", "sim3d/core/compiled.py"), name
         if {"matplotlib", "mpl_toolkits", "imageio"} & imports:
             assert name in ("sim3d/core/render.py", "sim3d/core/viewer.py", "sim2d/render2d.py", "sim3d/render3d.py"), name
 
@@ -90,6 +92,15 @@ def test_a_3d_run_loads_neither_pymunk_nor_matplotlib_nor_sim2d(run, tmp_path):
     result = subprocess.run([sys.executable, "-P", "-c", code], capture_output=True, text=True, cwd=tmp_path)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "[]"
+
+
+@pytest.mark.parametrize("backend, loaded", [("numpy", "False"), ("numba", "True")])
+def test_numba_is_imported_only_when_a_scene_asks_for_its_backend(backend, loaded, tmp_path):
+    code = (f"import sys, sim3d\nsim3d.simulate(sim3d.load_scene('paper-5x5-3d').replace(duration=0.01, "
+            f"backend='{backend}'))\nprint('numba' in sys.modules)")
+    result = subprocess.run([sys.executable, "-P", "-c", code], capture_output=True, text=True, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == loaded
 
 
 def test_a_2d_scene_carries_its_front_end_so_the_core_runs_it_without_any_registry():

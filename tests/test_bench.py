@@ -41,12 +41,15 @@ def test_bench_refuses_an_unknown_integrator(capsys):
     assert "unknown 'leapfrog'" in capsys.readouterr().err
 
 
-def test_run_profile_gives_each_terms_share(capsys):
-    assert sim2d.__main__.main(["run", "hanging-cloth", "--duration", "0.2", "--profile"]) == 0
+@pytest.mark.parametrize("backend, parts", [
+    ("numpy", {"gravity", "elasticity", "curvature", "damping", "spring geometry", "the rest"}),
+    ("numba", {"compiled forces", "the rest"}),
+])
+def test_run_profile_gives_each_terms_share(backend, parts, capsys):
+    assert sim2d.__main__.main(["run", "hanging-cloth", "--duration", "0.2", "--profile", "--backend", backend]) == 0
     line = next(line for line in capsys.readouterr().out.splitlines() if line.startswith("time per term:"))
     shares = {name: float(share) for name, share in re.findall(r"([a-z ]+) (\d+)%", line.split(":", 1)[1])}
-    assert {"gravity", "elasticity", "curvature", "damping", "spring geometry", "the rest"} <= {
-        name.strip() for name in shares}
+    assert parts <= {name.strip() for name in shares}
     assert 95 <= sum(shares.values()) <= 105
 
 

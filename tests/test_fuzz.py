@@ -95,7 +95,10 @@ def assert_the_contract(main, tmp_path, capsys, scene: str, changes: dict) -> No
     out.mkdir(exist_ok=True)
     for old in out.iterdir():
         old.unlink()
-    args = ["run", scene, "--quiet", "--save", str(out / "run.npz"), "--set", "duration=0.05", "--set",
+    dt = changes.get("dt")
+    short = isinstance(dt, float) and 0 < dt < math.inf and "duration" not in changes
+    duration = min(0.05, 1000 * dt) if short else 0.05       # a tiny dt: a thousand steps, not millions
+    args = ["run", scene, "--quiet", "--save", str(out / "run.npz"), "--set", f"duration={duration!r}", "--set",
             "sample_every=0.05"]
     for key, value in changes.items():
         args += ["--set", f"{key}={toml_value(value)}"]

@@ -25,8 +25,19 @@ def test_the_paper_scene_never_runs_curvature_damping_or_contact_code(monkeypatc
     ("kc", 0.1, Curvature, "add_force"), ("damping", 0.1, Damping, "add_force"),
 ])
 def test_the_term_runs_once_its_coefficient_is_set(key, value, cls, method, monkeypatch):
+    """On the numpy backend, where each term runs its own code (the numba backend sums them in one pass)."""
     calls = []
     original = getattr(cls, method)
     monkeypatch.setattr(cls, method, lambda self, *a: calls.append(1) or original(self, *a))
-    sim2d.simulate(sim2d.load_scene("paper-5x5").replace(duration=0.1, **{key: value}))
+    sim2d.simulate(sim2d.load_scene("paper-5x5").replace(duration=0.1, backend="numpy", **{key: value}))
     assert len(calls) == 10
+
+
+@pytest.mark.parametrize("kc", [0.0, 0.1])
+def test_the_compiled_step_measures_angles_only_when_a_scene_has_angular_springs(kc, monkeypatch):
+    from sim3d.core import kernels
+    uses_angles = []
+    original = kernels.surface_forces
+    monkeypatch.setattr(kernels, "surface_forces", lambda *a: uses_angles.append(a[13]) or original(*a))
+    sim2d.simulate(sim2d.load_scene("paper-5x5").replace(duration=0.1, backend="numba", kc=kc))
+    assert uses_angles == [kc > 0] * 10

@@ -26,7 +26,7 @@ from .bench import format_table, ladder, work_precision
 from .describe import describe
 from .errors import EnvironmentFault, SceneError, SimulationError, one_line, os_problem, shown
 from .frontend import FrontEnd
-from .keys import INTEGRATOR_NAMES, SCENE_KEYS, markdown_table
+from .keys import BACKEND_NAMES, INTEGRATOR_NAMES, SCENE_KEYS, markdown_table
 from .profile import Timers, shares
 from .scene import Scene, did_you_mean, load_scene, parse_value, scene_names
 from .simulate import build_model, memory_needed, simulate
@@ -85,6 +85,8 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
         if cmd is not view:
             cmd.add_argument("--duration", type=float, metavar="S", help="simulated time [s]")
         cmd.add_argument("--dt", type=float, metavar="S", help="time step [s]")
+        cmd.add_argument("--backend", choices=list(BACKEND_NAMES), metavar="NAME",
+                         help="numba (compiled, the default) or numpy (the readable reference)")
     for cmd in (describe_cmd, run, view):        # bench runs every integrator, or those of --integrators
         cmd.add_argument("--integrator", choices=list(INTEGRATOR_NAMES), metavar="NAME",
                          help="one of: " + ", ".join(INTEGRATOR_NAMES))
@@ -130,7 +132,7 @@ def _scene(args, front_end: FrontEnd) -> Scene:
         if key not in SCENE_KEYS:
             raise SceneError(f"--set: unknown key '{key}'{did_you_mean(key, SCENE_KEYS)}")
         changes[key] = parse_value(value.strip())
-    for key in ("duration", "dt", "integrator"):
+    for key in ("duration", "dt", "integrator", "backend"):
         if getattr(args, key, None) is not None:
             changes[key] = getattr(args, key)
     return scene.replace(**changes) if changes else scene
@@ -322,6 +324,9 @@ def _run(args, scene: Scene, prog: str) -> None:
     say(f"total energy: {printed[0]} J at start, {printed[1]} J at end (range {printed[2]} .. {printed[3]} J)")
     if timers:
         say("time per term: " + ", ".join(f"{name} {share:.0%}" for name, share in shares(timers, elapsed).items()))
+        if scene.backend == "numba":
+            say("(the numba backend sums gravity, springs, curvature and damping in one compiled pass: "
+                "--backend numpy times each term)")
     _write(trajectory, outputs, times, say, pictures=_pictures(args), quiet=args.quiet)
 
 

@@ -15,6 +15,9 @@ from .stability import stability
 
 __all__ = ["describe", "scene_value"]
 
+_BACKENDS = {"numba": "numba (the forces and updates compiled, on every core)",
+             "numpy": "numpy (the readable reference, one array operation at a time)"}
+
 
 def _vector(values) -> str:
     return "[" + ", ".join(f"{v:g}" for v in values) + "]"
@@ -75,6 +78,7 @@ def describe(scene: Scene) -> str:
         f"  time:        dt = {scene.dt:g} s, {scene.step_count} steps ({scene.step_count * scene.dt:g} s), "
         f"a sample every {scene.sample_stride * scene.dt:g} s",
         f"  integrator:  {scene.integrator}: {INTEGRATORS[scene.integrator].summary}",
+        f"  backend:     {_BACKENDS[scene.backend]}",
         f"  stability:   {stability(model).describe(scene.integrator)}",
     ]
     g = float(np.linalg.norm(scene.gravity))

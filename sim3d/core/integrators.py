@@ -65,11 +65,9 @@ class SemiImplicitEuler(_Buffered):
     summary = "v += a dt; x += v dt (the paper's method; symplectic, 1st order)"
 
     def step(self, state: State, dt: float) -> None:
-        a = self.dynamics.acceleration(state.x, state.v, self._a, state.t, kick=1.0)
-        a *= dt
-        state.v += a              # v1 = v0 + a dt
-        np.multiply(state.v, dt, out=a)
-        state.x += a              # x1 = x0 + v1 dt
+        if not self.dynamics.kick_drift(state, dt):                  # compiled in one pass, where it can be
+            a = self.dynamics.acceleration(state.x, state.v, self._a, state.t, kick=1.0)
+            self.model.updates.kick_drift(state.x, state.v, a, dt)   # v1 = v0 + a dt; x1 = x0 + v1 dt
         self.finish(state, dt)
 
 
@@ -79,15 +77,10 @@ class ExplicitEuler(_Buffered):
     name = "explicit-euler"
     summary = "x += v dt; v += a dt (forward Euler; gains energy, 1st order)"
 
-    def __init__(self, model: Model, timers: Timers | None = None):
-        super().__init__(model, timers)
-        self._step = self._field()
-
     def step(self, state: State, dt: float) -> None:
         a = self.dynamics.acceleration(state.x, state.v, self._a, state.t, kick=1.0)
-        a *= dt
-        state.x += np.multiply(state.v, dt, out=self._step)   # x1 = x0 + v0 dt
-        state.v += a                                          # v1 = v0 + a(x0, v0) dt
+        self.model.updates.drift(state.x, state.v, dt)    # x1 = x0 + v0 dt
+        self.model.updates.kick(state.v, a, dt)           # v1 = v0 + a(x0, v0) dt
         self.finish(state, dt)
 
 
@@ -123,23 +116,23 @@ class VelocityVerlet(_Buffered):
                                                     or _same_bits(self._v_at, state.v))
 
     def step(self, state: State, dt: float) -> None:
-        a, dynamics = self._a, self.dynamics
+        a, dynamics, update = self._a, self.dynamics, self.model.updates
         if self._still_valid(state, dt):
             dynamics.repeat_kick(0.5)
         else:
             dynamics.acceleration(state.x, state.v, a, state.t, kick=0.5)
         t1 = state.t + dt
-        state.v += 0.5 * dt * a                  # v(t + dt/2)
-        state.x += dt * state.v                  # x1 = x0 + v(t + dt/2) dt
+        update.kick(state.v, a, 0.5 * dt)        # v(t + dt/2)
+        update.drift(state.x, state.v, dt)       # x1 = x0 + v(t + dt/2) dt
         if self.model.velocity_dependent:        # predict v1, then a(x1, v1) once more
             dynamics.acceleration(state.x, state.v, a, t1)
             self._half[...] = state.v
-            state.v += 0.5 * dt * a
+            update.kick(state.v, a, 0.5 * dt)
             dynamics.acceleration(state.x, state.v, a, t1, kick=0.5)
             state.v[...] = self._half
         else:
             dynamics.acceleration(state.x, state.v, a, t1, kick=0.5)
-        state.v += 0.5 * dt * a                  # v1 = v(t + dt/2) + a(x1, v1) dt/2
+        update.kick(state.v, a, 0.5 * dt)        # v1 = v(t + dt/2) + a(x1, v1) dt/2
         self.finish(state, dt)
         self._valid_for = None
         if self.model.contacts is None:

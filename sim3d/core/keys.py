@@ -11,11 +11,14 @@ This module depends on nothing: reading a scene file loads no integrator, force 
 
 from dataclasses import dataclass, field
 
-__all__ = ["FRICTION", "INTEGRATOR_NAMES", "OPTIONAL", "REQUIRED", "SCENE_KEYS", "Key", "markdown_table",
-           "shown_default"]
+__all__ = ["BACKEND_NAMES", "FRICTION", "INTEGRATOR_NAMES", "OPTIONAL", "REQUIRED", "SCENE_KEYS", "Key",
+           "markdown_table", "shown_default"]
 
 #: The time integrators, by the name a scene gives (:mod:`sim3d.core.integrators` has their code).
 INTEGRATOR_NAMES = ("explicit-euler", "semi-implicit-euler", "velocity-verlet", "rk4", "implicit-euler")
+
+#: How the forces and updates are computed (:mod:`sim3d.core.compiled` has the compiled ones).
+BACKEND_NAMES = ("numba", "numpy")
 
 #: Defaults that are not values: a key that must be given, and one that may be left out.
 REQUIRED, OPTIONAL = "required", "optional"
@@ -79,6 +82,9 @@ SCENE_KEYS = {key.name: key for key in (
         "`semi-implicit-euler` (the paper's), " + ", ".join(f"`{n}`" for n in INTEGRATOR_NAMES
                                                           if n != "semi-implicit-euler"),
         choices=INTEGRATOR_NAMES),
+    Key("backend", "choice", "", "numba",
+        "`numba` (compiled, parallel) or `numpy` (the readable reference): the same run to 1e-12",
+        choices=BACKEND_NAMES),
     Key("sample_every", "positive", "s", 0.05,
         "time between saved samples (rounded to a whole number of steps, at least one)"),
     Key("origin", "vector", "m", _ZEROS, "position of `M[0, 0]`", shown="zeros"),

@@ -28,6 +28,7 @@ from .obstacles import RigidWorld
 from .profile import Timers
 from .springs import SpringGeometry
 from .surface import Surface
+from .updates import NUMPY_UPDATES
 
 __all__ = ["Dynamics", "Model", "State", "StepBooks"]
 
@@ -61,10 +62,11 @@ class Model:
     """The surface, its force terms (only those in use), its constraints, the recipe of its world."""
 
     def __init__(self, surface: Surface, *, km=0.0, kc=0.0, damping=0.0, gravity=None, forces=(), obstacles=(),
-                 world=None):
+                 world=None, backend="numpy"):
         """Coefficients as in a scene file; ``forces``: more terms (a front end's, such as wind);
         ``obstacles``: solids that never move; ``world``: a recipe that makes each run a
-        :class:`~sim3d.core.obstacles.RigidWorld` of its own (or None)."""
+        :class:`~sim3d.core.obstacles.RigidWorld` of its own (or None); ``backend``: "numpy"
+        (the reference) or "numba" (the same forces and updates, compiled)."""
         self.surface = surface
         gravity = np.zeros(surface.dim) if gravity is None else np.asarray(gravity, dtype=float)
         terms: list[ForceTerm] = []
@@ -78,6 +80,18 @@ class Model:
             terms.append(Damping(surface, damping))
         self.terms = tuple(terms) + tuple(forces)
         self.world = world
+        self.backend = backend
+        #: the compiled resultant of the standard terms (backend "numba"), or None
+        self.compiled = None
+        #: the integrators' vector updates (:class:`~sim3d.core.integrators.NumpyUpdates` or compiled)
+        self.updates = NUMPY_UPDATES
+        if backend == "numba":
+            from .compiled import UPDATES, CompiledForces  # numba is imported only when asked for
+            compiled = CompiledForces(surface, self.terms)
+            self.compiled = compiled if compiled.terms else None
+            self.updates = UPDATES
+        elif backend != "numpy":
+            raise ValueError(f"backend must be 'numpy' or 'numba', got {backend!r}")
         self.contacts = Contacts(surface, obstacles) if obstacles or world is not None else None
         #: whether some force depends on the velocity (integrators that split x and v care)
         self.velocity_dependent = any(term.uses_velocity for term in self.terms)
@@ -186,6 +200,11 @@ class Dynamics:
         self.work = [term.workspace() for term in model.terms]
         self._terms = list(zip(model.terms, self.work))
         self._needs_springs = any(term.uses_springs for term in model.terms)
+        compiled = model.compiled
+        self._compiled_buffers = compiled.buffers() if compiled is not None else None
+        self._force = vector_field(*model.surface.positions.shape) if compiled is not None else None
+        #: the terms the compiled resultant leaves to their own code (all of them on numpy)
+        self._uncompiled = [n for n in range(len(model.terms)) if compiled is None or n not in compiled.indices]
         s = model.surface
         present = [r[m] for r, m in zip(s.spring_rest_length, s.spring_present) if m.any()]
         #: the shortest spring [m]: the scale of the differences' step
@@ -197,8 +216,19 @@ class Dynamics:
 
     def _sum(self, terms, x, v, out, t, geometry) -> np.ndarray:
         """The sum of the forces of ``terms`` (indices; None: all) into ``out``, measuring the
-        springs into ``geometry`` first if a term needs them."""
+        springs into ``geometry`` first if a term needs them; on the numba backend, the compiled
+        resultant of all the standard terms when ``terms`` has them all, then the rest."""
+        compiled = self.model.compiled
+        if compiled is not None and (terms is None or compiled.indices <= set(terms)):
+            with self._timer("compiled forces"):
+                compiled.resultant(out, x, v, self._compiled_buffers)
+            rest = [n for n in self._uncompiled if terms is None or n in terms]
+            return self._add(rest, x, v, out, t, geometry) if rest else out
         out.fill(0.0)
+        return self._add(terms, x, v, out, t, geometry)
+
+    def _add(self, terms, x, v, out, t, geometry) -> np.ndarray:
+        """Add the forces of ``terms`` (indices; None: all) to ``out`` with their own code."""
         needs_springs = self._needs_springs if terms is None else any(self._terms[n][0].uses_springs for n in terms)
         if self.timers is None:             # the time step's path: nothing but the physics
             springs = geometry.measure(x) if needs_springs else None
@@ -213,6 +243,16 @@ class Dynamics:
             with self.timers[term.name]:
                 term.add_force(out, x, v, t, springs, work)
         return out
+
+    def kick_drift(self, state: State, dt: float) -> bool:
+        """The paper's step, ``v += a dt; x += v dt``, in the compiled force pass itself, where it
+        can be: on the numba backend, with every term compiled and no books or timers kept.
+        Returns whether it stepped (else the integrator steps as usual)."""
+        if self.model.compiled is None or self._uncompiled or self.books is not None or self.timers is not None:
+            return False
+        self.model.compiled.resultant(self._force, state.x, state.v, self._compiled_buffers,
+                                      self.model.inverse_mass, dt)
+        return True
 
     def _timer(self, name: str):
         """The timer called ``name``, or a context that does nothing when the run is not timed."""

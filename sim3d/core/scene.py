@@ -61,6 +61,7 @@ class Scene:
     dt: float
     duration: float
     integrator: str
+    backend: str
     sample_every: float
     origin: tuple[float, ...]
     row_dir: tuple[float, ...]

@@ -47,7 +47,8 @@ def build_model(scene: Scene, world=None, forces=()) -> Model:
     front_end = scene.front_end
     terms = tuple(front_end.forces(scene, surface)) + tuple(make(surface) for make in forces)
     model = Model(surface, km=scene.km, kc=scene.kc, damping=scene.damping, gravity=scene.gravity, forces=terms,
-                  obstacles=scene.solids(), world=world if world is not None else front_end.world(scene))
+                  obstacles=scene.solids(), world=world if world is not None else front_end.world(scene),
+                  backend=scene.backend)
     _check_representable(model, scene)
     return model
 

@@ -1,0 +1,100 @@
+"""The numba backend's glue: a model's standard forces and the integrators' updates, compiled.
+
+:class:`CompiledForces` evaluates, in the kernels of :mod:`sim3d.core.kernels`, the force terms
+of :mod:`sim3d.core.forces` that a model uses (gravity, elasticity, curvature, damping) as one
+resultant; any other term (wind, a hand's pull) is added by its own numpy code after it. The
+numpy terms stay the model's terms: energies, derivatives, the stability bound and the energy
+ledger's books use them on either backend, so the compiled path changes only how fast the
+resultant is summed, never what it is. :data:`UPDATES` are the integrators' vector updates.
+
+Only this module and :mod:`sim3d.core.kernels` import numba, and a model imports them only when
+its scene asks for ``backend = "numba"``: the numpy backend never pays numba's import.
+"""
+
+import numpy as np
+
+from . import kernels
+from .forces import Curvature, Damping, Elasticity, Gravity
+from .grid import SPRING_OFFSETS, planes
+from .surface import Surface
+
+__all__ = ["UPDATES", "CompiledForces"]
+
+#: The terms the kernels compute, by class.
+COMPILED_TERMS = (Gravity, Elasticity, Curvature, Damping)
+
+
+class CompiledForces:
+    """The compiled resultant of a model's standard terms.
+
+    terms: (index, term) of the model's terms it computes (the others are not its business);
+    per family of :data:`~sim3d.core.grid.SPRING_OFFSETS`, flat (4, rows * cols) arrays:
+    spring_k (km where a spring starts, else 0), rest, min_length, angle_k (kc where an angle
+    is centred, else 0); weight (dim, rows * cols) [N]; damping [kg/s].
+    """
+
+    def __init__(self, surface: Surface, terms):
+        s, n = surface, surface.rows * surface.cols
+        self.surface = s
+        self.terms = [(index, term) for index, term in enumerate(terms) if isinstance(term, COMPILED_TERMS)]
+        self.indices = frozenset(index for index, _ in self.terms)
+        by_kind = {type(term): term for _, term in self.terms}
+        km = by_kind[Elasticity].km if Elasticity in by_kind else 0.0
+        kc = by_kind[Curvature].kc if Curvature in by_kind else 0.0
+        self.uses_angles = Curvature in by_kind
+        self.spring_k, self.angle_k = np.zeros((4, n)), np.zeros((4, n))
+        self.rest, self.min_length = np.ones((4, n)), np.ones((4, n))
+        for family, rest, minimum, springs, angles in zip(s.families, s.spring_rest_length, s.spring_min_length,
+                                                         s.spring_present, s.angle_present):
+            f, shift = SPRING_OFFSETS.index(family.offset), family.shift
+            self.spring_k[f, :n - shift] = km * springs
+            self.rest[f, :n - shift] = rest
+            self.min_length[f, :n - shift] = minimum
+            self.angle_k[f, shift:n - shift] = kc * angles
+        self.weight = np.zeros((s.dim, n))
+        if Gravity in by_kind:
+            self.weight[...] = planes(by_kind[Gravity].weight)
+        self.damping = by_kind[Damping].c if Damping in by_kind else 0.0
+
+    def buffers(self) -> kernels.SpringBuffers:
+        """Scratch for one run."""
+        return kernels.SpringBuffers(self.surface.rows, self.surface.cols)
+
+    def resultant(self, F: np.ndarray, x: np.ndarray, v: np.ndarray, buffers: kernels.SpringBuffers,
+                  inverse_mass: np.ndarray | None = None, dt: float = 0.0) -> np.ndarray:
+        """Set ``F`` [N] to the sum of the compiled terms at positions ``x`` [m] and velocities
+        ``v`` [m/s]; all three (rows, cols, dim) vector fields. With ``dt > 0`` [s], then step
+        ``v += F / m dt; x += v dt`` in the same pass (``inverse_mass`` [1/kg], a vector field)."""
+        s, b = self.surface, buffers
+        X = planes(x)
+        kernels.surface_forces(planes(F), X, X[2] if s.dim == 3 else b.zeros, planes(v), s.rows, s.cols, b.pad,
+                               self.weight, self.damping, self.spring_k, self.rest, self.min_length, self.angle_k,
+                               self.uses_angles, b.unit, b.tension, b.lever, b.scale, b.cosine,
+                               b.zeros[None] if inverse_mass is None else planes(inverse_mass), dt)
+        return F
+
+
+def _flat(field: np.ndarray) -> np.ndarray:
+    """The flat (dim * rows * cols,) view of a vector field (writes go through)."""
+    return planes(field).reshape(-1)
+
+
+class _CompiledUpdates:
+    """The integrators' updates as compiled loops (see :class:`sim3d.core.integrators.NumpyUpdates`)."""
+
+    name = "numba"
+
+    @staticmethod
+    def kick_drift(x, v, a, dt):
+        kernels.kick_drift(_flat(x), _flat(v), _flat(a), dt)
+
+    @staticmethod
+    def kick(v, a, h):
+        kernels.kick(_flat(v), _flat(a), h)
+
+    @staticmethod
+    def drift(x, v, h):
+        kernels.drift(_flat(x), _flat(v), h)
+
+
+UPDATES = _CompiledUpdates()

@@ -1,0 +1,225 @@
+"""The compiled step (backend ``"numba"``): the forces of :mod:`sim3d.core.forces`, compiled.
+
+The numpy force terms are the reference a student reads; these kernels are what a class runs,
+and tests hold the two equal (to 1e-12 over a run). Three passes over the grid, each parallel
+over rows and each writing only its own rows, so that no two threads write the same memory,
+no atomics are needed and a run is bitwise the same on any number of threads:
+
+1. :func:`spring_geometry`: each spring's unit direction, tension ``km (l - L0)`` and the lever
+   ``1 / l`` of an angle's arm, measured once (by the point it starts at);
+2. :func:`angle_scales`: each angular spring's ``kc phi / sin(phi)`` and ``cos(phi)``, once
+   (by its centre);
+3. :func:`gather_forces`: each point sums gravity, its own springs, the angles it belongs to
+   (as centre or as an end) and damping, in one fixed order.
+
+Arrays are the planes of :mod:`sim3d.core.grid` (``x[d, k]``, point ``(i, j)`` at
+``k = i * cols + j``). The per-spring buffers are ``(4, PAD + rows * cols + PAD)``, one row a
+family of :data:`~sim3d.core.grid.SPRING_OFFSETS`, padded with zeros by two rows and two
+points at each end, so that the gather reads ``k - 2 s ... k + s`` without a bounds test: a
+spring or angle that does not exist has a zero tension or scale, and a direction that stays
+zero. The inner loops have no branches, which lets the compiler vectorise them.
+"""
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from .grid import SPRING_OFFSETS
+
+__all__ = ["SpringBuffers", "angle_scales", "drift", "gather_forces", "kick", "kick_drift", "spring_geometry",
+           "surface_forces"]
+
+_TINY_LENGTH = 1e-300   # as sim3d.core.springs: only a spring of length exactly 0 has no direction
+_TINY_SINE = 1e-12      # as sim3d.core.forces.curvature
+
+_OFFSETS = np.array(SPRING_OFFSETS, dtype=np.int64)
+
+#: Taylor coefficients of ``asin(s) / s`` in powers of s^2, (2n)! / (4^n (n!)^2 (2n + 1)).
+_ASIN_SERIES = np.array([math.comb(2 * n, n) / 4**n / (2 * n + 1) for n in range(14)])
+#: Below this sine (and with cos > 0, a bend under 14 degrees) the series gives phi / sin(phi)
+#: to a relative 1e-17 (its first dropped term is 2e-18), a tenth of the cost of atan2.
+_SERIES_LIMIT = 0.25
+
+
+class SpringBuffers:
+    """Scratch for one run's force evaluations, (4, pad + n + pad) each, zero where no spring is:
+    unit (3 of them), tension [N], lever [1/m] by spring start; scale [N m], cosine by angle centre."""
+
+    def __init__(self, rows: int, cols: int):
+        self.pad = 2 * cols + 2
+        size = rows * cols + 2 * self.pad
+        self.unit = np.zeros((3, 4, size))
+        self.zeros = np.zeros(rows * cols)     # the third coordinate of a 2D surface
+        self.tension, self.lever, self.scale, self.cosine = (np.zeros((4, size)) for _ in range(4))
+
+
+@njit(cache=True)
+def _springs_along(x0, y0, z0, x1, y1, z1, spring_k, rest, min_length, ux, uy, uz, tension, lever):
+    """Springs from points (x0, y0, z0) to (x1, y1, z1), 1-D slices alike: unit directions
+    (zero at length 0), tensions ``spring_k (l - rest)`` [N], levers ``1 / max(l, min_length)``.
+    Each loop writes one array, so that the compiler vectorises it (with more, it gives up
+    proving that they do not overlap)."""
+    length = lever
+    for j in range(x0.size):
+        d0, d1, d2 = x1[j] - x0[j], y1[j] - y0[j], z1[j] - z0[j]
+        length[j] = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+    for j in range(x0.size):
+        ux[j] = (x1[j] - x0[j]) / max(length[j], _TINY_LENGTH)
+    for j in range(x0.size):
+        uy[j] = (y1[j] - y0[j]) / max(length[j], _TINY_LENGTH)
+    for j in range(x0.size):
+        uz[j] = (z1[j] - z0[j]) / max(length[j], _TINY_LENGTH)
+    for j in range(x0.size):
+        tension[j] = spring_k[j] * (length[j] - rest[j])
+    for j in range(x0.size):
+        lever[j] = 1.0 / max(length[j], min_length[j])
+
+
+@njit(cache=True, parallel=True)
+def spring_geometry(x, z, rows, cols, pad, spring_k, rest, min_length, unit, tension, lever):
+    """Measure the spring from each point ``k`` to ``k + shift`` that lies in the grid, into the
+    buffers at ``pad + k``; positions ``x`` (dim, rows * cols) [m], and ``z``: the third
+    coordinate (``x[2]``, or zeros in 2D)."""
+    for i in prange(rows):
+        for f in range(4):
+            di, dj = _OFFSETS[f, 0], _OFFSETS[f, 1]
+            if i + di >= rows:
+                continue
+            a = i * cols + max(0, -dj)                  # the first and last + 1 spring of the row
+            b = i * cols + min(cols, cols - dj)
+            c = a + di * cols + dj                      # where they end
+            e = b + di * cols + dj
+            _springs_along(x[0, a:b], x[1, a:b], z[a:b], x[0, c:e], x[1, c:e], z[c:e],
+                           spring_k[f, a:b], rest[f, a:b], min_length[f, a:b],
+                           unit[0, f, pad + a:pad + b], unit[1, f, pad + a:pad + b], unit[2, f, pad + a:pad + b],
+                           tension[f, pad + a:pad + b], lever[f, pad + a:pad + b])
+
+
+@njit(cache=True)
+def _angles_along(angle_k, a0, a1, a2, b0, b1, b2, scale, cosine):
+    """Angles between arms ``a`` (in) and ``b`` (out), unit vectors in 1-D slices alike:
+    ``angle_k phi / sin(phi)`` [N m] into ``scale`` and ``cos(phi)`` into ``cosine``.
+
+    The first loops have no branch, so they vectorise: they take ``phi / sin(phi) = asin(s) / s``
+    from its series, exact to 1e-17 for a bend under 14 degrees (``cos > 0``, ``sin < 0.25``);
+    the last recomputes the few larger bends with atan2, as the reference does for all."""
+    n = scale.size
+    sin2 = scale
+    for j in range(n):
+        cosine[j] = a0[j] * b0[j] + a1[j] * b1[j] + a2[j] * b2[j]
+    for j in range(n):
+        c = cosine[j]
+        s0, s1, s2 = b0[j] - a0[j] * c, b1[j] - a1[j] * c, b2[j] - a2[j] * c
+        sin2[j] = s0 * s0 + s1 * s1 + s2 * s2
+    for j in range(n):
+        total = 0.0
+        for m in range(_ASIN_SERIES.size - 1, -1, -1):
+            total = total * sin2[j] + _ASIN_SERIES[m]
+        scale[j] = total * angle_k[j] if sin2[j] < _SERIES_LIMIT**2 else -sin2[j]
+    for j in range(n):
+        if scale[j] < 0.0 or (cosine[j] <= 0.0 and angle_k[j] != 0.0):
+            sin = math.sqrt(-scale[j]) if scale[j] < 0.0 else math.sqrt(sin2_of(a0[j], a1[j], a2[j], b0[j], b1[j],
+                                                                                  b2[j], cosine[j]))
+            scale[j] = math.atan2(sin, cosine[j]) / max(sin, _TINY_SINE) * angle_k[j]
+
+
+@njit(cache=True, inline="always")
+def sin2_of(a0, a1, a2, b0, b1, b2, cos):
+    """``|b - (a.b) a|^2``: the squared sine of the angle between unit vectors a and b."""
+    s0, s1, s2 = b0 - a0 * cos, b1 - a1 * cos, b2 - a2 * cos
+    return s0 * s0 + s1 * s1 + s2 * s2
+
+
+@njit(cache=True, parallel=True)
+def angle_scales(rows, cols, pad, angle_k, unit, scale, cosine):
+    """For the angular spring centred at each point ``k`` (arms ``k - shift -> k -> k + shift``):
+    ``angle_k phi / sin(phi)`` [N m] and ``cos(phi)``, from the arms' unit directions."""
+    for i in prange(rows):
+        for f in range(4):
+            di, dj = _OFFSETS[f, 0], _OFFSETS[f, 1]
+            if i - di < 0 or i + di >= rows:
+                continue
+            shift = di * cols + dj
+            a = i * cols + abs(dj)                      # the first and last + 1 centre of the row
+            b = i * cols + cols - abs(dj)
+            p, q = pad + a, pad + b
+            _angles_along(angle_k[f, a:b], unit[0, f, p - shift:q - shift], unit[1, f, p - shift:q - shift],
+                          unit[2, f, p - shift:q - shift], unit[0, f, p:q], unit[1, f, p:q], unit[2, f, p:q],
+                          scale[f, p:q], cosine[f, p:q])
+
+
+@njit(cache=True)
+def _forces_along(out, t_0, t_in, u_in2, u_in, u_0, u_out, le_0, le_in, sc_0, co_0, sc_out, co_out, sc_in, co_in):
+    """Add one coordinate of one family's forces to a row of points ``out``, all 1-D slices
+    alike: ``_0`` at the point, ``_in`` one shift before (``_in2`` two), ``_out`` one after.
+    One loop a force, each vectorised."""
+    for j in range(out.size):       # Hooke: the spring from this point, minus the one into it
+        out[j] += t_0[j] * u_0[j] - t_in[j] * u_in[j]
+    for j in range(out.size):       # the angle centred here: pull_a - pull_b, arms u_in and u_0
+        out[j] += sc_0[j] * ((u_0[j] - u_in[j] * co_0[j]) * le_in[j] - (u_in[j] - u_0[j] * co_0[j]) * le_0[j])
+    for j in range(out.size):       # the angle centred one shift on, whose first end this is: -pull_a
+        out[j] -= sc_out[j] * le_0[j] * (u_out[j] - u_0[j] * co_out[j])
+    for j in range(out.size):       # the angle centred one shift back, whose last end this is: +pull_b
+        out[j] += sc_in[j] * le_in[j] * (u_in2[j] - u_in[j] * co_in[j])
+
+
+@njit(cache=True, parallel=True)
+def gather_forces(F, v, rows, cols, pad, weight, damping, unit, tension, lever, scale, cosine, x, inverse_mass, dt):
+    """Each point's resultant [N] into ``F`` (dim, rows * cols): its weight ``weight`` [N] (same
+    shape), minus ``damping`` [kg/s] times its velocity ``v`` [m/s], plus its springs (the ones
+    from it and into it) and the angles it is the centre, first end or last end of.
+
+    With ``dt > 0``, also the paper's step from it, ``v += F / m dt; x += v dt`` (``inverse_mass``
+    [1/kg], as F): the positions ``x`` are no longer read once the springs are measured, so each
+    row is stepped as soon as its forces are summed, the same arithmetic as the separate update."""
+    dim = F.shape[0]
+    for i in prange(rows):
+        a, b = i * cols, (i + 1) * cols
+        for d in range(dim):
+            out = F[d, a:b]
+            out[:] = weight[d, a:b] - damping * v[d, a:b]
+            for f in range(4):
+                s = _OFFSETS[f, 0] * cols + _OFFSETS[f, 1]
+                p, q = pad + a, pad + b
+                u, t, le, sc, co = unit[d, f], tension[f], lever[f], scale[f], cosine[f]
+                _forces_along(out, t[p:q], t[p - s:q - s], u[p - 2 * s:q - 2 * s], u[p - s:q - s], u[p:q],
+                              u[p + s:q + s], le[p:q], le[p - s:q - s], sc[p:q], co[p:q], sc[p + s:q + s],
+                              co[p + s:q + s], sc[p - s:q - s], co[p - s:q - s])
+            if dt > 0.0:
+                for k in range(a, b):
+                    v[d, k] += F[d, k] * inverse_mass[d, k] * dt      # v1 = v0 + a dt
+                    x[d, k] += v[d, k] * dt                           # x1 = x0 + v1 dt
+
+
+@njit(cache=True)
+def surface_forces(F, x, z, v, rows, cols, pad, weight, damping, spring_k, rest, min_length, angle_k, uses_angles,
+                   unit, tension, lever, scale, cosine, inverse_mass, dt):
+    """The three passes, :func:`spring_geometry`, :func:`angle_scales` (if ``uses_angles``) and
+    :func:`gather_forces` (stepping x and v too if ``dt > 0``), in one call from Python."""
+    spring_geometry(x, z, rows, cols, pad, spring_k, rest, min_length, unit, tension, lever)
+    if uses_angles:
+        angle_scales(rows, cols, pad, angle_k, unit, scale, cosine)
+    gather_forces(F, v, rows, cols, pad, weight, damping, unit, tension, lever, scale, cosine, x, inverse_mass, dt)
+
+
+@njit(cache=True, parallel=True)
+def kick_drift(x, v, a, dt):
+    """Semi-implicit Euler, flat arrays: ``v1 = v0 + a dt; x1 = x0 + v1 dt``."""
+    for k in prange(x.size):
+        v[k] += a[k] * dt
+        x[k] += v[k] * dt
+
+
+@njit(cache=True, parallel=True)
+def kick(v, a, h):
+    """``v += a h``, flat arrays (a velocity kick of h [s])."""
+    for k in prange(v.size):
+        v[k] += a[k] * h
+
+
+@njit(cache=True, parallel=True)
+def drift(x, v, h):
+    """``x += v h``, flat arrays (a drift of h [s])."""
+    for k in prange(x.size):
+        x[k] += v[k] * h

@@ -1,0 +1,185 @@
+"""The compiled backend is the numpy reference, faster: the same forces, updates and runs to 1e-12.
+
+Every force term the kernels compile, alone and together, in 2D and 3D, on surfaces with holes
+and fixed points, at bends on both sides of the series' limit and at the folds where the
+reference caps its levers; every integrator over whole runs of shipped scenes (with wind,
+which the compiled path leaves to its own code); runs with contact (solids and pymunk bodies)
+within the round-off that contact amplifies; and the same bits on one thread as on two.
+"""
+
+import math
+
+import numba
+import numpy as np
+import pytest
+
+import sim2d
+import sim3d
+from sim3d.core import kernels
+from sim3d.core.grid import as_vector_field, vector_field
+from sim3d.core.integrators import INTEGRATORS, make_integrator
+from sim3d.core.model import Model
+from sim3d.core.simulate import build_model
+from sim3d.core.stability import gershgorin
+from sim3d.core.surface import Surface, grid_positions
+from sim3d.core.updates import NUMPY_UPDATES
+
+COMBINATIONS = [dict(km=3.0), dict(kc=0.2), dict(km=3.0, kc=0.2), dict(km=3.0, kc=0.2, damping=0.5),
+                dict(km=3.0, kc=0.2, damping=0.5, gravity="down"), dict(gravity="down", damping=0.5)]
+
+
+def _surface(dim: int, rows=7, cols=6, holes=True) -> Surface:
+    down, right = np.zeros(dim), np.zeros(dim)
+    down[1], right[0] = -1.0, 1.0
+    x = grid_positions(rows, cols, 0.1, np.zeros(dim), down, right)
+    fixed, present = np.zeros((rows, cols), bool), np.ones((rows, cols), bool)
+    fixed[0, [0, -1]] = True
+    if holes:
+        present[3, 2] = present[5, 4] = present[6, 0] = False
+    return Surface(x, np.linspace(0.5, 1.5, rows * cols).reshape(rows, cols), fixed, present)
+
+
+def _models(dim: int, coefficients: dict, surface=None):
+    surface = surface or _surface(dim)
+    values = dict(coefficients)
+    if values.get("gravity") == "down":
+        values["gravity"] = -9.81 * np.eye(dim)[1]
+    return Model(surface, **values, backend="numpy"), Model(surface, **values, backend="numba")
+
+
+def _close(a, b, scale=1.0, tolerance=1e-12):
+    """|a - b| <= tolerance * scale, elementwise, with the largest difference in the message."""
+    difference = float(np.max(np.abs(np.asarray(a) - np.asarray(b)))) if np.size(a) else 0.0
+    assert difference <= tolerance * scale, f"differ by {difference:.3g} (allowed {tolerance * scale:.3g})"
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("coefficients", COMBINATIONS, ids=lambda c: "+".join(c))
+@pytest.mark.parametrize("bend", [0.0, 1e-4, 0.02, 0.3, 2.0])
+def test_compiled_forces_equal_the_numpy_terms(dim, coefficients, bend):
+    """Bends from none (the rest state) past the series' limit (0.25) to folds (2 rad noise)."""
+    reference, compiled = _models(dim, coefficients)
+    rng = np.random.default_rng(7)
+    x = reference.surface.positions + bend * 0.1 * rng.standard_normal(reference.surface.positions.shape)
+    v = rng.standard_normal(x.shape)
+    expected, got = reference.force(x, v), compiled.force(x, v)
+    _close(got, expected, scale=max(1.0, np.abs(expected).max()))
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_compiled_forces_are_finite_and_equal_at_degenerate_shapes(dim):
+    """A spring squeezed to zero length (the direction is zero), arms folded back on each other
+    (cos = -1) and at right angles (cos = 0): where the series gives way to atan2."""
+    reference, compiled = _models(dim, dict(km=2.0, kc=0.3, damping=0.1))
+    x = reference.surface.positions.copy()
+    x[2, 2] = x[2, 3]                          # a zero-length spring
+    x[4, 2] = x[4, 0]                          # folded: (4, 1)'s arms point opposite ways
+    x[1, 4] = x[1, 3] + 0.1 * np.eye(dim)[1]   # a right angle at (1, 3)
+    v = np.zeros_like(x)
+    expected, got = reference.force(x, v), compiled.force(x, v)
+    assert np.isfinite(got).all()
+    _close(got, expected, scale=np.abs(expected).max())
+
+
+def test_the_series_gives_phi_over_sin_phi_to_round_off_below_its_limit():
+    s = np.linspace(1e-9, kernels._SERIES_LIMIT, 20001)
+    series = np.polyval(kernels._ASIN_SERIES[::-1], s * s)
+    exact = np.arcsin(s) / s
+    assert np.max(np.abs(series / exact - 1)) < 3e-16
+    first_dropped = math.comb(28, 14) / 4**14 / 29 * kernels._SERIES_LIMIT**28
+    assert first_dropped < 1e-17
+
+
+@pytest.mark.parametrize("name", ["kick_drift", "kick", "drift"])
+def test_compiled_updates_equal_numpy_bit_for_bit(name):
+    from sim3d.core.compiled import UPDATES
+    rng = np.random.default_rng(3)
+    fields = [as_vector_field(rng.standard_normal((9, 8, 3))) for _ in range(3)]
+    copies = [as_vector_field(f.copy()) for f in fields]      # copy() alone is not stored plane by plane
+    arguments = {"kick_drift": (0, 1, 2), "kick": (1, 2), "drift": (0, 1)}[name]
+    getattr(NUMPY_UPDATES, name)(*(fields[i] for i in arguments), 0.013)
+    getattr(UPDATES, name)(*(copies[i] for i in arguments), 0.013)
+    for a, b in zip(fields, copies):
+        if b is not copies[2] or name == "drift":       # kick_drift may use a as scratch
+            assert np.array_equal(a, b)
+
+
+SMOOTH_RUNS = [("2d", "paper-5x5", 2.0), ("2d", "hanging-cloth", 1.0), ("3d", "paper-5x5-3d", 2.0), ("3d", "flag", 0.3)]
+
+
+def _runs(front: str, name: str, duration: float, integrator: str, **changes):
+    """The scene's run on the numpy and on the numba backend, and the scene."""
+    module = sim2d if front == "2d" else sim3d
+    scene = module.load_scene(name).replace(duration=duration, integrator=integrator, **changes)
+    if integrator == "explicit-euler":     # it is unstable: round-off grows exponentially, whoever computes it
+        scene = scene.replace(duration=20 * scene.dt)
+    return [module.simulate(scene.replace(backend=b)) for b in ("numpy", "numba")] + [scene]
+
+
+@pytest.mark.parametrize("integrator", INTEGRATORS)
+@pytest.mark.parametrize("front, name, duration", SMOOTH_RUNS, ids=[r[1] for r in SMOOTH_RUNS])
+def test_every_integrator_gives_the_same_run_on_both_backends(front, name, duration, integrator):
+    """Positions to 1e-12 of the surface's size, velocities to 1e-12 of the speed at which the
+    fastest mode (frequency w) would cross it, ``w size`` (a position's round-off, times w, is
+    a velocity's), and every energy to 1e-12 of its scale."""
+    reference, compiled, scene = _runs(front, name, duration, integrator)
+    size = float(np.ptp(reference.x[0].reshape(-1, scene.dim), axis=0).max())
+    _close(compiled.x, reference.x, scale=size)
+    _close(compiled.v, reference.v, scale=max(np.abs(reference.v).max(), gershgorin(build_model(scene)) * size))
+    energy_scale = max(1.0, np.abs(reference.energy["total"]).max())
+    for kind, values in reference.energy.items():
+        _close(compiled.energy[kind], values, scale=energy_scale)
+
+
+CONTACT_RUNS = [("2d", "net-catch", 0.5), ("3d", "sheet-on-sphere", 0.5)]
+
+
+@pytest.mark.parametrize("integrator", ["semi-implicit-euler", "rk4"])
+@pytest.mark.parametrize("front, name, duration", CONTACT_RUNS, ids=[r[1] for r in CONTACT_RUNS])
+def test_with_contact_the_backends_differ_no_more_than_a_run_does_when_its_start_moves_by_one_ulp(
+        front, name, duration, integrator):
+    """Contact is not smooth (a point is inside or not, sticks or slides), so round-off grows
+    over a run whatever computes it: these runs move 1e-9 m when the whole surface starts
+    1e-16 m to the side. The backends must differ by no more than that."""
+    reference, compiled, scene = _runs(front, name, duration, integrator)
+    origin = list(scene.origin)
+    origin[0] = float(np.nextafter(origin[0], np.inf)) if origin[0] else 1e-16
+    module = sim2d if front == "2d" else sim3d
+    moved = module.simulate(scene.replace(backend="numpy", origin=origin))
+    sensitivity = float(np.max(np.abs(moved.x - reference.x)))
+    assert 0 < sensitivity < 1e-6
+    assert float(np.max(np.abs(compiled.x - reference.x))) <= 2 * sensitivity
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_a_compiled_run_is_the_same_bits_on_one_thread_and_on_all(dim):
+    surface = _surface(dim, rows=40, cols=33)
+    runs = []
+    for threads in (1, numba.config.NUMBA_NUM_THREADS):
+        model = _models(dim, COMBINATIONS[4], surface)[1]
+        state, step = model.initial_state(), make_integrator("semi-implicit-euler", model)
+        numba.set_num_threads(threads)
+        try:
+            for _ in range(50):
+                step.step(state, 1e-3)
+        finally:
+            numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+        runs.append(state.x.copy())
+    assert np.array_equal(runs[0], runs[1])
+
+
+def test_a_model_without_a_compiled_term_adds_its_own_forces_on_the_numba_backend():
+    """Wind alone (no springs, no gravity): the compiled path has nothing to do."""
+    from sim3d.wind import Wind
+    surface = _surface(3, holes=False)
+    wind = Wind([1.0, 0.0, 2.0], surface.present)
+    reference = Model(surface, forces=(wind,), backend="numpy")
+    compiled = Model(surface, forces=(wind,), backend="numba")
+    assert compiled.compiled is None
+    x, v = surface.positions + 0.01, vector_field(surface.rows, surface.cols, 3)
+    assert np.array_equal(compiled.force(x, v), reference.force(x, v))
+
+
+def test_an_unknown_backend_is_refused():
+    with pytest.raises(ValueError, match="backend"):
+        Model(_surface(2), km=1.0, backend="cuda")
