@@ -32,6 +32,7 @@ def refined(scene, n: int):
 
 def measure(scene, steps: int, frames: int) -> dict:
     model = build_model(scene)
+    sim3d.simulate(scene.replace(duration=2 * scene.dt, sample_every=scene.dt), model)   # warm up (compiled code loads)
     timers = Timers()
     run_scene = scene.replace(duration=steps * scene.dt, sample_every=steps * scene.dt / frames)
     start = time.perf_counter()
