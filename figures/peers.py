@@ -10,7 +10,10 @@ mass-spring cloth: lists of springs and of angles, positions as an array of 3-ve
 - ``numba, parallel``: each point gathers its own springs and angles from tables of what it
   belongs to (``prange`` over points, no two threads writing the same point). Each spring is
   then measured twice and each angle three times: the price of gathering without sharing.
-- ``Taichi`` and ``Warp``: the scatter loops as kernels, with atomic adds, on the CPU.
+- ``Taichi`` and ``Warp``: the scatter loops as kernels on the CPU. Taichi's are serialised
+  (``ti.loop_config(serialize=True)``): in parallel, its float64 atomic adds are compare-and-swap
+  loops and the step was 2 to 3 times slower (103 against 234 steps/s at 128 x 128). Warp runs
+  CPU kernels on one thread, with its atomic adds.
 
 Peers are optional: :func:`available` says which are installed. Used by ``figures/speed.py``,
 which also checks each against the project's numpy reference before timing it.
@@ -194,7 +197,7 @@ class NumbaGather:
 # --------------------------------------------------------------------------------------- Taichi
 
 class Taichi:
-    name = "Taichi (CPU)"
+    name = "Taichi (CPU, serial scatter)"
 
     def __init__(self, model):
         import taichi as ti
@@ -214,6 +217,7 @@ class Taichi:
         def step(dt: ti.f64):
             for k in x:
                 F[k] = weight[k] - c * v[k]
+            ti.loop_config(serialize=True)    # float64 atomics are compare-and-swap loops: 3x slower in parallel
             for s in springs:
                 i, j = springs[s][0], springs[s][1]
                 e = x[j] - x[i]
@@ -221,6 +225,7 @@ class Taichi:
                 f = km * (length - rest[s]) / ti.max(length, 1e-300) * e
                 F[i] += f
                 F[j] -= f
+            ti.loop_config(serialize=True)
             for n in angles:
                 ia, ip, ib = angles[n][0], angles[n][1], angles[n][2]
                 a, b = x[ip] - x[ia], x[ib] - x[ip]
@@ -253,7 +258,7 @@ class Taichi:
 # ----------------------------------------------------------------------------------------- Warp
 
 class Warp:
-    name = "Warp (CPU)"
+    name = "Warp (CPU, 1 thread)"
 
     def __init__(self, model):
         import warp as wp

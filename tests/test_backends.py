@@ -8,6 +8,9 @@ within the round-off that contact amplifies; and the same bits on one thread as 
 """
 
 import math
+import os
+import subprocess
+import sys
 
 import numba
 import numpy as np
@@ -183,3 +186,40 @@ def test_a_model_without_a_compiled_term_adds_its_own_forces_on_the_numba_backen
 def test_an_unknown_backend_is_refused():
     with pytest.raises(ValueError, match="backend"):
         Model(_surface(2), km=1.0, backend="cuda")
+
+
+def test_the_compiled_threads_sleep_between_loops_unless_the_user_says_otherwise(tmp_path):
+    """Spinning threads made a step 500 times slower whenever every core was busy."""
+    code = "import os, sim3d.core.kernels; print(os.environ['OMP_WAIT_POLICY'])"
+    for env, expected in (({}, "PASSIVE"), ({"OMP_WAIT_POLICY": "ACTIVE"}, "ACTIVE")):
+        environment = {k: v for k, v in os.environ.items() if k != "OMP_WAIT_POLICY"} | env
+        result = subprocess.run([sys.executable, "-P", "-c", code], capture_output=True, text=True, cwd=tmp_path,
+                                env=environment)
+        assert result.stdout.strip() == expected, result.stderr
+
+
+def test_a_negative_kc_and_a_second_damping_term_are_the_references_too():
+    """Through the Python API (scenes refuse a negative kc): the kernels must not read a sign as
+    a marker, and a term of a compiled class beyond the first is left to its own code."""
+    from sim3d.core.forces import Damping
+    surface = _surface(3)
+    rng = np.random.default_rng(5)
+    x = surface.positions + 0.03 * rng.standard_normal(surface.positions.shape)
+    v = rng.standard_normal(x.shape)
+    for values in (dict(km=2.0, kc=-0.2), dict(km=1.0, damping=0.5, forces=(Damping(surface, 0.3),))):
+        reference, compiled = (Model(surface, **values, backend=b) for b in ("numpy", "numba"))
+        expected = reference.force(x, v)
+        _close(compiled.force(x, v), expected, scale=np.abs(expected).max())
+
+
+def test_the_fused_step_steps_backwards_with_a_negative_dt_as_the_reference_does():
+    surface = _surface(3)
+    runs = []
+    for backend in ("numpy", "numba"):
+        model = Model(surface, km=2.0, kc=0.1, gravity=[0.0, -9.81, 0.0], backend=backend)
+        state, step = model.initial_state(), make_integrator("semi-implicit-euler", model)
+        for dt in (1e-3, 1e-3, -1e-3):
+            step.step(state, dt)
+        runs.append(state.x.copy())
+    _close(runs[1], runs[0], scale=1.0)
+    assert not np.array_equal(runs[1], surface.positions)

@@ -1,11 +1,12 @@
 """The numba backend's glue: a model's standard forces and the integrators' updates, compiled.
 
 :class:`CompiledForces` evaluates, in the kernels of :mod:`sim3d.core.kernels`, the force terms
-of :mod:`sim3d.core.forces` that a model uses (gravity, elasticity, curvature, damping) as one
-resultant; any other term (wind, a hand's pull) is added by its own numpy code after it. The
-numpy terms stay the model's terms: energies, derivatives, the stability bound and the energy
-ledger's books use them on either backend, so the compiled path changes only how fast the
-resultant is summed, never what it is. :data:`UPDATES` are the integrators' vector updates.
+of :mod:`sim3d.core.forces` that a model uses (gravity, elasticity, curvature, damping: the
+first of each class) as one resultant; any other term (wind, a hand's pull, a second damping)
+is added by its own numpy code after it. The numpy terms stay the model's terms: energies, the
+stability bound, the analytic derivatives and the energy ledger's books use them on either
+backend; the differenced derivatives of the implicit step and the static solve difference the
+resultant, and so the compiled one. :data:`UPDATES` are the integrators' vector updates.
 
 Only this module and :mod:`sim3d.core.kernels` import numba, and a model imports them only when
 its scene asks for ``backend = "numba"``: the numpy backend never pays numba's import.
@@ -36,9 +37,13 @@ class CompiledForces:
     def __init__(self, surface: Surface, terms):
         s, n = surface, surface.rows * surface.cols
         self.surface = s
-        self.terms = [(index, term) for index, term in enumerate(terms) if isinstance(term, COMPILED_TERMS)]
+        by_kind = {}       # the first term of each compiled class (not a subclass: it may compute another force)
+        for index, term in enumerate(terms):
+            if type(term) in COMPILED_TERMS and type(term) not in by_kind:
+                by_kind[type(term)] = (index, term)
+        self.terms = sorted(by_kind.values(), key=lambda pair: pair[0])
         self.indices = frozenset(index for index, _ in self.terms)
-        by_kind = {type(term): term for _, term in self.terms}
+        by_kind = {kind: term for kind, (_, term) in by_kind.items()}
         km = by_kind[Elasticity].km if Elasticity in by_kind else 0.0
         kc = by_kind[Curvature].kc if Curvature in by_kind else 0.0
         self.uses_angles = Curvature in by_kind
@@ -63,7 +68,7 @@ class CompiledForces:
     def resultant(self, F: np.ndarray, x: np.ndarray, v: np.ndarray, buffers: kernels.SpringBuffers,
                   inverse_mass: np.ndarray | None = None, dt: float = 0.0) -> np.ndarray:
         """Set ``F`` [N] to the sum of the compiled terms at positions ``x`` [m] and velocities
-        ``v`` [m/s]; all three (rows, cols, dim) vector fields. With ``dt > 0`` [s], then step
+        ``v`` [m/s]; all three (rows, cols, dim) vector fields. With ``dt != 0`` [s], then step
         ``v += F / m dt; x += v dt`` in the same pass (``inverse_mass`` [1/kg], a vector field)."""
         s, b = self.surface, buffers
         X = planes(x)
@@ -80,7 +85,8 @@ def _flat(field: np.ndarray) -> np.ndarray:
 
 
 class _CompiledUpdates:
-    """The integrators' updates as compiled loops (see :class:`sim3d.core.integrators.NumpyUpdates`)."""
+    """The integrators' updates as compiled loops: :class:`sim3d.core.updates.NumpyUpdates`'
+    arithmetic, element by element."""
 
     name = "numba"
 

@@ -21,9 +21,17 @@ zero. The inner loops have no branches, which lets the compiler vectorise them.
 """
 
 import math
+import os
 
 import numpy as np
-from numba import njit, prange
+
+# Idle threads sleep between parallel loops instead of spinning: with every core busy (another
+# program, a test run), spinning threads wait on a descheduled one at every loop and a step
+# took 500 times as long (28 steps/s instead of 14,900 at 5 x 5). Set before numba starts its
+# OpenMP threads; a user's own setting wins.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+
+from numba import njit, prange  # noqa: E402
 
 from .grid import SPRING_OFFSETS
 
@@ -38,7 +46,7 @@ _OFFSETS = np.array(SPRING_OFFSETS, dtype=np.int64)
 #: Taylor coefficients of ``asin(s) / s`` in powers of s^2, (2n)! / (4^n (n!)^2 (2n + 1)).
 _ASIN_SERIES = np.array([math.comb(2 * n, n) / 4**n / (2 * n + 1) for n in range(14)])
 #: Below this sine (and with cos > 0, a bend under 14 degrees) the series gives phi / sin(phi)
-#: to a relative 1e-17 (its first dropped term is 2e-18), a tenth of the cost of atan2.
+#: to round-off (its first dropped term is 7e-20), a tenth of the cost of atan2.
 _SERIES_LIMIT = 0.25
 
 
@@ -116,11 +124,10 @@ def _angles_along(angle_k, a0, a1, a2, b0, b1, b2, scale, cosine):
         total = 0.0
         for m in range(_ASIN_SERIES.size - 1, -1, -1):
             total = total * sin2[j] + _ASIN_SERIES[m]
-        scale[j] = total * angle_k[j] if sin2[j] < _SERIES_LIMIT**2 else -sin2[j]
+        scale[j] = total * angle_k[j] if sin2[j] < _SERIES_LIMIT**2 else math.inf     # inf: past the series
     for j in range(n):
-        if scale[j] < 0.0 or (cosine[j] <= 0.0 and angle_k[j] != 0.0):
-            sin = math.sqrt(-scale[j]) if scale[j] < 0.0 else math.sqrt(sin2_of(a0[j], a1[j], a2[j], b0[j], b1[j],
-                                                                                  b2[j], cosine[j]))
+        if scale[j] == math.inf or (cosine[j] <= 0.0 and angle_k[j] != 0.0):
+            sin = math.sqrt(sin2_of(a0[j], a1[j], a2[j], b0[j], b1[j], b2[j], cosine[j]))
             scale[j] = math.atan2(sin, cosine[j]) / max(sin, _TINY_SINE) * angle_k[j]
 
 
@@ -170,7 +177,7 @@ def gather_forces(F, v, rows, cols, pad, weight, damping, unit, tension, lever, 
     shape), minus ``damping`` [kg/s] times its velocity ``v`` [m/s], plus its springs (the ones
     from it and into it) and the angles it is the centre, first end or last end of.
 
-    With ``dt > 0``, also the paper's step from it, ``v += F / m dt; x += v dt`` (``inverse_mass``
+    With ``dt != 0``, also the paper's step from it, ``v += F / m dt; x += v dt`` (``inverse_mass``
     [1/kg], as F): the positions ``x`` are no longer read once the springs are measured, so each
     row is stepped as soon as its forces are summed, the same arithmetic as the separate update."""
     dim = F.shape[0]
@@ -178,7 +185,10 @@ def gather_forces(F, v, rows, cols, pad, weight, damping, unit, tension, lever, 
         a, b = i * cols, (i + 1) * cols
         for d in range(dim):
             out = F[d, a:b]
-            out[:] = weight[d, a:b] - damping * v[d, a:b]
+            out[:] = weight[d, a:b]
+            if damping != 0.0:                  # (without damping, v is not read: an infinite v stays out)
+                for k in range(a, b):
+                    F[d, k] -= damping * v[d, k]
             for f in range(4):
                 s = _OFFSETS[f, 0] * cols + _OFFSETS[f, 1]
                 p, q = pad + a, pad + b
@@ -186,7 +196,7 @@ def gather_forces(F, v, rows, cols, pad, weight, damping, unit, tension, lever, 
                 _forces_along(out, t[p:q], t[p - s:q - s], u[p - 2 * s:q - 2 * s], u[p - s:q - s], u[p:q],
                               u[p + s:q + s], le[p:q], le[p - s:q - s], sc[p:q], co[p:q], sc[p + s:q + s],
                               co[p + s:q + s], sc[p - s:q - s], co[p - s:q - s])
-            if dt > 0.0:
+            if dt != 0.0:
                 for k in range(a, b):
                     v[d, k] += F[d, k] * inverse_mass[d, k] * dt      # v1 = v0 + a dt
                     x[d, k] += v[d, k] * dt                           # x1 = x0 + v1 dt
@@ -196,7 +206,7 @@ def gather_forces(F, v, rows, cols, pad, weight, damping, unit, tension, lever, 
 def surface_forces(F, x, z, v, rows, cols, pad, weight, damping, spring_k, rest, min_length, angle_k, uses_angles,
                    unit, tension, lever, scale, cosine, inverse_mass, dt):
     """The three passes, :func:`spring_geometry`, :func:`angle_scales` (if ``uses_angles``) and
-    :func:`gather_forces` (stepping x and v too if ``dt > 0``), in one call from Python."""
+    :func:`gather_forces` (stepping x and v too if ``dt != 0``), in one call from Python."""
     spring_geometry(x, z, rows, cols, pad, spring_k, rest, min_length, unit, tension, lever)
     if uses_angles:
         angle_scales(rows, cols, pad, angle_k, unit, scale, cosine)

@@ -83,7 +83,7 @@ class Model:
         self.backend = backend
         #: the compiled resultant of the standard terms (backend "numba"), or None
         self.compiled = None
-        #: the integrators' vector updates (:class:`~sim3d.core.integrators.NumpyUpdates` or compiled)
+        #: the integrators' vector updates (:class:`~sim3d.core.updates.NumpyUpdates`, or their compiled twin)
         self.updates = NUMPY_UPDATES
         if backend == "numba":
             from .compiled import UPDATES, CompiledForces  # numba is imported only when asked for

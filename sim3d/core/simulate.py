@@ -30,8 +30,10 @@ ENERGY_GROWTH = 100.0
 #: Steps between divergence checks (and at every sample).
 CHECK_EVERY = 25
 #: About how many (rows, cols, dim) arrays a run holds besides its samples: the model, the
-#: state, every term's and integrator's buffers (measured: 58 at 256 x 256 in 3D, rounded up).
+#: state, every term's and integrator's buffers (measured: 58 at 256 x 256 in 3D, rounded up),
+#: and on the numba backend the compiled forces' tables and buffers (about 17 more in 3D).
 ARRAYS_A_RUN_HOLDS = 64
+COMPILED_ARRAYS = 18
 
 
 def build_model(scene: Scene, world=None, forces=()) -> Model:
@@ -79,7 +81,8 @@ def memory_needed(scene: Scene) -> tuple[int, int]:
     positions and velocities of every sample, and :data:`ARRAYS_A_RUN_HOLDS` arrays of the grid."""
     field = scene.rows * scene.cols * scene.dim * 8
     samples = scene.step_count // scene.sample_stride + 2
-    return samples * (2 * field + 8 * 8), ARRAYS_A_RUN_HOLDS * field
+    arrays = ARRAYS_A_RUN_HOLDS + (COMPILED_ARRAYS if scene.backend == "numba" else 0)
+    return samples * (2 * field + 8 * 8), arrays * field
 
 
 def simulate(scene: Scene, model: Model | None = None, timers: Timers | None = None,
