@@ -88,8 +88,6 @@ class _CompiledUpdates:
     """The integrators' updates as compiled loops: :class:`sim3d.core.updates.NumpyUpdates`'
     arithmetic, element by element."""
 
-    name = "numba"
-
     @staticmethod
     def kick_drift(x, v, a, dt):
         kernels.kick_drift(_flat(x), _flat(v), _flat(a), dt)

@@ -33,13 +33,12 @@ os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 from numba import njit, prange  # noqa: E402
 
+from .forces.curvature import _TINY_SINE
 from .grid import SPRING_OFFSETS
+from .springs import _TINY_LENGTH
 
 __all__ = ["SpringBuffers", "angle_scales", "drift", "gather_forces", "kick", "kick_drift", "spring_geometry",
            "surface_forces"]
-
-_TINY_LENGTH = 1e-300   # as sim3d.core.springs: only a spring of length exactly 0 has no direction
-_TINY_SINE = 1e-12      # as sim3d.core.forces.curvature
 
 _OFFSETS = np.array(SPRING_OFFSETS, dtype=np.int64)
 
@@ -110,16 +109,14 @@ def _angles_along(angle_k, a0, a1, a2, b0, b1, b2, scale, cosine):
     ``angle_k phi / sin(phi)`` [N m] into ``scale`` and ``cos(phi)`` into ``cosine``.
 
     The first loops have no branch, so they vectorise: they take ``phi / sin(phi) = asin(s) / s``
-    from its series, exact to 1e-17 for a bend under 14 degrees (``cos > 0``, ``sin < 0.25``);
+    from its series, exact to round-off for a bend under 14 degrees (``cos > 0``, ``sin < 0.25``);
     the last recomputes the few larger bends with atan2, as the reference does for all."""
     n = scale.size
     sin2 = scale
     for j in range(n):
         cosine[j] = a0[j] * b0[j] + a1[j] * b1[j] + a2[j] * b2[j]
     for j in range(n):
-        c = cosine[j]
-        s0, s1, s2 = b0[j] - a0[j] * c, b1[j] - a1[j] * c, b2[j] - a2[j] * c
-        sin2[j] = s0 * s0 + s1 * s1 + s2 * s2
+        sin2[j] = sin2_of(a0[j], a1[j], a2[j], b0[j], b1[j], b2[j], cosine[j])
     for j in range(n):
         total = 0.0
         for m in range(_ASIN_SERIES.size - 1, -1, -1):

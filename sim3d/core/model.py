@@ -205,6 +205,8 @@ class Dynamics:
         self._force = vector_field(*model.surface.positions.shape) if compiled is not None else None
         #: the terms the compiled resultant leaves to their own code (all of them on numpy)
         self._uncompiled = [n for n in range(len(model.terms)) if compiled is None or n not in compiled.indices]
+        #: whether the paper's step can be taken inside the compiled pass (when no books are kept)
+        self._fusable = compiled is not None and not self._uncompiled and timers is None
         s = model.surface
         present = [r[m] for r, m in zip(s.spring_rest_length, s.spring_present) if m.any()]
         #: the shortest spring [m]: the scale of the differences' step
@@ -222,7 +224,7 @@ class Dynamics:
         if compiled is not None and (terms is None or compiled.indices <= set(terms)):
             with self._timer("compiled forces"):
                 compiled.resultant(out, x, v, self._compiled_buffers)
-            rest = [n for n in self._uncompiled if terms is None or n in terms]
+            rest = self._uncompiled if terms is None else [n for n in self._uncompiled if n in terms]
             return self._add(rest, x, v, out, t, geometry) if rest else out
         out.fill(0.0)
         return self._add(terms, x, v, out, t, geometry)
@@ -248,7 +250,7 @@ class Dynamics:
         """The paper's step, ``v += a dt; x += v dt``, in the compiled force pass itself, where it
         can be: on the numba backend, with every term compiled and no books or timers kept.
         Returns whether it stepped (else the integrator steps as usual)."""
-        if self.model.compiled is None or self._uncompiled or self.books is not None or self.timers is not None:
+        if not self._fusable or self.books is not None:
             return False
         self.model.compiled.resultant(self._force, state.x, state.v, self._compiled_buffers,
                                       self.model.inverse_mass, dt)

@@ -14,8 +14,6 @@ class NumpyUpdates:
     """``x``, ``v``, ``a``: (rows, cols, dim) vector fields, updated in place; ``a`` may be
     overwritten (it is scratch once used)."""
 
-    name = "numpy"
-
     @staticmethod
     def kick_drift(x, v, a, dt):
         """Semi-implicit Euler: ``v1 = v0 + a dt; x1 = x0 + v1 dt``."""
