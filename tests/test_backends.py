@@ -9,6 +9,7 @@ within the round-off that contact amplifies; and the same bits on one thread as 
 
 import math
 import os
+import signal
 import subprocess
 import sys
 
@@ -223,3 +224,49 @@ def test_the_fused_step_steps_backwards_with_a_negative_dt_as_the_reference_does
         runs.append(state.x.copy())
     _close(runs[1], runs[0], scale=1.0)
     assert not np.array_equal(runs[1], surface.positions)
+
+
+def test_an_interrupt_during_a_compile_is_held_until_the_compile_ends():
+    """LLVM's callbacks into Python swallow an exception, so an interrupt raised inside one was
+    lost (the run went on) or killed the process after its message: numba's compiler lock holds
+    signals back and acts on them when it is released. Here SIGINT is raised at the start of a
+    compile; the handler must run once, after the compile has ended."""
+    seen = []
+
+    class RaiseAtStart(numba.core.event.Listener):
+        def on_start(self, event):
+            signal.raise_signal(signal.SIGINT)
+            seen.append("compile started")
+
+        def on_end(self, event):
+            seen.append("compile ended")
+
+    listener = RaiseAtStart()
+    previous = signal.signal(signal.SIGINT, lambda number, frame: seen.append("handler"))
+    numba.core.event.register("numba:compile", listener)
+    try:
+        assert numba.njit(lambda x: x + 1)(1) == 2        # a new function: compiled now, never cached
+    finally:
+        numba.core.event.unregister("numba:compile", listener)
+        signal.signal(signal.SIGINT, previous)
+    assert seen == ["compile started", "compile ended", "handler"]
+
+
+def test_an_interrupt_during_numbas_import_is_held_until_the_import_ends():
+    """An interrupt that broke into numba's import left the process to die of SIGINT at its exit,
+    after its one-line message: the kernels hold signals back while they import numba. In a new
+    process (numba not yet imported), SIGINT is raised as numba starts importing its decorators;
+    the handler must find numba whole."""
+    code = """if True:
+        import importlib.abc, signal, sys
+        whole = []
+        signal.signal(signal.SIGINT, lambda n, f: whole.append(hasattr(sys.modules.get("numba"), "njit")))
+        class RaiseOnImport(importlib.abc.MetaPathFinder):
+            def find_spec(self, name, path, target=None):
+                if name == "numba.core.decorators":
+                    signal.raise_signal(signal.SIGINT)
+        sys.meta_path.insert(0, RaiseOnImport())
+        import sim3d.core.kernels
+        print(whole)"""
+    result = subprocess.run([sys.executable, "-P", "-c", code], capture_output=True, text=True, timeout=120)
+    assert result.stdout.strip() == "[True]", result.stderr

@@ -163,8 +163,13 @@ def test_bench_rounds_a_duration_that_is_not_whole_coarsest_steps(capsys):
 
 def test_an_interrupt_at_any_moment_leaves_all_the_outputs_or_none(tmp_path):
     """SIGINT and SIGTERM at random moments of a run that writes three files: each time, exit
-    0 with all three, or 130 / 143 with none (and no temporary file), in one line."""
+    0 with all three, or 130 / 143 with none (and no temporary file), in one line. The moments
+    start once Python has loaded the program (timed here, for a loaded machine is slower):
+    before that, an interrupt is Python's own."""
     rng = random.Random(3)
+    start = time.perf_counter()
+    subprocess.run([sys.executable, "-P", "-c", "import sim2d.__main__"], check=True)
+    loaded = 1.5 * (time.perf_counter() - start)
     for trial in range(6):
         folder = tmp_path / str(trial)
         folder.mkdir()
@@ -173,7 +178,7 @@ def test_an_interrupt_at_any_moment_leaves_all_the_outputs_or_none(tmp_path):
             [sys.executable, "-P", "-m", "sim2d", "run", "hanging-cloth", "--duration", "0.6", "--quiet",
              "--save", str(folder / "r.npz"), "--gif", str(folder / "r.gif"), "--png", str(folder / "r.png")],
             stderr=subprocess.PIPE, text=True)
-        time.sleep(rng.uniform(0.6, 2.5))
+        time.sleep(loaded + rng.uniform(0.0, 2.0))
         process.send_signal(number)
         err = process.communicate(timeout=120)[1]
         names = sorted(p.name for p in folder.iterdir())

@@ -20,6 +20,7 @@ spring or angle that does not exist has a zero tension or scale, and a direction
 zero. The inner loops have no branches, which lets the compiler vectorise them.
 """
 
+import contextlib
 import math
 import os
 
@@ -31,7 +32,13 @@ import numpy as np
 # OpenMP threads; a user's own setting wins.
 os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
-from numba import njit, prange  # noqa: E402
+from .atomic import signals_held  # noqa: E402
+
+# An interrupt that breaks into numba's import leaves the process to die of SIGINT at its exit,
+# after its message: held back until the import is done (a few tenths of a second).
+with signals_held():
+    from numba import njit, prange
+    from numba.core import event
 
 from .forces.curvature import _TINY_SINE
 from .grid import SPRING_OFFSETS
@@ -47,6 +54,30 @@ _ASIN_SERIES = np.array([math.comb(2 * n, n) / 4**n / (2 * n + 1) for n in range
 #: Below this sine (and with cos > 0, a bend under 14 degrees) the series gives phi / sin(phi)
 #: to round-off (its first dropped term is 7e-20), a tenth of the cost of atan2.
 _SERIES_LIMIT = 0.25
+
+
+class _SignalsHeldWhileCompiling(event.Listener):
+    """numba sets itself up, compiles and loads its cache through LLVM, whose callbacks into
+    Python swallow an exception: an interrupt that landed in one (at a run's first step, or in
+    the 17 s of a machine's first compile) was lost, and the run went on, or the process died
+    of it after its message. So SIGINT and SIGTERM are held while numba holds its compiler
+    lock (from the outermost acquire to its release), then acted on."""
+
+    def __init__(self):
+        self._depth, self._held = 0, contextlib.ExitStack()
+
+    def on_start(self, event):
+        if self._depth == 0:
+            self._held.enter_context(signals_held())
+        self._depth += 1
+
+    def on_end(self, event):
+        self._depth -= 1
+        if self._depth == 0:
+            self._held.close()
+
+
+event.register("numba:compiler_lock", _SignalsHeldWhileCompiling())
 
 
 class SpringBuffers:
