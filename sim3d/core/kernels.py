@@ -23,6 +23,7 @@ zero. The inner loops have no branches, which lets the compiler vectorise them.
 import contextlib
 import math
 import os
+import threading
 
 import numpy as np
 
@@ -61,20 +62,23 @@ class _SignalsHeldWhileCompiling(event.Listener):
     Python swallow an exception: an interrupt that landed in one (at a run's first step, or in
     the 17 s of a machine's first compile) was lost, and the run went on, or the process died
     of it after its message. So SIGINT and SIGTERM are held while numba holds its compiler
-    lock (from the outermost acquire to its release), then acted on."""
+    lock (from the outermost acquire to its release), then acted on. Signals are the main
+    thread's business: another thread's compiles are not counted."""
 
     def __init__(self):
         self._depth, self._held = 0, contextlib.ExitStack()
 
     def on_start(self, event):
-        if self._depth == 0:
-            self._held.enter_context(signals_held())
-        self._depth += 1
+        if threading.current_thread() is threading.main_thread():
+            if self._depth == 0:
+                self._held.enter_context(signals_held())
+            self._depth += 1
 
     def on_end(self, event):
-        self._depth -= 1
-        if self._depth == 0:
-            self._held.close()
+        if threading.current_thread() is threading.main_thread():
+            self._depth -= 1
+            if self._depth == 0:
+                self._held.close()
 
 
 event.register("numba:compiler_lock", _SignalsHeldWhileCompiling())
