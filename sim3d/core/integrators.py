@@ -2,7 +2,7 @@
 
 An integrator advances a :class:`~sim3d.core.model.State` by ``dt`` in place, using only its
 :class:`~sim3d.core.model.Dynamics`: ``acceleration`` (forces, with fixed points held),
-``derivative`` (for the implicit step) and ``constrain`` (contact at the end of the step), so
+``resultant`` (the implicit step's gradient) and ``constrain`` (contact at the end of the step), so
 every integrator honours every constraint. Each step ends the same way, :meth:`_Buffered.finish`:
 the clock moves on (the one place it does) and the constraints are applied.
 """
@@ -11,11 +11,13 @@ from typing import Protocol
 
 import numpy as np
 
-from .grid import vector_field
+from .forces import Damping
+from .grid import planes, vector_field
 from .keys import INTEGRATOR_NAMES
-from .linear_solve import conjugate_gradient
 from .model import Model, State
+from .nonlinear_solve import minimise
 from .profile import Timers
+from .springs import SpringGeometry
 
 __all__ = ["INTEGRATORS", "RK4", "ExplicitEuler", "ImplicitEuler", "Integrator", "SemiImplicitEuler",
            "VelocityVerlet", "make_integrator"]
@@ -176,11 +178,14 @@ class RK4(_Buffered):
 
 
 class ImplicitEuler(_Buffered):
-    """Backward Euler in the manner of Baraff & Witkin (1998): solve
-    ``v1 = v0 + dt a(x0 + dt v1, v1)`` by Newton's method, each Newton step by conjugate
-    gradients on ``(M - dt dF/dv - dt^2 dF/dx) dv = -(M (v1 - v0) - dt F)`` with the
-    derivative's matrix-free products (:meth:`~sim3d.core.model.Dynamics.derivative`); fixed
-    points are filtered out of the solve.
+    """Backward Euler: ``v1 = v0 + dt a(x0 + dt v1, v1)``, solved as the minimum of the step's
+    energy ``1/2 |v1 - v0|_M^2 + U(x0 + dt v1) + dt/2 c |v1|^2`` (gradient ``M (v1 - v0) - dt F``)
+    by L-BFGS, whose first guess of the Hessian is the springs' Hessian made definite, banded
+    and factored (:mod:`sim3d.core.hessian`, :mod:`sim3d.core.nonlinear_solve`): once at the
+    explicit guess ``x0 + dt v0``, again every :attr:`REFACTOR_EVERY` iterations. Each step
+    starts from the old velocity and ends when the last correction is at most
+    :attr:`TOLERANCE` of the step's own change of velocity ``v1 - v0``; fixed points are held
+    out of the solve. Without an energy (wind, a hand) the line search watches the gradient.
 
     Stable for any dt on stiff springs, at a price it is worth knowing: it damps. An
     oscillation of angular frequency w loses a factor 1/sqrt(1 + (w dt)^2) of its amplitude
@@ -189,61 +194,89 @@ class ImplicitEuler(_Buffered):
     """
 
     name = "implicit-euler"
-    summary = "backward Euler, Newton + conjugate gradients (stable for stiff springs; damps; 1st order)"
+    summary = "backward Euler, quasi-Newton on a factored Hessian (stable for stiff springs; damps; 1st order)"
 
-    #: Newton steps at most, and the residual (relative to the first) that ends them earlier.
-    #: The inexact solves (CG to 0.1 at first) shrink the residual about tenfold a Newton step,
-    #: so the budget usually ends it; the README's work-precision tables show what that costs.
-    NEWTON_STEPS, NEWTON_TOLERANCE = 4, 1e-6
+    #: the last correction accepted, relative to the step's change of velocity; iterations at most
+    TOLERANCE, MAX_ITERATIONS = 1e-4, 200
+    #: iterations between fresh factors of the Hessian at the current iterate. A stiff cloth
+    #: that buckles needs them (stiff-drape, 1e-4: 95 iterations a step with one factor a step,
+    #: 26 with one every 5, 18 with one every iteration; 720, 284 and 430 ms a step); a step of
+    #: a softer scene ends in 2 to 4 iterations, before the first.
+    REFACTOR_EVERY = 5
 
     def __init__(self, model: Model, timers: Timers | None = None):
         super().__init__(model, timers)
-        stiffness, damping = model.diagonal()
-        self._mass, self._stiffness, self._damping = (self._field() for _ in range(3))
-        self._mass[...] = model.surface.mass[..., None]
-        self._stiffness[...] = stiffness[..., None]
-        self._damping[...] = damping[..., None]
-        self._x1, self._v1, self._force, self._residual = (self._field() for _ in range(4))
-        self.last_newton_steps = self.last_cg_iterations = 0
+        s = model.surface
+        self._mass = self._field()
+        self._mass[...] = s.mass[..., None]
+        self._x1, self._v1, self._force = (self._field() for _ in range(3))
+        self._geometry = SpringGeometry(s)
+        from .hessian import SpringHessian  # scipy's import is paid by implicit runs only
+        self._hessian = SpringHessian(model)
+        self._stored = [term for term in model.terms if term.energy_name]
+        self._damping = [term.c for term in model.terms if type(term) is Damping]
+        # the step's energy exists when every force stores energy or is a plain damping
+        self._has_energy = len(self._stored) + len(self._damping) == len(model.terms)
+        # a correction this small is round-off (a surface at rest, say), whatever the step's change
+        self._velocity_floor = 1e-12 * np.sqrt(2 * model.energy_scale() / max(float(np.sum(s.mass)), 1e-300))
+        self.last_iterations = 0
+
+    def _field_of(self, flat: np.ndarray) -> np.ndarray:
+        """The vector field (rows, cols, dim) whose planes are the flat array ``flat`` (a view)."""
+        s = self.model.surface
+        return flat.reshape(s.dim, s.rows, s.cols).transpose(1, 2, 0)
 
     def step(self, state: State, dt: float) -> None:
         x0, v0, t1 = state.x, state.v, state.t + dt
-        x1, v1, F, G = self._x1, self._v1, self._force, self._residual
-        free = self.model.free_filter
-        v1[...] = v0                                            # start from the old velocity
-        scale = None
-        self.last_cg_iterations = 0
-        diagonal = self._mass + dt * self._damping + dt * dt * self._stiffness
-        np.maximum(diagonal, 1e-300, out=diagonal)
-        for newton in range(1, self.NEWTON_STEPS + 1):
-            np.multiply(v1, dt, out=x1)
-            x1 += x0
-            self.dynamics.resultant(x1, v1, F, t1)
-            # G = M (v1 - v0) - dt F, on the free points
-            np.subtract(v1, v0, out=G)
-            G *= self._mass
-            G -= dt * F
-            G *= free
-            norm = float(np.sqrt(np.sum(G * G)))
-            scale = scale or max(norm, 1e-300)
-            if norm <= self.NEWTON_TOLERANCE * scale or norm == 0.0:
-                break
-            derivative = self.dynamics.derivative(x1, v1, t1)
+        x1, v1, F, mass = self._x1, self._v1, self._force, self._mass
+        free, field = self.model.free_filter, self._field_of
+        hessian = self._hessian
+        np.multiply(v0, dt, out=x1)
+        np.add(x1, x0, out=x1)
+        hessian.factor(x1, dt)                    # at the explicit guess x0 + dt v0
 
-            def apply(w, out, derivative=derivative):      # (M - dt dF/dv - dt^2 dF/dx) w
-                derivative(dt * w, w, out)
-                out *= -dt
-                out += self._mass * w
-                return out
+        def gradient(w, out):                     # M (v - v0) - dt F(x0 + dt v, v), on the free points
+            v, G = field(w), field(out)
+            np.multiply(v, dt, out=x1)
+            np.add(x1, x0, out=x1)
+            self.dynamics.resultant(x1, v, F, t1)
+            np.subtract(v, v0, out=G)
+            np.multiply(G, mass, out=G)
+            np.subtract(G, dt * F, out=G)
+            np.multiply(G, free, out=G)
 
-            # inexact Newton: solve loosely while far from the answer, tightly near it
-            tolerance = min(0.1, np.sqrt(norm / scale)) if newton > 1 else 0.1
-            delta, iterations, _ = conjugate_gradient(apply, -G, free, diagonal, tolerance=tolerance)
-            self.last_cg_iterations += iterations
-            v1 += delta
-        self.last_newton_steps = newton
+        def energy(w):
+            if not self._has_energy:
+                return None
+            v = field(w)
+            x = x0 + dt * v
+            springs = self._geometry.measure(x)
+            change = (v - v0) * free
+            kinetic = 0.5 * float(np.sum(mass * change * change))
+            stored = sum(term.energy(x, v, springs) for term in self._stored)
+            return kinetic + stored + 0.5 * dt * sum(self._damping) * float(np.sum(v * v * free))
+
+        solves = 0
+
+        def precondition(r, out):                 # x1 holds the iterate: its gradient was the last taken
+            nonlocal solves
+            solves += 1
+            if solves % self.REFACTOR_EVERY == 0:
+                hessian.factor(x1, dt)
+            hessian.solve(field(r), field(out))
+
+        def converged(w, g, taken):
+            if not np.any(g):
+                return True
+            change = float(np.linalg.norm((field(w) - v0) * free))
+            return taken is not None and float(np.linalg.norm(taken)) <= self.TOLERANCE * change + self._velocity_floor
+
+        v1[...] = v0                              # start from the old velocity
+        flat = planes(v1).reshape(-1)
+        self.last_iterations, _ = minimise(gradient, energy, precondition, flat, converged,
+                                           max_iterations=self.MAX_ITERATIONS)
         np.multiply(v1, dt, out=x1)
-        if self.dynamics.books is not None:      # v1 - v0 = dt F(x1, v1) / m, to the Newton tolerance
+        if self.dynamics.books is not None:      # v1 - v0 = dt F(x1, v1) / m, to the tolerance
             self.dynamics.book_kick(x0 + x1, v1, t1, 1.0)
         x0 += x1
         v0[...] = v1

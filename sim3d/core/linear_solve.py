@@ -1,7 +1,8 @@
-"""Conjugate gradients on the free points: the linear solve of the implicit step and the static solve.
+"""Conjugate gradients on the free points: the linear solve of the static solve.
 
-Both solve ``A x = b`` with ``A`` known only through its products with a vector (the
+It solves ``A x = b`` with ``A`` known only through its products with a vector (the
 derivative of the force, :meth:`~sim3d.core.model.Dynamics.derivative`), never as a matrix.
+(The implicit step factors a banded matrix instead: :mod:`sim3d.core.hessian`.)
 Vectors are vector fields (rows, cols, dim); held points (fixed, absent) are filtered out by
 a 0/1 mask, as in Baraff & Witkin's "Large steps in cloth simulation" (1998).
 """
