@@ -209,7 +209,7 @@ class ImplicitEuler(_Buffered):
         s = model.surface
         self._mass = self._field()
         self._mass[...] = s.mass[..., None]
-        self._x1, self._v1, self._force = (self._field() for _ in range(3))
+        self._x1, self._v1, self._force, self._trial = (self._field() for _ in range(4))
         self._geometry = SpringGeometry(s)
         from .hessian import SpringHessian  # scipy's import is paid by implicit runs only
         self._hessian = SpringHessian(model)
@@ -248,8 +248,9 @@ class ImplicitEuler(_Buffered):
         def energy(w):
             if not self._has_energy:
                 return None
-            v = field(w)
-            x = x0 + dt * v
+            v, x = field(w), self._trial
+            np.multiply(v, dt, out=x)
+            np.add(x, x0, out=x)
             springs = self._geometry.measure(x)
             change = (v - v0) * free
             kinetic = 0.5 * float(np.sum(mass * change * change))
