@@ -17,7 +17,6 @@ from .keys import INTEGRATOR_NAMES
 from .model import Model, State
 from .nonlinear_solve import minimise
 from .profile import Timers
-from .springs import SpringGeometry
 
 __all__ = ["INTEGRATORS", "RK4", "ExplicitEuler", "ImplicitEuler", "Integrator", "SemiImplicitEuler",
            "VelocityVerlet", "make_integrator"]
@@ -210,7 +209,6 @@ class ImplicitEuler(_Buffered):
         self._mass = self._field()
         self._mass[...] = s.mass[..., None]
         self._x1, self._v1, self._force, self._trial = (self._field() for _ in range(4))
-        self._geometry = SpringGeometry(s)
         from .hessian import SpringHessian  # scipy's import is paid by implicit runs only
         self._hessian = SpringHessian(model)
         self._stored = [term for term in model.terms if term.energy_name]
@@ -251,7 +249,7 @@ class ImplicitEuler(_Buffered):
             v, x = field(w), self._trial
             np.multiply(v, dt, out=x)
             np.add(x, x0, out=x)
-            springs = self._geometry.measure(x)
+            springs = self.dynamics.springs.measure(x)      # the run's scratch: each use measures first
             change = (v - v0) * free
             kinetic = 0.5 * float(np.sum(mass * change * change))
             stored = sum(term.energy(x, v, springs) for term in self._stored)
