@@ -1,4 +1,4 @@
-"""The static solve finds the resting shape: against a mass on a spring and a long damped run."""
+"""The static solve finds the resting shape: against a mass on a spring and long damped runs."""
 
 import numpy as np
 import pytest
@@ -27,15 +27,42 @@ def test_the_static_shape_is_where_a_long_damped_run_comes_to_rest():
     rest = sim2d.solve_static(scene)
     run = sim2d.simulate(scene.replace(duration=30.0, damping=0.2, sample_every=30.0))
     np.testing.assert_allclose(rest.x, run.x[-1], atol=1e-8)
-    assert rest.iterations < 20, "Newton, from the flat grid, in a handful of steps"
+    assert rest.iterations < 40, "from the flat grid, in a few dozen iterations"
 
 
 def test_a_3d_towel_converges_from_the_flat_start():
-    """Slow (a flat sheet has no stiffness out of its plane) but it gets there."""
     scene = sim3d.load_scene("towel-nail").replace(rows=8, cols=8, spacing=0.06)
     rest = sim3d.solve_static(scene)
     assert rest.residual < 1e-6 * scene.mass * 9.81
     assert rest.x[..., 1].min() < -0.3, "it hangs"
+
+
+def _turned_to_match(x, target, fixed):
+    """``x`` turned or mirrored about the vertical through its first fixed point (an orthogonal
+    map of the horizontal coordinates x, z) to match ``target`` best. A surface hung from
+    points rests as well in any such image that keeps its fixed points where they are: a towel
+    on a nail can turn about it, a curtain's hem can buckle to either side."""
+    centre = x[fixed[0]]
+    a, b = (x - centre)[..., [0, 2]].reshape(-1, 2), (target - centre)[..., [0, 2]].reshape(-1, 2)
+    u, _, vt = np.linalg.svd(a.T @ b)
+    turned = x.copy()
+    turned[..., [0, 2]] = (a @ (u @ vt)).reshape(x.shape[:2] + (2,)) + centre[[0, 2]]
+    assert all(np.allclose(turned[p], x[p], rtol=0, atol=1e-8) for p in fixed), "a symmetry of the scene"
+    return turned
+
+
+@pytest.mark.parametrize("name, damping", [("towel-nail", 0.004), ("curtain", 0.006)])
+def test_a_3d_sheet_from_the_flat_start_rests_where_a_long_damped_run_does(name, damping):
+    """The two scenes the old Newton solve was slow on (towel-nail) or never finished
+    (curtain), against 12 s of damped motion (damping chosen so that it has settled: the
+    largest speed left is below 1e-7 m/s), to 1e-6 m once the scene's symmetries are taken out."""
+    scene = sim3d.load_scene(name)
+    rest = sim3d.solve_static(scene)
+    assert rest.residual <= 1e-6 * scene.mass * 9.81
+    run = sim3d.simulate(scene.replace(duration=12.0, damping=damping, sample_every=12.0, backend="numba"))
+    assert np.abs(run.v[-1]).max() < 1e-7, "the run has come to rest"
+    fixed = [tuple(p) for p in scene.fixed]
+    np.testing.assert_allclose(_turned_to_match(rest.x, run.x[-1], fixed), run.x[-1], rtol=0, atol=1e-6)
 
 
 @pytest.mark.parametrize("changes, message", [

@@ -113,7 +113,7 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
     view.add_argument("--frames", type=int, metavar="N", help="close the window after N frames (scripts, tests)")
     view.add_argument("--screenshot", metavar="FILE.png", help="on closing, write the window as last drawn")
     run.add_argument("--static", action="store_true",
-                     help="find the resting shape directly (Newton's method) instead of simulating in time")
+                     help="find the resting shape directly (the minimum of the potential energy) instead of simulating in time")
     run.add_argument("--profile", action="store_true",
                      help="after the run, print the share of the time of each force term, the contact pass, "
                           "the rigid bodies and the rest")
@@ -420,7 +420,7 @@ def _run_static(args, scene: Scene, model, outputs: dict, say) -> None:
         raise SimulationError("--static finds one shape: --gif, --at and --profile need a run in time")
     start = time.perf_counter()
     equilibrium = solve_static(scene, model)
-    say(f"{scene.name}: static equilibrium in {equilibrium.iterations} Newton steps "
+    say(f"{scene.name}: static equilibrium in {equilibrium.iterations} iterations "
         f"({time.perf_counter() - start:.2f} s); largest net force on a free point {equilibrium.residual:.3g} N")
     _write(equilibrium.trajectory, outputs, [0.0], say, labels=["at rest (static equilibrium)"],
            pictures=_pictures(args), quiet=args.quiet)

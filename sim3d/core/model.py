@@ -319,10 +319,8 @@ class Dynamics:
         solvers' tolerances). With ``analytic``, the terms that have an analytic derivative give
         their own and only the others are differenced.
 
-        The solvers use differences for every term: the static solve starts from a flat grid
-        whose stiffness is singular, and its path there depends on round-off, so that exact
-        springs' derivatives lead it elsewhere (to another resting shape of ``paper-5x5-3d``)
-        until it has a path that does not (a trust region, or a continuation in gravity).
+        The stability bound's power iteration uses it (every term differenced); the implicit
+        step and the static solve factor the springs' Hessian instead (:mod:`.hessian`).
         ``x`` and ``v`` are read when it is applied: keep them as they are while it is used."""
         model, s = self.model, self.model.surface
         exact = [n for n, term in enumerate(model.terms) if analytic and term.analytic_derivative]

@@ -2,13 +2,15 @@
 
 The paper simulates "static and dynamic behaviour"; at rest, the net force on every free
 point is zero, which makes the resting shape a minimum of the potential energy (gravity,
-springs, curvature). We find it by Newton's method: each step solves ``K p = F`` (K = -dF/dx)
-by conjugate gradients with the same matrix-free products as the implicit integrator
-(:meth:`~sim3d.core.model.Dynamics.derivative`), then a backtracking line search on the energy keeps every step
-downhill, so that it converges from the flat initial grid, where K is singular (a flat sheet
-has no stiffness out of its plane). Where CG meets negative curvature it returns what it has
-(at worst the preconditioned force), and a direction that is not downhill is replaced by the
-force itself.
+springs, curvature). We minimise it by L-BFGS (:mod:`sim3d.core.nonlinear_solve`) with the
+implicit step's factored matrix for its first guess of the Hessian
+(:class:`~sim3d.core.hessian.SpringHessian`): the springs' stiffness made definite, plus the
+masses over a pseudo-time step squared, ``M / tau^2``. That term is what lets it start from
+a flat grid, where the stiffness is singular (a flat sheet has none out of its plane, and a
+spring at rest none across itself): the first steps are those of a fall in ``tau``, and as
+the springs take the load their stiffness takes over. The factor is refreshed at the current
+shape every :data:`REFACTOR_EVERY` iterations; a line search on the energy keeps every step
+downhill.
 """
 
 from dataclasses import dataclass
@@ -16,21 +18,28 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import SimulationError
-from .forces import Elasticity
-from .grid import as_vector_field, vector_field
-from .linear_solve import conjugate_gradient
+from .forces import Damping, Elasticity, Gravity
+from .grid import planes, vector_field
+from .hessian import SpringHessian
 from .model import Model
+from .nonlinear_solve import minimise
 from .scene import Scene
 from .simulate import build_model
 from .trajectory import ENERGY_KINDS, Trajectory
 
 __all__ = ["Equilibrium", "find_equilibrium", "solve_static"]
 
+#: the pseudo-time step, in units of the time ``sqrt(size / g)`` of a fall over the surface's
+#: size, and the iterations between fresh factors. Measured (towel-nail, curtain: iterations,
+#: seconds): 0.5 and 3: 533, 1.8 s; 84, 0.3 s. 0.25 and 5: 776, 2.3 s; 99, 0.35 s. 0.1 and 3:
+#: 472, 2.6 s; 154, 0.5 s. The path from a flat start is chaotic; the shape it ends at is not.
+PSEUDO_TIME, REFACTOR_EVERY = 0.5, 3
+
 
 @dataclass(eq=False)
 class Equilibrium:
     """x: the resting positions [m] (rows, cols, dim); residual: the largest net force on a free
-    point [N]; iterations: Newton steps; trajectory: the shape as a one-sample run, to save or draw."""
+    point [N]; iterations: quasi-Newton iterations; trajectory: the shape as a one-sample run, to save or draw."""
 
     x: np.ndarray
     residual: float
@@ -64,7 +73,7 @@ def _potential(model: Model, x) -> float:
     return e["gravitational"] + e["elastic"] + e["curvature"]
 
 
-def solve_static(scene: Scene, model: Model | None = None, *, tolerance=None, max_iterations=200) -> Equilibrium:
+def solve_static(scene: Scene, model: Model | None = None, *, tolerance=None, max_iterations=3000) -> Equilibrium:
     """The static equilibrium of ``scene`` (fixed points and forces; obstacles are not handled).
 
     tolerance: the largest net force [N] accepted on a free point (default: a millionth of
@@ -92,54 +101,55 @@ def solve_static(scene: Scene, model: Model | None = None, *, tolerance=None, ma
     return Equilibrium(x, residual, iterations, Trajectory(scene, np.array([0.0]), shape, np.zeros_like(shape), energy))
 
 
-def find_equilibrium(model: Model, tolerance: float, max_iterations: int = 200, name: str = "surface"):
-    """Newton's method with a line search, from the model's initial state, until the largest net
-    force on a free point is at most ``tolerance`` [N]. Returns (x, residual, iterations)."""
+def find_equilibrium(model: Model, tolerance: float, max_iterations: int = 3000, name: str = "surface"):
+    """The minimum of the potential energy from the model's initial state (see the module),
+    to a largest net force on a free point of at most ``tolerance`` [N]. Returns (x, residual,
+    iterations); raises SimulationError if ``max_iterations`` do not get there."""
     s = model.surface
     free = model.free_filter
     dynamics = model.dynamics()
-    diagonal = as_vector_field(np.maximum(model.diagonal()[0][..., None] * np.ones(s.dim),
-                                          1e-12 * tolerance / dynamics.spacing))
-    x = vector_field(s.rows, s.cols, s.dim)
+    x, zero, F = (vector_field(s.rows, s.cols, s.dim) for _ in range(3))
+
+    def field(flat):
+        return flat.reshape(s.dim, s.rows, s.cols).transpose(1, 2, 0)
+
+    def gradient(w, out):                        # -F(x), on the free points
+        x[...] = field(w)
+        dynamics.resultant(x, zero, F)
+        np.multiply(F, -free, out=field(out))
+
+    stores_energy = all(term.energy_name or type(term) is Damping for term in model.terms)   # (v = 0: no damping)
+
+    def energy(w):
+        return _potential(model, field(w)) if stores_energy else None
+
+    g = sum(float(np.linalg.norm(term.g)) for term in model.terms if type(term) is Gravity)
+    tau = PSEUDO_TIME * np.sqrt(model.size() / (g or 9.81))      # (a notional g without gravity)
+    hessian = SpringHessian(model)
+    solves = 0
+
+    def precondition(r, out):                    # x holds the iterate: its gradient was the last taken
+        nonlocal solves
+        if solves % REFACTOR_EVERY == 0:
+            hessian.factor(x, tau)               # M + tau^2 K+: its inverse times tau^2
+        solves += 1
+        hessian.solve(field(r), field(out))
+        out *= tau * tau
+
+    def converged(w, gradient_now, taken):
+        return _largest(field(gradient_now)) <= tolerance
+
     x[...] = s.positions
-    F = np.zeros_like(x)
-    for iteration in range(max_iterations + 1):
-        dynamics.resultant(x, np.zeros_like(x), F)
-        F *= free
-        residual = float(np.linalg.norm(F, axis=-1).max())
-        if residual <= tolerance:
-            return np.ascontiguousarray(x), residual, iteration
-        if iteration == max_iterations:
-            break
-        at = dynamics.derivative(x, np.zeros_like(x), 0.0)
-
-        def apply(w, out, at=at):              # K w, with K = -dF/dx
-            return np.negative(at(w, np.zeros_like(w), out), out=out)
-
-        p, _, _ = conjugate_gradient(apply, F, free, diagonal, tolerance=1e-6)
-        x, _ = _line_search(model, dynamics, x, p, F)
-    raise SimulationError(f"{name}: --static did not converge in {max_iterations} Newton steps "
-                          f"(largest net force still {residual:.3g} N)")
+    w = planes(x).reshape(-1).copy()
+    iterations, done = minimise(gradient, energy, precondition, w, converged, max_iterations=max_iterations)
+    net = np.empty_like(w)
+    gradient(w, net)
+    residual = _largest(field(net))
+    if not done:
+        raise SimulationError(f"{name}: --static did not converge in {max_iterations} iterations "
+                              f"(largest net force still {residual:.3g} N)")
+    return np.ascontiguousarray(field(w)), residual, iterations
 
 
-def _line_search(model: Model, dynamics, x, p, F):
-    """(x + a p, a == 1) for the largest a in 1, 1/2, 1/4, ... that lowers the energy enough (Armijo).
-
-    Close to the answer the energy changes by less than its round-off; there a step is taken
-    when it lowers the net force instead."""
-    start, slope = _potential(model, x), float(np.sum(F * p))     # dE/da at 0 is -F.p
-    if slope <= 0:                                                # not downhill: take the force itself
-        p, slope = F / np.max(np.abs(F)) * model.surface.positions.std(), float(np.sum(F * F))
-    free = model.free_filter
-    force = float(np.sum(F * F))
-    step = 1.0
-    while step > 1e-12:
-        trial = as_vector_field(x + step * p)
-        if step * slope < 1e-9 * max(abs(start), 1e-300):        # below the energy's round-off
-            G = dynamics.resultant(trial, np.zeros_like(trial), np.zeros_like(trial)) * free
-            if float(np.sum(G * G)) < force:
-                return trial, step == 1.0
-        elif _potential(model, trial) <= start - 1e-4 * step * slope:
-            return trial, step == 1.0
-        step /= 2
-    return x + step * p, False
+def _largest(force) -> float:
+    return float(np.linalg.norm(force, axis=-1).max(initial=0.0))
