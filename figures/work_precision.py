@@ -31,7 +31,7 @@ HERE = Path(__file__).resolve().parent
 #: scene, loader, coarsest dt, rungs
 CASES = [("paper-5x5", sim2d.load_scene, 0.2, 6), ("stiff-cloth", sim2d.load_scene, 1 / 30, 7),
          ("drape", sim3d.load_scene, 0.004, 5)]
-MARKERS = dict(zip(INTEGRATORS, "ovs^D"))
+MARKERS = dict(zip(INTEGRATORS, "ovs^DP"))
 COLOURS = {name: f"C{k}" for k, name in enumerate(INTEGRATORS)}   # the same in every panel
 
 

@@ -11,12 +11,13 @@ import sim3d
 from sim3d.core.integrators import INTEGRATORS, make_integrator
 from sim3d.core.model import Model
 from sim3d.core.obstacles import HalfPlane
-from sim3d.core.stability import stability
+from sim3d.core.stability import STABILITY_CONSTANT, stability
 from sim3d.core.surface import Surface
 
 from helpers import flat_grid
 
-EXPLICIT = [name for name in INTEGRATORS if name != "implicit-euler"]
+EXPLICIT = [name for name in INTEGRATORS if STABILITY_CONSTANT[name] != np.inf]
+IMPLICIT = [name for name in INTEGRATORS if name not in EXPLICIT]
 #: The integrators that can be stable at all (forward Euler gains energy at every dt).
 STABLE = [name for name in INTEGRATORS if name != "explicit-euler"]
 
@@ -52,7 +53,7 @@ def test_mass_ratios_of_1e3_between_neighbours(integrator):
     scene = sim2d.parse_scene(dict(rows=8, cols=8, spacing=0.1, mass=mass, km=1000.0, kc=1e-3, gravity=[0.0, -9.81],
                              fixed=[[0, 0], [0, 7]], duration=2.0, integrator=integrator))
     bound = stability(sim2d.build_model(scene)).max_dt("semi-implicit-euler")
-    dt = 20 * bound if integrator == "implicit-euler" else bound / 2
+    dt = 20 * bound if integrator in IMPLICIT else bound / 2
     run = sim2d.simulate(scene.replace(dt=dt, sample_every=0.05 if dt < 0.05 else dt))
     assert np.isfinite(run.x).all()
     assert sim2d.build_model(scene).max_stretch(run.x[-1]) < 2.5     # 32 kg hang from two corners
@@ -138,7 +139,7 @@ def test_a_corner_pinned_cloth_at_rest_stays_at_rest(integrator, dim):
     fixed = np.zeros((6, 6), bool)
     fixed[0, 0] = True
     model = Model(Surface(flat_grid(6, 6, dim, 0.1), 0.01, fixed), km=50.0, kc=1e-3, damping=0.01)
-    state = _steps(model, integrator, 1e-3, 200 if integrator == "implicit-euler" else 1000)
+    state = _steps(model, integrator, 1e-3, 200 if integrator in IMPLICIT else 1000)
     assert np.abs(state.x - model.surface.positions).max() < 1e-12
     assert np.abs(state.v).max() < 1e-12
 

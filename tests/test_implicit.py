@@ -2,8 +2,9 @@
 
 The Hessian is held to the springs' analytic derivative (where no spring is compressed) and
 to the clamp's formula (where one is); the solver to a quadratic's known minimum; a step to
-backward Euler's equation; and a stiff cloth at a frame's dt, which the Newton and conjugate
-gradients step this replaced blew up on at its third step, to staying bounded.
+backward Euler's equation, and BDF2's to its own; and a stiff cloth at a frame's dt, which the
+Newton and conjugate gradients step this replaced blew up on at its third step, to staying
+bounded.
 """
 
 import numpy as np
@@ -116,13 +117,63 @@ def test_a_step_solves_backward_eulers_equation(name, load):
         assert np.linalg.norm(residual) <= 1e-7 * np.linalg.norm(mass * (state.v - v0) * free)
 
 
-def test_a_stiff_cloth_in_frame_rate_steps_stays_bounded():
+@pytest.mark.parametrize("name, load", [("stiff-cloth", sim2d.load_scene), ("drape", sim3d.load_scene)])
+def test_a_bdf2_step_solves_its_equation_from_the_last_two_states(name, load):
+    """After the first step (backward Euler's), ``M (v1 - v^) = h F(x1, v1)`` and
+    ``x1 = x^ + h v1`` with ``h = 2 dt / 3``, ``x^ = (4 x0 - x-1) / 3``, ``v^ = (4 v0 - v-1) / 3``."""
+    scene = load(name).replace(backend="numpy")
+    m = build_model(scene)
+    integrator = make_integrator("bdf2", m)
+    integrator.TOLERANCE = 1e-10
+    state = m.initial_state()
+    mass, free, dt, h = m.surface.mass[..., None], m.free_filter, 1 / 30, 2 / 90
+    history = [(np.array(state.x), np.array(state.v))]
+    for _ in range(4):
+        integrator.step(state, dt)
+        history.append((np.array(state.x), np.array(state.v)))
+    for (x_before, v_before), (x0, v0), (x1, v1) in zip(history[1:], history[2:], history[3:]):
+        x_hat, v_hat = (4 * x0 - x_before) / 3, (4 * v0 - v_before) / 3
+        np.testing.assert_allclose(x1, x_hat + h * v1, rtol=0, atol=1e-14)
+        F = m.dynamics().resultant(as_vector_field(x1), as_vector_field(v1), vector_field(*x1.shape), 0.0)
+        residual = (mass * (v1 - v_hat) - h * F) * free
+        assert np.linalg.norm(residual) <= 1e-7 * np.linalg.norm(mass * (v1 - v_hat) * free)
+
+
+def test_bdf2_restarts_with_backward_euler_when_the_state_or_dt_changes():
+    """Its history is two states a dt apart: a state changed from outside (a reset, a dragged
+    point), or another dt, makes the next step backward Euler's, bit for bit."""
+    scene = sim3d.load_scene("drape").replace(backend="numpy", rows=8, cols=8, fixed=[[0, 0], [0, 7]])
+    m = build_model(scene)
+    bdf2, euler = make_integrator("bdf2", m), make_integrator("implicit-euler", m)
+
+    def both_from(state, dt):
+        other = m.initial_state()
+        other.x[...], other.v[...], other.t = state.x, state.v, state.t
+        bdf2.step(state, dt)
+        euler.step(other, dt)
+        return np.array_equal(state.x, other.x) and np.array_equal(state.v, other.v)
+
+    state = m.initial_state()
+    assert both_from(state, 0.01), "the first step"
+    assert not both_from(state, 0.01), "the second uses the history"
+    state.x[3, 3, 1] += 1e-3
+    assert both_from(state, 0.01), "after the state was moved"
+    assert not both_from(state, 0.01)
+    assert both_from(state, 0.005), "at another dt"
+
+
+@pytest.mark.parametrize("integrator", ["implicit-euler", "bdf2"])
+def test_a_stiff_cloth_in_frame_rate_steps_stays_bounded(integrator):
     """stiff-drape cut to 12 x 12 (km = 60000 on 1 g points: an explicit dt below 0.1 ms) at
     dt = 1/60: the step it replaced blew up at its third step; the largest stretch stays under
-    1.1 and the energy only falls (implicit Euler damps; nothing here feeds it)."""
-    scene = sim3d.load_scene("stiff-drape").replace(rows=12, cols=12, fixed=[[0, 0], [0, 11]], duration=0.25)
+    1.1 and the energy never rises above its start (implicit Euler's only falls)."""
+    scene = sim3d.load_scene("stiff-drape").replace(rows=12, cols=12, fixed=[[0, 0], [0, 11]], duration=0.25,
+                                                    integrator=integrator)
     run = simulate(scene)
     m = build_model(scene)
     assert max(m.max_stretch(x) for x in run.x) <= 1.1
-    assert np.all(np.diff(run.energy["total"]) <= 1e-9 * np.abs(run.energy["total"]).max())
+    if integrator == "implicit-euler":
+        assert np.all(np.diff(run.energy["total"]) <= 1e-9 * np.abs(run.energy["total"]).max())
+    else:                                   # BDF2 need not lose energy every step; it never gains
+        assert run.energy["total"].max() <= run.energy["total"][0]
     assert run.x[-1][..., 1].min() < -0.1, "it has fallen and hangs"

@@ -1,4 +1,4 @@
-"""Each integrator's order is measured, not assumed; implicit Euler is stable on stiff springs."""
+"""Each integrator's order is measured, not assumed; the implicit ones are stable on stiff springs."""
 
 import numpy as np
 import pytest
@@ -8,7 +8,7 @@ from sim3d.core.integrators import INTEGRATORS, make_integrator
 from sim3d.core.model import Dynamics, Model
 from sim3d.core.surface import Surface
 
-EXPECTED_ORDER = {"explicit-euler": 1, "semi-implicit-euler": 1, "velocity-verlet": 2, "rk4": 4, "implicit-euler": 1}
+EXPECTED_ORDER = {"explicit-euler": 1, "semi-implicit-euler": 1, "velocity-verlet": 2, "rk4": 4, "implicit-euler": 1, "bdf2": 2}
 
 
 @pytest.fixture(scope="module")
@@ -67,8 +67,9 @@ def test_the_rk4_reference_is_far_more_accurate_than_the_errors_it_measures(smoo
 STIFF = dict(km=1e5, dt=1 / 30, duration=2.0, sample_every=1 / 30)
 
 
-def test_implicit_euler_stays_stable_on_stiff_springs_with_large_steps():
-    run = sim2d.simulate(sim2d.load_scene("hanging-cloth").replace(integrator="implicit-euler", **STIFF))
+@pytest.mark.parametrize("name", ["implicit-euler", "bdf2"])
+def test_implicit_steps_stay_stable_on_stiff_springs_with_large_steps(name):
+    run = sim2d.simulate(sim2d.load_scene("hanging-cloth").replace(integrator=name, **STIFF))
     model = sim2d.build_model(run.scene)
     assert np.isfinite(run.x).all() and model.max_stretch(run.x[-1]) < 1.01
     assert run.energy["total"][-1] <= run.energy["total"][0]
@@ -95,3 +96,35 @@ def test_implicit_euler_damps_an_oscillation_by_one_over_sqrt_1_plus_omega_dt_sq
         energy.append(0.5 * m * state.v[1, 0, 1] ** 2 + 0.5 * k * (state.x[1, 0, 1] + 1.0) ** 2)
     per_step = (energy[-1] / energy[0]) ** (1 / 10)     # amplitude factor = sqrt(energy factor)
     assert per_step == pytest.approx(1 / np.sqrt(1 + omega_dt**2), rel=1e-3)
+
+
+def _free_oscillation(name, omega_dt, steps, tolerance=None):
+    """The energy after each step of a free mass on a spring (no gravity), stretched by 0.01 and
+    released at rest."""
+    k, m = 4.0, 1.0
+    dt = omega_dt / np.sqrt(k / m)
+    x = np.array([[[0.0, 0.0], [0.0, -1.0]]]).reshape(2, 1, 2)
+    model = Model(Surface(x, m, np.array([[True], [False]])), km=k)
+    state, step = model.initial_state(), make_integrator(name, model)
+    if tolerance:
+        step.TOLERANCE = tolerance
+    state.x[1, 0, 1] = -1.01
+    energy = []
+    for _ in range(steps):
+        step.step(state, dt)
+        energy.append(0.5 * m * state.v[1, 0, 1] ** 2 + 0.5 * k * (state.x[1, 0, 1] + 1.0) ** 2)
+    return np.array(energy)
+
+
+@pytest.mark.parametrize("omega_dt", [0.3, 1.0, 3.0])
+def test_bdf2_damps_an_oscillation_by_its_characteristic_root(omega_dt):
+    """x' = v, v' = -w^2 x is y' = -i w y for y = w x + i v, so that BDF2's amplitude falls by
+    the larger root of (1 + 2/3 i w dt) r^2 - 4/3 r + 1/3 a step (once the other, parasitic one,
+    has died): 1/25 of backward Euler's loss at w dt = 0.3, a half at 3."""
+    energy = _free_oscillation("bdf2", omega_dt, 40, tolerance=1e-12)
+    per_step = (energy[-1] / energy[19]) ** (1 / 40)        # amplitude factor = sqrt(energy factor)
+    root = max(abs(np.roots([1 + 2j / 3 * omega_dt, -4 / 3, 1 / 3])))
+    assert 1 - per_step == pytest.approx(1 - root, rel=1e-3)
+    euler = _free_oscillation("implicit-euler", omega_dt, 11, tolerance=1e-12)
+    euler_per_step = (euler[-1] / euler[0]) ** (1 / 20)
+    assert 1 - per_step < {0.3: 0.04, 1.0: 0.23, 3.0: 0.55}[omega_dt] * (1 - euler_per_step)

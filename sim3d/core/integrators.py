@@ -18,7 +18,7 @@ from .model import Model, State
 from .nonlinear_solve import minimise
 from .profile import Timers
 
-__all__ = ["INTEGRATORS", "RK4", "ExplicitEuler", "ImplicitEuler", "Integrator", "SemiImplicitEuler",
+__all__ = ["BDF2", "INTEGRATORS", "RK4", "ExplicitEuler", "ImplicitEuler", "Integrator", "SemiImplicitEuler",
            "VelocityVerlet", "make_integrator"]
 
 
@@ -225,35 +225,46 @@ class ImplicitEuler(_Buffered):
         return flat.reshape(s.dim, s.rows, s.cols).transpose(1, 2, 0)
 
     def step(self, state: State, dt: float) -> None:
-        x0, v0, t1 = state.x, state.v, state.t + dt
+        x0, v0, v1, x1 = state.x, state.v, self._v1, self._x1
+        self._solve(x0, v0, dt, state.t + dt)
+        np.multiply(v1, dt, out=x1)
+        if self.dynamics.books is not None:      # v1 - v0 = dt F(x1, v1) / m, to the tolerance
+            self.dynamics.book_kick(x0 + x1, v1, state.t + dt, 1.0)
+        x0 += x1
+        v0[...] = v1
+        self.finish(state, dt)
+
+    def _solve(self, x0: np.ndarray, v0: np.ndarray, h: float, t1: float) -> None:
+        """Into ``self._v1``: the v1 of ``v1 = v0 + h a(x0 + h v1, v1)`` at time ``t1``, the
+        minimum of ``1/2 |v1 - v0|_M^2 + U(x0 + h v1) + h/2 c |v1|^2``, from v1 = v0."""
         x1, v1, F, mass = self._x1, self._v1, self._force, self._mass
         free, field = self.model.free_filter, self._field_of
         hessian = self._hessian
-        np.multiply(v0, dt, out=x1)
+        np.multiply(v0, h, out=x1)
         np.add(x1, x0, out=x1)
-        hessian.factor(x1, dt)                    # at the explicit guess x0 + dt v0
+        hessian.factor(x1, h)                     # at the explicit guess x0 + h v0
 
-        def gradient(w, out):                     # M (v - v0) - dt F(x0 + dt v, v), on the free points
+        def gradient(w, out):                     # M (v - v0) - h F(x0 + h v, v), on the free points
             v, G = field(w), field(out)
-            np.multiply(v, dt, out=x1)
+            np.multiply(v, h, out=x1)
             np.add(x1, x0, out=x1)
             self.dynamics.resultant(x1, v, F, t1)
             np.subtract(v, v0, out=G)
             np.multiply(G, mass, out=G)
-            np.subtract(G, dt * F, out=G)
+            np.subtract(G, h * F, out=G)
             np.multiply(G, free, out=G)
 
         def energy(w):
             if not self._has_energy:
                 return None
             v, x = field(w), self._trial
-            np.multiply(v, dt, out=x)
+            np.multiply(v, h, out=x)
             np.add(x, x0, out=x)
             springs = self.dynamics.springs.measure(x)      # the run's scratch: each use measures first
             change = (v - v0) * free
             kinetic = 0.5 * float(np.sum(mass * change * change))
             stored = sum(term.energy(x, v, springs) for term in self._stored)
-            return kinetic + stored + 0.5 * dt * sum(self._damping) * float(np.sum(v * v * free))
+            return kinetic + stored + 0.5 * h * sum(self._damping) * float(np.sum(v * v * free))
 
         solves = 0
 
@@ -261,7 +272,7 @@ class ImplicitEuler(_Buffered):
             nonlocal solves
             solves += 1
             if solves % self.REFACTOR_EVERY == 0:
-                hessian.factor(x1, dt)
+                hessian.factor(x1, h)
             hessian.solve(field(r), field(out))
 
         def converged(w, g, taken):
@@ -274,15 +285,64 @@ class ImplicitEuler(_Buffered):
         flat = planes(v1).reshape(-1)
         self.last_iterations, _ = minimise(gradient, energy, precondition, flat, converged,
                                            max_iterations=self.MAX_ITERATIONS)
-        np.multiply(v1, dt, out=x1)
-        if self.dynamics.books is not None:      # v1 - v0 = dt F(x1, v1) / m, to the tolerance
-            self.dynamics.book_kick(x0 + x1, v1, t1, 1.0)
-        x0 += x1
-        v0[...] = v1
+
+
+class BDF2(ImplicitEuler):
+    """The second-order backward differentiation formula, as cloth codes use it (Choi and Ko,
+    2002): ``x1 = x^ + h v1``, ``v1 = v^ + h a(x1, v1)`` with ``h = 2 dt / 3`` and the history
+    ``x^ = (4 x0 - x-1) / 3``, ``v^ = (4 v0 - v-1) / 3`` of the last two states. That is the
+    implicit Euler step's equation from (x^, v^) over h, solved the same way.
+
+    Stable for any dt like backward Euler, and L-stable too (the stiff modes die), but it damps
+    the slow ones far less: an oscillation with ``w dt = 0.3`` loses 0.17 % of its amplitude a
+    step against backward Euler's 4.2 % (0.1: 0.0024 % against 0.5 %). Second order. The first step, a step after the state was changed from
+    outside (a reset, a dragged point) and a step of another dt are backward Euler's: two
+    states a dt apart are its history.
+    """
+
+    name = "bdf2"
+    summary = "2nd-order backward differentiation (stable for stiff springs; damps far less than implicit Euler)"
+
+    def __init__(self, model: Model, timers: Timers | None = None):
+        super().__init__(model, timers)
+        self._x_before, self._v_before = self._field(), self._field()   # the state a dt before this one
+        self._x_at, self._v_at = self._field(), self._field()           # the state the last step ended at
+        self._history_for = None                                        # (state, t, dt) it holds, or None
+        self._x_hat, self._v_hat = self._field(), self._field()
+
+    def _has_history(self, state: State, dt: float) -> bool:
+        if self._history_for is None:
+            return False
+        held, t, step = self._history_for
+        return (held is state and abs(t - state.t) <= 1e-9 * dt and step == dt
+                and _same_bits(self._x_at, state.x) and _same_bits(self._v_at, state.v))
+
+    def step(self, state: State, dt: float) -> None:
+        t1 = state.t + dt
+        if self._has_history(state, dt):
+            x_hat, v_hat, h = self._x_hat, self._v_hat, 2.0 * dt / 3.0
+            np.subtract(4.0 * state.x, self._x_before, out=x_hat)
+            x_hat /= 3.0
+            np.subtract(4.0 * state.v, self._v_before, out=v_hat)
+            v_hat /= 3.0
+            weight = 2.0 / 3.0
+        else:
+            x_hat, v_hat, h, weight = state.x, state.v, dt, 1.0
+        self._solve(x_hat, v_hat, h, t1)
+        if self.dynamics.books is not None:      # v1 - v0 = (v^ - v0) + h F(x1, v1) / m
+            self.dynamics.book_kick(x_hat + h * self._v1, self._v1, t1, weight)
+        np.copyto(self._x_before, state.x)
+        np.copyto(self._v_before, state.v)
+        np.multiply(self._v1, h, out=self._x1)
+        np.add(self._x1, x_hat, out=state.x)
+        state.v[...] = self._v1
         self.finish(state, dt)
+        np.copyto(self._x_at, state.x)
+        np.copyto(self._v_at, state.v)
+        self._history_for = (state, state.t, dt)
 
 
-INTEGRATORS = {cls.name: cls for cls in (ExplicitEuler, SemiImplicitEuler, VelocityVerlet, RK4, ImplicitEuler)}
+INTEGRATORS = {cls.name: cls for cls in (ExplicitEuler, SemiImplicitEuler, VelocityVerlet, RK4, ImplicitEuler, BDF2)}
 assert tuple(INTEGRATORS) == INTEGRATOR_NAMES, "the scene keys' list of integrators is this one"
 
 

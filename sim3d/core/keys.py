@@ -15,7 +15,7 @@ __all__ = ["BACKEND_NAMES", "FRICTION", "INTEGRATOR_NAMES", "OPTIONAL", "REQUIRE
            "markdown_table", "shown_default"]
 
 #: The time integrators, by the name a scene gives (:mod:`sim3d.core.integrators` has their code).
-INTEGRATOR_NAMES = ("explicit-euler", "semi-implicit-euler", "velocity-verlet", "rk4", "implicit-euler")
+INTEGRATOR_NAMES = ("explicit-euler", "semi-implicit-euler", "velocity-verlet", "rk4", "implicit-euler", "bdf2")
 
 #: How the forces and updates are computed (:mod:`sim3d.core.compiled` has the compiled ones).
 BACKEND_NAMES = ("numba", "numpy")

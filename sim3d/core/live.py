@@ -33,7 +33,7 @@ from .integrators import make_integrator
 from .scene import Scene
 from .simulate import CHECK_EVERY, Guard, build_model
 from .springs import SpringGeometry
-from .stability import stability
+from .stability import STABILITY_CONSTANT, stability
 from .surface import Surface
 
 __all__ = ["Hand", "LiveRun", "Pull"]
@@ -316,7 +316,7 @@ class LiveRun:
         i, j = hand.point
         mass = model.surface.mass[i, j]
         stiffness = mass * (HAND_OMEGA_DT / max(self.scene.dt, self.opened.dt)) ** 2
-        if self.scene.integrator == "implicit-euler":
+        if STABILITY_CONSTANT[self.scene.integrator] == np.inf:     # an implicit step: stiffer is no harm
             stiffness = max(stiffness, HAND_OVER_SPRINGS * model.diagonal()[0][i, j])
         hand.stiffness = stiffness
         hand.damping = HAND_DAMPING_RATIO * 2 * np.sqrt(stiffness * mass)

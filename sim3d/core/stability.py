@@ -27,7 +27,8 @@ __all__ = ["STABILITY_CONSTANT", "Stability", "gershgorin", "stability"]
 
 #: Largest stable ``w dt`` of each explicit integrator (None: no stable dt; inf: any dt).
 STABILITY_CONSTANT = {"explicit-euler": None, "semi-implicit-euler": 2.0, "velocity-verlet": 2.0,
-                      "rk4": 2 * np.sqrt(2), "implicit-euler": np.inf}
+                      "rk4": 2 * np.sqrt(2), "implicit-euler": np.inf,
+                      "bdf2": np.inf}
 
 
 @dataclass(frozen=True)
