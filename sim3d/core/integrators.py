@@ -321,10 +321,12 @@ class BDF2(ImplicitEuler):
         t1 = state.t + dt
         if self._has_history(state, dt):
             x_hat, v_hat, h = self._x_hat, self._v_hat, 2.0 * dt / 3.0
-            np.subtract(4.0 * state.x, self._x_before, out=x_hat)
-            x_hat /= 3.0
-            np.subtract(4.0 * state.v, self._v_before, out=v_hat)
+            np.subtract(state.x, self._x_before, out=x_hat)      # x0 + (x0 - x-1) / 3: exact where
+            x_hat /= 3.0                                         # nothing moved (a fixed point)
+            x_hat += state.x
+            np.subtract(state.v, self._v_before, out=v_hat)
             v_hat /= 3.0
+            v_hat += state.v
             weight = 2.0 / 3.0
         else:
             x_hat, v_hat, h, weight = state.x, state.v, dt, 1.0
