@@ -8,6 +8,12 @@ Each solid has a Coulomb ``friction`` coefficient, and a cheap ``contains(points
 :class:`~sim3d.core.constraints.Contacts` runs first, so that the full query is made only for
 the few points that are inside. Each solid is also the typed object of its ``[[obstacles]]``
 table: its fields are the table's keys (:data:`SOLIDS` lists the tables).
+
+Each is a :class:`~sim3d.core.obstacles.SweptObstacle` too: ``sweep(start, end)`` finds where
+each point's straight path over the step first enters it, in closed form (a quadratic for the
+round ones, slabs for the box and the cylinder's caps), so that no point passes a thin plate,
+a rod or a small ball unseen, however fast: it is stopped where it entered (see
+:func:`_placed`). The half-plane needs no sweep: a path that crosses its surface ends inside.
 """
 
 from dataclasses import dataclass, field
@@ -18,7 +24,11 @@ from .core.frontend import ObstacleKind
 from .core.keys import REQUIRED, Key
 from .core.obstacles import unit
 
-__all__ = ["SOLIDS", "Box", "Capsule", "Cylinder", "Sphere", "perpendicular", "rotation"]
+__all__ = ["SKIN", "SOLIDS", "Box", "Capsule", "Cylinder", "Sphere", "perpendicular", "rotation"]
+
+#: A point the contact puts on a solid is left this far outside it [m], on the side it came
+#: from, so that the next step's path starts unambiguously outside whatever the round-off.
+SKIN = 1e-9
 
 
 def _unit(vectors: np.ndarray, fallback) -> np.ndarray:
@@ -49,6 +59,54 @@ def _array(self, *names):
         object.__setattr__(self, name, np.asarray(getattr(self, name), dtype=float))
 
 
+def _dot(a, b):
+    return np.einsum("ij,ij->i", a, b)
+
+
+def _placed(start, end, t, normal, hit):
+    """The sweep's answer for paths (m, 3) that enter a convex solid at fraction ``t`` of the
+    path, where its outward normal is ``normal``: (hit, placed, normal, t) of the paths that
+    ``hit`` it. A point is put at its end position brought back, along that normal, onto the
+    plane that touches the solid at the entry, and :data:`SKIN` beyond: one that crossed a thin
+    plate lands on the face it met, one that slides along a face keeps its tangential motion."""
+    start, end, t, normal = start[hit], end[hit], t[hit], normal[hit]
+    entry = start + t[:, None] * (end - start)
+    depth = _dot(end - entry, normal)             # <= 0: how far past the touching plane
+    return hit, end - (depth - SKIN)[:, None] * normal, normal, t
+
+
+def _first_root(f, d, radius):
+    """For paths ``f + t d`` (offsets from a centre or an axis, (m, k)), the smallest t where
+    ``|f + t d| = radius``, and the largest (both inf where the path never gets that near)."""
+    a, b, c = _dot(d, d), _dot(f, d), _dot(f, f) - radius**2
+    disc = b * b - a * c
+    ok = (disc >= 0) & (a > 0)
+    root = np.sqrt(np.where(ok, disc, 0.0))
+    safe = np.where(ok, a, 1.0)
+    return np.where(ok, (-b - root) / safe, np.inf), np.where(ok, (-b + root) / safe, -np.inf)
+
+
+def _slab(start, step, half):
+    """For coordinates ``start + t step`` (m,), the interval of t inside ``[-half, half]``:
+    (enter, leave); all t for a path parallel to the slab and inside it, none if outside."""
+    moving = step != 0
+    safe = np.where(moving, step, 1.0)
+    t1, t2 = (-half - start) / safe, (half - start) / safe
+    inside = np.abs(start) <= half
+    enter = np.where(moving, np.minimum(t1, t2), np.where(inside, -np.inf, np.inf))
+    leave = np.where(moving, np.maximum(t1, t2), np.where(inside, np.inf, -np.inf))
+    return enter, leave
+
+
+def _entering(t, start_outside):
+    """Which paths enter at fraction t: within the step, from a start outside."""
+    return start_outside & (t >= 0.0) & (t <= 1.0)
+
+
+def _bounds_around(low, high):
+    return np.asarray(low, dtype=float), np.asarray(high, dtype=float)
+
+
 @dataclass(frozen=True, eq=False)
 class Sphere:
     """A ball: center [m] (3,), radius [m]."""
@@ -68,6 +126,19 @@ class Sphere:
 
     def query(self, points):
         return _around_points(points, np.broadcast_to(self.center, points.shape), self.radius)
+
+    skin = SKIN
+
+    def bounds(self):
+        return _bounds_around(self.center - self.radius, self.center + self.radius)
+
+    def sweep(self, start, end, settled=False):
+        f = start - self.center
+        t, _ = _first_root(f, end - start, self.radius)
+        hit = _entering(t, _dot(f, f) >= self.radius**2)
+        t = np.where(hit, t, 0.0)
+        normal = (start + t[:, None] * (end - start) - self.center) / self.radius
+        return _placed(start, end, t, normal, hit)
 
 
 @dataclass(frozen=True, eq=False)
@@ -98,6 +169,33 @@ class Capsule:
         axis = self.end - self.start
         fallback = perpendicular(axis / np.linalg.norm(axis)) if axis.any() else np.array([0.0, 1.0, 0.0])
         return _around_points(points, self._nearest_on_axis(points), self.radius, fallback)
+
+    skin = SKIN
+
+    def bounds(self):
+        return _bounds_around(np.minimum(self.start, self.end) - self.radius,
+                              np.maximum(self.start, self.end) + self.radius)
+
+    def sweep(self, start, end, settled=False):
+        """The first of: the side (a cylinder about the axis, between the ends) and the two
+        end balls."""
+        d = end - start
+        axis = self.end - self.start
+        length = float(np.linalg.norm(axis))
+        times = [_first_root(start - centre, d, self.radius)[0] for centre in (self.start, self.end)]
+        if length > 0:
+            u = axis / length
+            f = start - self.start
+            t, _ = _first_root(f - np.outer(f @ u, u), d - np.outer(d @ u, u), self.radius)
+            along = (f + np.where(np.isfinite(t), t, 0.0)[:, None] * d) @ u
+            times.append(np.where((along >= 0) & (along <= length), t, np.inf))
+        t = np.min(times, axis=0)
+        offset = start - self._nearest_on_axis(start)
+        hit = _entering(t, _dot(offset, offset) >= self.radius**2)
+        t = np.where(hit, t, 0.0)
+        entry = start + t[:, None] * d
+        normal = _unit(entry - self._nearest_on_axis(entry), _UP)
+        return _placed(start, end, t, normal, hit)
 
 
 _UP = np.array([0.0, 1.0, 0.0])
@@ -153,6 +251,29 @@ class Box:
         normal = np.where(outside[:, None], out_offset / np.where(outside, out_distance, 1.0)[:, None], in_normal)
         return distance, self.center + closest @ self.axes.T, normal @ self.axes.T
 
+    skin = SKIN
+
+    def bounds(self):
+        reach = np.abs(self.axes) @ (self.size / 2)
+        return _bounds_around(self.center - reach, self.center + reach)
+
+    def sweep(self, start, end, settled=False):
+        """Slabs: a path is inside the box while it is inside all three at once; it enters at
+        the last of their entries, through the face of that slab."""
+        local = (start - self.center) @ self.axes
+        step = (end - start) @ self.axes
+        half = self.size / 2
+        enter, leave = zip(*(_slab(local[:, k], step[:, k], half[k]) for k in range(3)))
+        enter, leave = np.stack(enter, axis=1), np.stack(leave, axis=1)
+        face = np.argmax(enter, axis=1)
+        rows = np.arange(len(start))
+        t = enter[rows, face]
+        outside = np.any(np.abs(local) >= half, axis=1)
+        hit = _entering(t, outside) & (t <= leave.min(axis=1))
+        normal = np.zeros_like(local)
+        normal[rows, face] = -np.sign(step[rows, face])     # the face met is the one it moves against
+        return _placed(start, end, np.where(hit, t, 0.0), normal @ self.axes.T, hit)
+
 
 @dataclass(frozen=True, eq=False)
 class Cylinder:
@@ -202,6 +323,33 @@ class Cylinder:
         closest = self.center + closest_r[:, None] * e_r + closest_z[:, None] * self.axis
         normal = n_r[:, None] * e_r + n_z[:, None] * self.axis
         return distance, closest, normal
+
+    skin = SKIN
+
+    def bounds(self):
+        reach = np.abs(self.axis) * self.height / 2 + self.radius * np.sqrt(np.maximum(0.0, 1 - self.axis**2))
+        return _bounds_around(self.center - reach, self.center + reach)
+
+    def sweep(self, start, end, settled=False):
+        """Inside is inside the slab of the caps and the infinite cylinder at once: a path
+        enters at the later of their entries, through a cap or the side."""
+        f, d = start - self.center, end - start
+        z, dz = f @ self.axis, d @ self.axis
+        cap_enter, cap_leave = _slab(z, dz, self.height / 2)
+        f_r, d_r = f - np.outer(z, self.axis), d - np.outer(dz, self.axis)
+        side_enter, side_leave = _first_root(f_r, d_r, self.radius)
+        parallel = _dot(d_r, d_r) == 0                     # moving along the axis: inside or not, all along
+        within = _dot(f_r, f_r) <= self.radius**2
+        side_enter = np.where(parallel, np.where(within, -np.inf, np.inf), side_enter)
+        side_leave = np.where(parallel, np.where(within, np.inf, -np.inf), side_leave)
+        through_cap = cap_enter >= side_enter
+        t = np.where(through_cap, cap_enter, side_enter)
+        outside = (np.abs(z) >= self.height / 2) | ~(_dot(f_r, f_r) < self.radius**2)
+        hit = _entering(t, outside) & (t <= np.minimum(cap_leave, side_leave))
+        t = np.where(hit, t, 0.0)
+        radial = _unit(f_r + t[:, None] * d_r, perpendicular(self.axis))
+        normal = np.where(through_cap[:, None], -np.sign(dz)[:, None] * self.axis, radial)
+        return _placed(start, end, t, normal, hit)
 
 
 _CENTRE = Key("center", "vector", "m", REQUIRED, "centre")

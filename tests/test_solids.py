@@ -135,3 +135,61 @@ def test_a_point_on_the_axis_or_centre_gets_a_closest_point_on_the_surface(solid
     assert distance[0] < 0
     assert abs(solid.query(closest)[0][0]) < 1e-12, "the closest point is on the surface"
     np.testing.assert_allclose(closest[0], distance[0] * -normal[0], atol=1e-12)
+
+
+def _paths(solid, n=1500, seed=0):
+    """Random straight paths (n, 3) from starts outside the solid, many of them through it,
+    some grazing it, some parallel to the box's faces or the cylinder's axis."""
+    rng = np.random.default_rng(seed)
+    low, high = solid.bounds()
+    centre, reach = (low + high) / 2, (high - low) / 2
+    start = centre + rng.uniform(-2, 2, (n, 3)) * reach
+    end = centre + rng.uniform(-2, 2, (n, 3)) * reach
+    if isinstance(solid, Box):
+        end[: n // 8] = start[: n // 8] + np.outer(rng.uniform(-3, 3, n // 8), solid.axes[:, 1]) * reach.max()
+    if isinstance(solid, Cylinder):
+        end[: n // 8] = start[: n // 8] + np.outer(rng.uniform(-3, 3, n // 8), solid.axis) * reach.max()
+    keep = ~_inside(solid, start)
+    return start[keep], end[keep]
+
+
+@pytest.mark.parametrize("name", SOLIDS)
+def test_a_sweep_finds_the_first_entry_of_every_path_that_enters(name):
+    """Against 1001 samples along each path: a path enters exactly when a sample is inside
+    (a path that only grazes it between samples may be found too), at the fraction of the
+    first sample inside (to the sampling); there the normal is the surface's; the point is
+    placed outside, on the plane that touches the solid at the entry."""
+    solid, _ = SOLIDS[name]
+    start, end = _paths(solid)
+    hit, placed, normal, t = solid.sweep(start, end)
+    fractions = np.linspace(0, 1, 1001)
+    samples = start[:, None, :] + fractions[None, :, None] * (end - start)[:, None, :]
+    inside = _inside(solid, samples.reshape(-1, 3)).reshape(len(start), -1)
+    seen = inside.any(axis=1)
+    assert hit[seen].all(), "every path seen inside is caught"
+    assert seen.sum() > 0.2 * len(start) and hit.sum() <= seen.sum() + 0.01 * len(start)
+    first = fractions[np.argmax(inside[hit], axis=1)]
+    seen_hits = inside[hit].any(axis=1)
+    assert np.all(t[seen_hits] <= first[seen_hits] + 1e-12) and np.all(first[seen_hits] - t[seen_hits] <= 1 / 1000 + 1e-12)
+    entry = start[hit] + t[:, None] * (end - start)[hit]
+    distance, _, surface_normal = solid.query(entry)
+    np.testing.assert_allclose(distance, 0, atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(normal, axis=1), 1, atol=1e-12)
+    assert np.all(np.einsum("ij,ij->i", normal, surface_normal) > 0.99), "the surface's normal (or an edge's face's)"
+    assert np.all(np.einsum("ij,ij->i", normal, (end - start)[hit]) <= 1e-12), "it moved into the solid"
+    after, _, _ = solid.query(placed)
+    assert np.all(after > 0), "placed outside"
+    np.testing.assert_allclose(np.einsum("ij,ij->i", placed - entry, normal), 1e-9, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", SOLIDS)
+def test_a_sweep_ignores_paths_that_start_inside_or_stay_outside(name):
+    solid, _ = SOLIDS[name]
+    low, high = solid.bounds()
+    far = high + 5.0
+    start = np.array([far, far + 1.0])
+    hit, placed, _, _ = solid.sweep(start, start + 0.5)
+    assert not hit.any() and placed.shape == (0, 3)
+    centre = np.array([(low + high) / 2])                       # inside each of these solids
+    assert _inside(solid, centre)[0]
+    assert not solid.sweep(centre, centre + 10.0)[0].any(), "a start inside is the end-of-step test's"
