@@ -75,24 +75,27 @@ def _placed(start, end, t, normal, hit):
     return hit, end - (depth - SKIN)[:, None] * normal, normal, t
 
 
-def _first_root(f, d, radius):
-    """For paths ``f + t d`` (offsets from a centre or an axis, (m, k)), the smallest t where
-    ``|f + t d| = radius``, and the largest (both inf where the path never gets that near)."""
+def _roots(f, d, radius):
+    """For lines ``f + t d`` (offsets from a centre or an axis, (m, k)), the interval of t in
+    which ``|f + t d| < radius``: (enter, leave), or (inf, -inf) where there is none. A line
+    that starts on the circle or outside it and does not move in (``f . d >= 0``) never gets
+    inside for t > 0: it has none, though it may touch."""
     a, b, c = _dot(d, d), _dot(f, d), _dot(f, f) - radius**2
     disc = b * b - a * c
-    ok = (disc >= 0) & (a > 0)
+    ok = (disc > 0) & (a > 0) & ~((c >= 0) & (b >= 0))
     root = np.sqrt(np.where(ok, disc, 0.0))
     safe = np.where(ok, a, 1.0)
     return np.where(ok, (-b - root) / safe, np.inf), np.where(ok, (-b + root) / safe, -np.inf)
 
 
 def _slab(start, step, half):
-    """For coordinates ``start + t step`` (m,), the interval of t inside ``[-half, half]``:
-    (enter, leave); all t for a path parallel to the slab and inside it, none if outside."""
+    """For coordinates ``start + t step`` (m,), the interval of t inside ``(-half, half)``:
+    (enter, leave); all t for a path parallel to the slab and inside it, none if outside or on
+    its boundary."""
     moving = step != 0
     safe = np.where(moving, step, 1.0)
     t1, t2 = (-half - start) / safe, (half - start) / safe
-    inside = np.abs(start) <= half
+    inside = np.abs(start) < half
     enter = np.where(moving, np.minimum(t1, t2), np.where(inside, -np.inf, np.inf))
     leave = np.where(moving, np.maximum(t1, t2), np.where(inside, np.inf, -np.inf))
     return enter, leave
@@ -103,12 +106,18 @@ def _entering(t, start_outside):
     return start_outside & (t >= 0.0) & (t <= 1.0)
 
 
-def _bounds_around(low, high):
-    return np.asarray(low, dtype=float), np.asarray(high, dtype=float)
+class _Swept:
+    """What every 3D solid's sweep shares: the skin it leaves, and its bounding box as arrays."""
+
+    skin = SKIN
+
+    @staticmethod
+    def _box(low, high):
+        return np.asarray(low, dtype=float), np.asarray(high, dtype=float)
 
 
 @dataclass(frozen=True, eq=False)
-class Sphere:
+class Sphere(_Swept):
     """A ball: center [m] (3,), radius [m]."""
 
     center: np.ndarray
@@ -127,14 +136,15 @@ class Sphere:
     def query(self, points):
         return _around_points(points, np.broadcast_to(self.center, points.shape), self.radius)
 
-    skin = SKIN
-
     def bounds(self):
-        return _bounds_around(self.center - self.radius, self.center + self.radius)
+        """Its bounding box (low, high) [m]; it never moves."""
+        return self._box(self.center - self.radius, self.center + self.radius)
 
     def sweep(self, start, end, settled=False):
+        """Where each path (m, 3) first enters the ball (see :func:`_placed`); ``settled``
+        makes no difference to a solid that has thickness."""
         f = start - self.center
-        t, _ = _first_root(f, end - start, self.radius)
+        t, _ = _roots(f, end - start, self.radius)
         hit = _entering(t, _dot(f, f) >= self.radius**2)
         t = np.where(hit, t, 0.0)
         normal = (start + t[:, None] * (end - start) - self.center) / self.radius
@@ -142,7 +152,7 @@ class Sphere:
 
 
 @dataclass(frozen=True, eq=False)
-class Capsule:
+class Capsule(_Swept):
     """All points within ``radius`` [m] of the segment from ``start`` to ``end`` [m] (3,)."""
 
     start: np.ndarray
@@ -170,23 +180,22 @@ class Capsule:
         fallback = perpendicular(axis / np.linalg.norm(axis)) if axis.any() else np.array([0.0, 1.0, 0.0])
         return _around_points(points, self._nearest_on_axis(points), self.radius, fallback)
 
-    skin = SKIN
-
     def bounds(self):
-        return _bounds_around(np.minimum(self.start, self.end) - self.radius,
+        """Its bounding box (low, high) [m]."""
+        return self._box(np.minimum(self.start, self.end) - self.radius,
                               np.maximum(self.start, self.end) + self.radius)
 
     def sweep(self, start, end, settled=False):
-        """The first of: the side (a cylinder about the axis, between the ends) and the two
-        end balls."""
+        """Where each path first enters: the first of the side (a cylinder about the axis,
+        between the ends) and the two end balls."""
         d = end - start
         axis = self.end - self.start
         length = float(np.linalg.norm(axis))
-        times = [_first_root(start - centre, d, self.radius)[0] for centre in (self.start, self.end)]
+        times = [_roots(start - centre, d, self.radius)[0] for centre in (self.start, self.end)]
         if length > 0:
             u = axis / length
             f = start - self.start
-            t, _ = _first_root(f - np.outer(f @ u, u), d - np.outer(d @ u, u), self.radius)
+            t, _ = _roots(f - np.outer(f @ u, u), d - np.outer(d @ u, u), self.radius)
             along = (f + np.where(np.isfinite(t), t, 0.0)[:, None] * d) @ u
             times.append(np.where((along >= 0) & (along <= length), t, np.inf))
         t = np.min(times, axis=0)
@@ -211,7 +220,7 @@ def _around_points(points, centres, radius, fallback=_UP):
 
 
 @dataclass(frozen=True, eq=False)
-class Box:
+class Box(_Swept):
     """An oriented box: center [m] (3,), size [m] (3,) (full edge lengths along its own axes),
     angles [deg] (3,) rotating it about x, then y, then z (degrees, as in its table)."""
 
@@ -251,11 +260,10 @@ class Box:
         normal = np.where(outside[:, None], out_offset / np.where(outside, out_distance, 1.0)[:, None], in_normal)
         return distance, self.center + closest @ self.axes.T, normal @ self.axes.T
 
-    skin = SKIN
-
     def bounds(self):
+        """Its bounding box (low, high) [m]."""
         reach = np.abs(self.axes) @ (self.size / 2)
-        return _bounds_around(self.center - reach, self.center + reach)
+        return self._box(self.center - reach, self.center + reach)
 
     def sweep(self, start, end, settled=False):
         """Slabs: a path is inside the box while it is inside all three at once; it enters at
@@ -269,14 +277,14 @@ class Box:
         rows = np.arange(len(start))
         t = enter[rows, face]
         outside = np.any(np.abs(local) >= half, axis=1)
-        hit = _entering(t, outside) & (t <= leave.min(axis=1))
+        hit = _entering(t, outside) & (t < leave.min(axis=1))
         normal = np.zeros_like(local)
         normal[rows, face] = -np.sign(step[rows, face])     # the face met is the one it moves against
         return _placed(start, end, np.where(hit, t, 0.0), normal @ self.axes.T, hit)
 
 
 @dataclass(frozen=True, eq=False)
-class Cylinder:
+class Cylinder(_Swept):
     """A solid round cylinder (a table top): center [m] (3,), axis (3,) (normalised), radius
     and height [m] (the height along the axis, centred on ``center``)."""
 
@@ -324,11 +332,10 @@ class Cylinder:
         normal = n_r[:, None] * e_r + n_z[:, None] * self.axis
         return distance, closest, normal
 
-    skin = SKIN
-
     def bounds(self):
+        """Its bounding box (low, high) [m]."""
         reach = np.abs(self.axis) * self.height / 2 + self.radius * np.sqrt(np.maximum(0.0, 1 - self.axis**2))
-        return _bounds_around(self.center - reach, self.center + reach)
+        return self._box(self.center - reach, self.center + reach)
 
     def sweep(self, start, end, settled=False):
         """Inside is inside the slab of the caps and the infinite cylinder at once: a path
@@ -337,15 +344,15 @@ class Cylinder:
         z, dz = f @ self.axis, d @ self.axis
         cap_enter, cap_leave = _slab(z, dz, self.height / 2)
         f_r, d_r = f - np.outer(z, self.axis), d - np.outer(dz, self.axis)
-        side_enter, side_leave = _first_root(f_r, d_r, self.radius)
+        side_enter, side_leave = _roots(f_r, d_r, self.radius)
         parallel = _dot(d_r, d_r) == 0                     # moving along the axis: inside or not, all along
-        within = _dot(f_r, f_r) <= self.radius**2
+        within = _dot(f_r, f_r) < self.radius**2
         side_enter = np.where(parallel, np.where(within, -np.inf, np.inf), side_enter)
         side_leave = np.where(parallel, np.where(within, np.inf, -np.inf), side_leave)
         through_cap = cap_enter >= side_enter
         t = np.where(through_cap, cap_enter, side_enter)
         outside = (np.abs(z) >= self.height / 2) | ~(_dot(f_r, f_r) < self.radius**2)
-        hit = _entering(t, outside) & (t <= np.minimum(cap_leave, side_leave))
+        hit = _entering(t, outside) & (t < np.minimum(cap_leave, side_leave))
         t = np.where(hit, t, 0.0)
         radial = _unit(f_r + t[:, None] * d_r, perpendicular(self.axis))
         normal = np.where(through_cap[:, None], -np.sign(dz)[:, None] * self.axis, radial)

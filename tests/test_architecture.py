@@ -20,8 +20,8 @@ CORE = Path(sim3d.__file__).parent / "core"
 
 #: The core's modules, each allowed to import only those listed before it.
 CORE_ORDER = ["errors", "keys", "atomic", "profile", "frontend", "scene", "grid", "surface", "springs", "trajectory",
-              "forces", "kernels", "compiled", "updates", "obstacles", "constraints", "model", "hessian", "nonlinear_solve", "integrators", "stability", "simulate", "live",
-              "static", "bench", "describe", "render", "viewer", "cli"]
+              "forces", "kernels", "compiled", "updates", "obstacles", "constraints", "model", "hessian", "nonlinear_solve",
+              "integrators", "stability", "simulate", "live", "static", "bench", "describe", "render", "viewer", "cli"]
 
 
 #: The one import against that order, inside a function: a run's rich display in a notebook

@@ -6,6 +6,7 @@ import pytest
 from sim3d.core.integrators import INTEGRATORS, make_integrator
 from sim3d.core.model import Model
 from sim3d.core.obstacles import HalfPlane
+from sim3d.core.stability import STABILITY_CONSTANT
 from sim3d.core.surface import Surface
 
 from helpers import flat_grid, perturbed
@@ -44,7 +45,7 @@ def test_momentum_is_conserved_without_gravity_and_fixed_points(integrator, dim)
     v0 = perturbed(np.zeros((5, 5, dim)), 1.0, seed=4)
     x0 = perturbed(m.surface.positions, 0.1, seed=5)
     p0 = np.einsum("ij,ijk->k", mass, v0)
-    for state in _run(m, integrator, 1e-3, 500 if integrator in ("implicit-euler", "bdf2") else 2000, x0, v0):
+    for state in _run(m, integrator, 1e-3, 500 if STABILITY_CONSTANT[integrator] == np.inf else 2000, x0, v0):
         pass
     p = np.einsum("ij,ijk->k", mass, state.v)
     np.testing.assert_allclose(p, p0, atol=1e-11 * np.abs(v0).max() * mass.sum())

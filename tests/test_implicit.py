@@ -131,7 +131,7 @@ def test_a_bdf2_step_solves_its_equation_from_the_last_two_states(name, load):
     for _ in range(4):
         integrator.step(state, dt)
         history.append((np.array(state.x), np.array(state.v)))
-    for (x_before, v_before), (x0, v0), (x1, v1) in zip(history[1:], history[2:], history[3:]):
+    for (x_before, v_before), (x0, v0), (x1, v1) in zip(history, history[1:], history[2:]):
         x_hat, v_hat = (4 * x0 - x_before) / 3, (4 * v0 - v_before) / 3
         np.testing.assert_allclose(x1, x_hat + h * v1, rtol=0, atol=1e-14)
         F = m.dynamics().resultant(as_vector_field(x1), as_vector_field(v1), vector_field(*x1.shape), 0.0)
@@ -159,7 +159,33 @@ def test_bdf2_restarts_with_backward_euler_when_the_state_or_dt_changes():
     state.x[3, 3, 1] += 1e-3
     assert both_from(state, 0.01), "after the state was moved"
     assert not both_from(state, 0.01)
+    state.v[4, 4, 0] += 1e-3
+    assert both_from(state, 0.01), "after a velocity was changed"
+    assert not both_from(state, 0.01)
     assert both_from(state, 0.005), "at another dt"
+    fresh = m.initial_state()
+    fresh.x[...], fresh.v[...], fresh.t = state.x, state.v, state.t
+    assert both_from(fresh, 0.005), "on another state (a reset)"
+
+
+def test_bdf2_lands_on_a_floor_without_bouncing():
+    """Contact stops a point dead (a perfectly inelastic catch); BDF2's history must not replay
+    a third of that correction each step after it (it did: the sheet bounced back at 1.5 m/s)."""
+    scene = sim3d.parse_scene(dict(
+        name="landing", dim=3, rows=2, cols=2, spacing=0.1, mass=0.01, km=50.0, gravity=[0.0, -9.81, 0.0],
+        origin=[0.0, 0.05, 0.0], row_dir=[0.0, 0.0, 1.0], col_dir=[1.0, 0.0, 0.0], integrator="bdf2", dt=0.002,
+        duration=0.3, obstacles=[{"shape": "half-plane", "point": [0.0, 0.0, 0.0], "normal": [0.0, 1.0, 0.0]}]))
+    m = build_model(scene)
+    state, step = m.initial_state(), make_integrator("bdf2", m)
+    state.v[..., 1] = -3.0
+    landed, energies = False, []
+    for _ in range(150):
+        step.step(state, scene.dt)
+        landed = landed or state.x[..., 1].min() <= 1e-6
+        if landed:
+            assert state.v[..., 1].max() <= 1e-9 and state.x[..., 1].max() <= 1e-6
+            energies.append(sum(m.energies_of(state).values()))
+    assert landed and np.all(np.diff(energies) <= 1e-12)
 
 
 @pytest.mark.parametrize("integrator", ["implicit-euler", "bdf2"])

@@ -8,7 +8,8 @@ from sim3d.core.integrators import INTEGRATORS, make_integrator
 from sim3d.core.model import Dynamics, Model
 from sim3d.core.surface import Surface
 
-EXPECTED_ORDER = {"explicit-euler": 1, "semi-implicit-euler": 1, "velocity-verlet": 2, "rk4": 4, "implicit-euler": 1, "bdf2": 2}
+EXPECTED_ORDER = {"explicit-euler": 1, "semi-implicit-euler": 1, "velocity-verlet": 2, "rk4": 4, "implicit-euler": 1,
+                  "bdf2": 2}
 
 
 @pytest.fixture(scope="module")

@@ -150,9 +150,12 @@ def test_forward_euler_gains_energy_that_no_work_explains():
     assert 0 < gains[0] < gains[1] < gains[2]
 
 
-def test_damping_work_is_what_the_damping_took():
-    live = paper(damping=0.05)
-    live.step(1000)
+@pytest.mark.parametrize("integrator", ["semi-implicit-euler", "implicit-euler", "bdf2"])
+def test_damping_work_is_what_the_damping_took(integrator):
+    """BDF2's velocity change carries a third of the last step's, forces and all: its books
+    carry a third of the last step's kicks."""
+    live = paper(damping=0.05, integrator=integrator)
+    live.step(1000 if integrator == "semi-implicit-euler" else 300)
     damping = live.ledger.work["damping"]
     assert damping < -0.01
     assert abs(live.residual()) < 0.05 * abs(damping)

@@ -170,7 +170,8 @@ def test_a_sweep_finds_the_first_entry_of_every_path_that_enters(name):
     assert seen.sum() > 0.2 * len(start) and hit.sum() <= seen.sum() + 0.01 * len(start)
     first = fractions[np.argmax(inside[hit], axis=1)]
     seen_hits = inside[hit].any(axis=1)
-    assert np.all(t[seen_hits] <= first[seen_hits] + 1e-12) and np.all(first[seen_hits] - t[seen_hits] <= 1 / 1000 + 1e-12)
+    lag = first[seen_hits] - t[seen_hits]
+    assert np.all(lag >= -1e-12) and np.all(lag <= 1 / 1000 + 1e-12)
     entry = start[hit] + t[:, None] * (end - start)[hit]
     distance, _, surface_normal = solid.query(entry)
     np.testing.assert_allclose(distance, 0, atol=1e-12)
@@ -193,3 +194,39 @@ def test_a_sweep_ignores_paths_that_start_inside_or_stay_outside(name):
     centre = np.array([(low + high) / 2])                       # inside each of these solids
     assert _inside(solid, centre)[0]
     assert not solid.sweep(centre, centre + 10.0)[0].any(), "a start inside is the end-of-step test's"
+
+
+@pytest.mark.parametrize("name", SOLIDS)
+def test_the_bounds_hold_the_whole_solid(name):
+    solid, surface = SOLIDS[name]
+    low, high = solid.bounds()
+    points = surface(solid)
+    assert np.all(points >= low - 1e-12) and np.all(points <= high + 1e-12)
+    assert np.allclose(points.min(axis=0), low, atol=0.02 * (high - low).max()), "and not much more"
+
+
+@pytest.mark.parametrize("name", SOLIDS)
+def test_a_path_from_just_outside_is_caught_and_one_along_the_surface_or_still_is_not(name):
+    """Every step starts a skin outside where the last one put a point: moving in, it is
+    caught at once; moving along the tangent plane (or not moving), it never enters."""
+    solid, surface = SOLIDS[name]
+    on = surface(solid)[::97]
+    _, closest, normal = solid.query(on + 1e-3 * _fibonacci(len(on)))   # a normal at each point
+    start = closest + 1e-9 * normal
+    hit, placed, _, t = solid.sweep(start, start - 1e-3 * normal)
+    assert hit.all() and np.all(t < 1e-5)
+    assert np.all(solid.query(placed)[0] > 0)
+    tangent = np.cross(normal, _fibonacci(len(on)))
+    assert not solid.sweep(start, start + 1e-3 * tangent / np.linalg.norm(tangent, axis=1, keepdims=True)
+                           + 1e-4 * normal)[0].any()
+    assert not solid.sweep(start, start)[0].any(), "a point at rest"
+
+
+def test_a_path_along_a_box_edge_or_a_cylinder_side_does_not_enter():
+    box = Box([0.0, 0.0, 0.0], [2.0, 1.0, 2.0])
+    assert not box.sweep(np.array([[-2.0, 0.5, 1.0]]), np.array([[2.0, 0.5, 1.0]]))[0].any()
+    cylinder = Cylinder([0.0, 0.0, 0.0], 0.5, 1.0)
+    assert not cylinder.sweep(np.array([[0.5, -2.0, 0.0]]), np.array([[0.5, 2.0, 0.0]]))[0].any()
+    capsule = Capsule([0.0, 0.0, 0.0], [0.0, 0.0, 0.0], 0.5)                 # a ball, all ends
+    hit, _, normal, t = capsule.sweep(np.array([[-2.0, 0.0, 0.0]]), np.array([[2.0, 0.0, 0.0]]))
+    assert hit.all() and t[0] == pytest.approx(0.375) and normal[0] == pytest.approx([-1.0, 0.0, 0.0])

@@ -19,7 +19,8 @@ FLOOR = {"shape": "half-plane", "point": [0.0, 0.0, 0.0], "normal": [0.0, 1.0, 0
 #: half their thickness [m]
 THIN = {
     "plate": ({"shape": "box", "center": [0.0, 0.3, 0.0], "size": [0.8, 0.01, 0.8]}, 0.005),
-    "tilted plate": ({"shape": "box", "center": [0.0, 0.3, 0.0], "size": [0.8, 0.01, 0.8], "angles": [10, 30, 5]}, 0.005),
+    "tilted plate": ({"shape": "box", "center": [0.0, 0.3, 0.0], "size": [0.8, 0.01, 0.8], "angles": [10, 30, 5]},
+                     0.005),
     "disc": ({"shape": "cylinder", "center": [0.0, 0.3, 0.0], "radius": 0.4, "height": 0.01}, 0.005),
     "rod": ({"shape": "capsule", "start": [-0.5, 0.3, 0.025], "end": [0.5, 0.3, 0.025], "radius": 0.004}, 0.004),
     "ball": ({"shape": "sphere", "center": [0.025, 0.3, 0.025], "radius": 0.01}, 0.01),
@@ -59,8 +60,8 @@ def _run(scene, velocity=None):
 @pytest.mark.parametrize("name", THIN)
 @pytest.mark.parametrize("height, damping", [(1.2, 0.006), (3.6, 0.0)])
 def test_a_sheet_dropped_fast_on_a_thin_solid_never_passes_through_it(name, height, damping):
-    """At 3.4 m/s (from 1.2 m, 6.8 mm a step) and 8.3 m/s undamped (from 3.6 m, 17 mm a step:
-    more than three times the plate's thickness)."""
+    """At 3.1 m/s (from 1.2 m, damped: 6.2 mm a step) and 8.0 m/s (from 3.6 m, undamped: 16 mm
+    a step, more than three times the plate's thickness)."""
     solid, half_thickness = THIN[name]
     deepest, ended_inside, state = _run(_sheet(solid, height, damping))
     assert ended_inside == 0
@@ -69,11 +70,14 @@ def test_a_sheet_dropped_fast_on_a_thin_solid_never_passes_through_it(name, heig
         assert state.x[..., 1].min() > 0.3, "it lies on the plate, not on the floor"
 
 
-def test_a_sheet_thrown_at_a_plates_edge_at_a_grazing_angle_does_not_cut_through_it():
-    """Thrown sideways at 6 m/s, 0.4 m/s down, level with the plate (its lower half below the
-    top face): the points meet the edge and the side face at a grazing angle, 12 mm a step."""
-    solid, half_thickness = THIN["plate"]
-    scene = _sheet(solid, None, 0.0, duration=0.3, origin=[-0.9, 0.303, -0.225])
-    deepest, ended_inside, state = _run(scene, velocity=np.array([6.0, -0.4, 0.0]))
+@pytest.mark.parametrize("origin, velocity", [([-0.9, 0.303], [6.0, -0.4]), ([-0.45, 0.306], [6.0, -0.3])])
+def test_a_sheet_thrown_at_a_plates_edge_does_not_cut_through_it(origin, velocity):
+    """Thrown sideways at 6 m/s, 12 mm a step: from within the plate's thickness (2 mm under its
+    top face), so that it meets the side face head on; and from 1 mm above the top face, half of
+    it over the plate already, so that it comes down onto the top face 3 degrees from it and
+    meets the edge at about that angle."""
+    solid, _ = THIN["plate"]
+    scene = _sheet(solid, None, 0.0, duration=0.3, origin=[origin[0], origin[1], -0.225])
+    deepest, ended_inside, state = _run(scene, velocity=np.array([velocity[0], velocity[1], 0.0]))
     assert ended_inside == 0
     assert deepest == 0.0

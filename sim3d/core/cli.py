@@ -113,7 +113,8 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
     view.add_argument("--frames", type=int, metavar="N", help="close the window after N frames (scripts, tests)")
     view.add_argument("--screenshot", metavar="FILE.png", help="on closing, write the window as last drawn")
     run.add_argument("--static", action="store_true",
-                     help="find the resting shape directly (the minimum of the potential energy) instead of simulating in time")
+                     help="find the resting shape directly (the minimum of the potential energy) "
+                          "instead of simulating in time")
     run.add_argument("--profile", action="store_true",
                      help="after the run, print the share of the time of each force term, the contact pass, "
                           "the rigid bodies and the rest")

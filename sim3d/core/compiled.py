@@ -5,8 +5,8 @@ of :mod:`sim3d.core.forces` that a model uses (gravity, elasticity, curvature, d
 first of each class) as one resultant; any other term (wind, a hand's pull, a second damping)
 is added by its own numpy code after it. The numpy terms stay the model's terms: energies, the
 stability bound, the analytic derivatives and the energy ledger's books use them on either
-backend; the differenced derivatives of the implicit step and the static solve difference the
-resultant, and so the compiled one. :data:`UPDATES` are the integrators' vector updates.
+backend; the gradients of the implicit steps and the static solve take the resultant, and so
+the compiled one. :data:`UPDATES` are the integrators' vector updates.
 
 Only this module and :mod:`sim3d.core.kernels` import numba, and a model imports them only when
 its scene asks for ``backend = "numba"``: the numpy backend never pays numba's import.

@@ -1,4 +1,4 @@
-"""The implicit step's matrix, assembled banded and factored: the springs' Hessian made definite.
+"""The springs' Hessian made definite, assembled banded and factored: the implicit steps' matrix.
 
 The implicit step's equations are the minimum of the step's energy (see
 :class:`~sim3d.core.integrators.ImplicitEuler`), whose Hessian is ``A = M + dt C + dt^2 K``
@@ -8,7 +8,8 @@ and for a stiff cloth the smallest compression is enough (``dt^2 km / m`` is 16,
 ``stiff-drape``), so that conjugate gradients meet negative curvature at once. Here the
 transverse part is clamped at zero, ``max(0, 1 - L0 / l)`` (Choi and Ko, 2002): the matrix is
 symmetric positive definite, and the quasi-Newton solver (:mod:`sim3d.core.nonlinear_solve`)
-corrects what it leaves out (the clamp, the angular springs, wind, a hand).
+corrects what it leaves out (the clamp, the angular springs, wind, a hand). The static solve
+(:mod:`sim3d.core.static`) uses it too, with a pseudo-time step for dt.
 
 Points are numbered along the shorter side of the grid and coordinates interleaved, so that A
 is banded (half-bandwidth ``dim (short + 1) + dim - 1``); LAPACK's banded Cholesky (through

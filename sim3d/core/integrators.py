@@ -295,9 +295,9 @@ class BDF2(ImplicitEuler):
 
     Stable for any dt like backward Euler, and L-stable too (the stiff modes die), but it damps
     the slow ones far less: an oscillation with ``w dt = 0.3`` loses 0.17 % of its amplitude a
-    step against backward Euler's 4.2 % (0.1: 0.0024 % against 0.5 %). Second order. The first step, a step after the state was changed from
-    outside (a reset, a dragged point) and a step of another dt are backward Euler's: two
-    states a dt apart are its history.
+    step against backward Euler's 4.2 % (at 0.1: 0.0024 % against 0.5 %). Second order. The
+    first step, a step after the state was changed from outside (a reset, a dragged point) and
+    a step of another dt are backward Euler's: two states a dt apart are its history.
     """
 
     name = "bdf2"
@@ -309,17 +309,22 @@ class BDF2(ImplicitEuler):
         self._x_at, self._v_at = self._field(), self._field()           # the state the last step ended at
         self._history_for = None                                        # (state, t, dt) it holds, or None
         self._x_hat, self._v_hat = self._field(), self._field()
+        self._kicks_before = None       # the books' kicks of the last step, by term, if it kept books
 
     def _has_history(self, state: State, dt: float) -> bool:
         if self._history_for is None:
             return False
+        books = self.dynamics.books
+        if books is not None and (self._kicks_before is None or self._kicks_before.keys() != books.kicks.keys()):
+            return False                # the ledger would miss a third of the last step's kicks
         held, t, step = self._history_for
         return (held is state and abs(t - state.t) <= 1e-9 * dt and step == dt
                 and _same_bits(self._x_at, state.x) and _same_bits(self._v_at, state.v))
 
     def step(self, state: State, dt: float) -> None:
-        t1 = state.t + dt
-        if self._has_history(state, dt):
+        t1, books = state.t + dt, self.dynamics.books
+        history = self._has_history(state, dt)
+        if history:
             x_hat, v_hat, h = self._x_hat, self._v_hat, 2.0 * dt / 3.0
             np.subtract(state.x, self._x_before, out=x_hat)      # x0 + (x0 - x-1) / 3: exact where
             x_hat /= 3.0                                         # nothing moved (a fixed point)
@@ -327,18 +332,32 @@ class BDF2(ImplicitEuler):
             np.subtract(state.v, self._v_before, out=v_hat)
             v_hat /= 3.0
             v_hat += state.v
-            weight = 2.0 / 3.0
         else:
-            x_hat, v_hat, h, weight = state.x, state.v, dt, 1.0
+            x_hat, v_hat, h = state.x, state.v, dt
         self._solve(x_hat, v_hat, h, t1)
-        if self.dynamics.books is not None:      # v1 - v0 = (v^ - v0) + h F(x1, v1) / m
-            self.dynamics.book_kick(x_hat + h * self._v1, self._v1, t1, weight)
+        x1, v1 = self._x1, self._v1
+        np.multiply(v1, h, out=x1)
+        x1 += x_hat                                              # the step's end, before contact
+        if books is not None:
+            # v1 - v0 = (v0 - v-1) / 3 + h F / m: this step's kick of each term is a third of the
+            # last one's and 2/3 of its force now
+            if history:
+                for name, kick in books.kicks.items():
+                    kick += self._kicks_before[name] / 3.0
+            self.dynamics.book_kick(x1, v1, t1, 2.0 / 3.0 if history else 1.0)
         np.copyto(self._x_before, state.x)
         np.copyto(self._v_before, state.v)
-        np.multiply(self._v1, h, out=self._x1)
-        np.add(self._x1, x_hat, out=state.x)
-        state.v[...] = self._v1
+        state.x[...] = x1
+        state.v[...] = v1
         self.finish(state, dt)
+        # where contact moved a point, its history becomes uniform motion at its new velocity:
+        # else the next steps would replay a third of the correction each (a landing would bounce)
+        moved = np.any(state.x != x1, axis=-1) | np.any(state.v != v1, axis=-1)
+        if moved.any():
+            self._x_before[moved] = state.x[moved] - dt * state.v[moved]
+            self._v_before[moved] = state.v[moved]
+        self._kicks_before = None if books is None else {name: kick * ~moved[..., None]
+                                                          for name, kick in books.kicks.items()}
         np.copyto(self._x_at, state.x)
         np.copyto(self._v_at, state.v)
         self._history_for = (state, state.t, dt)

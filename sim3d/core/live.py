@@ -17,8 +17,9 @@ here, so that the tests drive it without a window.
   left over, the integrator's own error. Each such force's work over a step is the kinetic
   energy it gave in the integrator's own velocity update, ``dt kick . (v0 + v1) / 2`` with
   the kick the integrator booked (:class:`~sim3d.core.model.StepBooks`: every stage of RK4,
-  the reused acceleration of velocity Verlet): exact for every explicit method, and for
-  implicit Euler to its Newton tolerance, so that the ledger adds no error of its own.
+  the reused acceleration of velocity Verlet, a third of BDF2's last kick): exact for every
+  explicit method, and for the implicit ones to their tolerance, so that the ledger adds no
+  error of its own.
 - A step in which the constraint pass acts is charged to it whole: its work and the step's
   own mismatch, for the two cannot be told apart there (a point resting on the floor sinks
   ``g dt^2`` into it each step and is put back).

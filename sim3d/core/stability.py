@@ -3,7 +3,7 @@
 An explicit method is stable on an oscillation of angular frequency ``w`` only while ``w dt``
 stays below a constant of the method: 2 for semi-implicit Euler and velocity Verlet, 2 sqrt(2)
 for RK4 (where its stability region crosses the imaginary axis); forward Euler grows every
-undamped oscillation at every dt; implicit Euler is stable for any dt. So the largest stable dt
+undamped oscillation at every dt; implicit Euler and BDF2 are stable for any dt. So the largest stable dt
 is that constant over the highest frequency of the surface.
 
 We estimate ``w_max`` two ways at the initial state:

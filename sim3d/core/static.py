@@ -29,8 +29,8 @@ from .trajectory import ENERGY_KINDS, Trajectory
 
 __all__ = ["Equilibrium", "find_equilibrium", "solve_static"]
 
-#: the pseudo-time step, in units of the time ``sqrt(size / g)`` of a fall over the surface's
-#: size, and the iterations between fresh factors. Measured (towel-nail, curtain: iterations,
+#: the pseudo-time step, in units of ``sqrt(size / g)`` (a fall over the surface's size takes
+#: sqrt(2) of it), and the iterations between fresh factors. Measured (towel-nail, curtain: iterations,
 #: seconds): 0.5 and 3: 533, 1.8 s; 84, 0.3 s. 0.25 and 5: 776, 2.3 s; 99, 0.35 s. 0.1 and 3:
 #: 472, 2.6 s; 154, 0.5 s. The path from a flat start is chaotic; the shape it ends at is not.
 PSEUDO_TIME, REFACTOR_EVERY = 0.5, 3
@@ -131,7 +131,7 @@ def find_equilibrium(model: Model, tolerance: float, max_iterations: int = 3000,
     def precondition(r, out):                    # x holds the iterate: its gradient was the last taken
         nonlocal solves
         if solves % REFACTOR_EVERY == 0:
-            hessian.factor(x, tau)               # M + tau^2 K+: its inverse times tau^2
+            hessian.factor(x, tau)               # M + tau c + tau^2 K+ (damping: more of the same)
         solves += 1
         hessian.solve(field(r), field(out))
         out *= tau * tau
