@@ -24,7 +24,7 @@ from sim3d.core.grid import as_vector_field, vector_field
 from sim3d.core.integrators import INTEGRATORS, make_integrator
 from sim3d.core.model import Model
 from sim3d.core.simulate import build_model
-from sim3d.core.stability import gershgorin
+from sim3d.core.stability import STABILITY_CONSTANT, gershgorin
 from sim3d.core.surface import Surface, grid_positions
 from sim3d.core.updates import NUMPY_UPDATES
 
@@ -117,6 +117,8 @@ def _runs(front: str, name: str, duration: float, integrator: str, **changes):
     scene = module.load_scene(name).replace(duration=duration, integrator=integrator, **changes)
     if integrator == "explicit-euler":     # it is unstable: round-off grows exponentially, whoever computes it
         scene = scene.replace(duration=20 * scene.dt)
+    if STABILITY_CONSTANT[integrator] == np.inf:    # each step a solve: 60 of them compare as well
+        scene = scene.replace(duration=min(scene.duration, 60 * scene.dt))
     return [module.simulate(scene.replace(backend=b)) for b in ("numpy", "numba")] + [scene]
 
 
@@ -142,15 +144,20 @@ CONTACT_RUNS = [("2d", "net-catch", 0.5), ("3d", "sheet-on-sphere", 0.5)]
 @pytest.mark.parametrize("front, name, duration", CONTACT_RUNS, ids=[r[1] for r in CONTACT_RUNS])
 def test_with_contact_the_backends_differ_no_more_than_a_run_does_when_its_start_moves_by_one_ulp(
         front, name, duration, integrator):
-    """Contact is not smooth (a point is inside or not, sticks or slides), so round-off grows
-    over a run whatever computes it: these runs move 1e-9 m when the whole surface starts
-    1e-16 m to the side. The backends must differ by no more than that."""
+    """Contact is not smooth (a point is inside or not, sticks or slides, is caught by a sweep
+    or pushed out at the step's end), so round-off grows over a run whatever computes it: these
+    runs move by 4e-10 to 4e-9 m when the whole surface starts one ulp to one side or another
+    (sheet-on-sphere, RK4: 6e-10 to +x, 4e-9 to -x). The backends must differ by no more than
+    twice the largest of those."""
     reference, compiled, scene = _runs(front, name, duration, integrator)
-    origin = list(scene.origin)
-    origin[0] = float(np.nextafter(origin[0], np.inf)) if origin[0] else 1e-16
     module = sim2d if front == "2d" else sim3d
-    moved = module.simulate(scene.replace(backend="numpy", origin=origin))
-    sensitivity = float(np.max(np.abs(moved.x - reference.x)))
+    sensitivity = 0.0
+    for axis in range(scene.dim):
+        for side in (np.inf, -np.inf):
+            origin = list(scene.origin)
+            origin[axis] = float(np.nextafter(origin[axis], side)) if origin[axis] else float(np.copysign(1e-16, side))
+            moved = module.simulate(scene.replace(backend="numpy", origin=origin))
+            sensitivity = max(sensitivity, float(np.max(np.abs(moved.x - reference.x))))
     assert 0 < sensitivity < 1e-6
     assert float(np.max(np.abs(compiled.x - reference.x))) <= 2 * sensitivity
 

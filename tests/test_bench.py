@@ -11,6 +11,7 @@ import pytest
 import sim2d
 import sim2d.__main__
 from sim3d.core.bench import ladder, work_precision
+from sim3d.core.integrators import INTEGRATORS
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -33,7 +34,7 @@ def test_bench_prints_a_row_per_integrator_and_dt(capsys):
     out = capsys.readouterr().out
     assert status == 0 and "against RK4 at dt = " in out
     rows = [line for line in out.splitlines() if re.match(r"\| [a-z0-9-]+ \| \d", line)]
-    assert len(rows) == 5 * 2
+    assert len(rows) == len(INTEGRATORS) * 2
 
 
 def test_bench_refuses_an_unknown_integrator(capsys):
