@@ -7,7 +7,7 @@ Writes, next to this script: ``work_precision.png`` (log-log, one panel per scen
 Scenes: the paper's 5 x 5 net (30 s), a stiff 2D cloth (20 x 20, km = 1000) and a 3D drape
 with curvature springs (32 x 32). Timings are medians of 3 runs.
 
-Run:  python figures/work_precision.py            (about 10 minutes)
+Run:  python figures/work_precision.py            (about 12 minutes)
       python figures/work_precision.py --quick --outdir /tmp   (a tiny ladder, for a check)
 """
 
