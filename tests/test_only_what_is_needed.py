@@ -1,4 +1,7 @@
-"""A force or constraint that a scene does not use is not evaluated at all."""
+"""A force or constraint that a scene does not use is not evaluated at all (nor a library imported)."""
+
+import subprocess
+import sys
 
 import pytest
 
@@ -41,3 +44,12 @@ def test_the_compiled_step_measures_angles_only_when_a_scene_has_angular_springs
     monkeypatch.setattr(kernels, "surface_forces", lambda *a: uses_angles.append(a[13]) or original(*a))
     sim2d.simulate(sim2d.load_scene("paper-5x5").replace(duration=0.1, backend="numba", kc=kc))
     assert uses_angles == [kc > 0] * 10
+
+
+def test_starting_a_front_end_imports_neither_scipy_nor_numba():
+    """scipy is for the implicit steps and the static solve, numba for the compiled backend:
+    each is imported when a run needs it, so a start pays for neither (scipy.linalg costs
+    0.27 s here, numba over 1 s)."""
+    code = "import sim2d.__main__, sim3d.__main__, sys; print(sorted({m.split('.')[0] for m in sys.modules}))"
+    loaded = subprocess.run([sys.executable, "-P", "-c", code], capture_output=True, text=True, check=True).stdout
+    assert "'scipy'" not in loaded and "'numba'" not in loaded

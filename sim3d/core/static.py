@@ -20,7 +20,6 @@ import numpy as np
 from .errors import SimulationError
 from .forces import Damping, Elasticity, Gravity
 from .grid import planes, vector_field
-from .hessian import SpringHessian
 from .model import Model
 from .nonlinear_solve import minimise
 from .scene import Scene
@@ -125,6 +124,7 @@ def find_equilibrium(model: Model, tolerance: float, max_iterations: int = 3000,
 
     g = sum(float(np.linalg.norm(term.g)) for term in model.terms if type(term) is Gravity)
     tau = PSEUDO_TIME * np.sqrt(model.size() / (g or 9.81))      # (a notional g without gravity)
+    from .hessian import SpringHessian  # scipy's import is paid by static solves only
     hessian = SpringHessian(model)
     solves = 0
 
