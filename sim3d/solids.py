@@ -107,13 +107,9 @@ def _entering(t, start_outside):
 
 
 class _Swept:
-    """What every 3D solid's sweep shares: the skin it leaves, and its bounding box as arrays."""
+    """What every 3D solid's sweep shares: the skin it leaves."""
 
     skin = SKIN
-
-    @staticmethod
-    def _box(low, high):
-        return np.asarray(low, dtype=float), np.asarray(high, dtype=float)
 
 
 @dataclass(frozen=True, eq=False)
@@ -138,7 +134,7 @@ class Sphere(_Swept):
 
     def bounds(self):
         """Its bounding box (low, high) [m]; it never moves."""
-        return self._box(self.center - self.radius, self.center + self.radius)
+        return self.center - self.radius, self.center + self.radius
 
     def sweep(self, start, end, settled=False):
         """Where each path (m, 3) first enters the ball (see :func:`_placed`); ``settled``
@@ -182,8 +178,7 @@ class Capsule(_Swept):
 
     def bounds(self):
         """Its bounding box (low, high) [m]."""
-        return self._box(np.minimum(self.start, self.end) - self.radius,
-                              np.maximum(self.start, self.end) + self.radius)
+        return np.minimum(self.start, self.end) - self.radius, np.maximum(self.start, self.end) + self.radius
 
     def sweep(self, start, end, settled=False):
         """Where each path first enters: the first of the side (a cylinder about the axis,
@@ -263,7 +258,7 @@ class Box(_Swept):
     def bounds(self):
         """Its bounding box (low, high) [m]."""
         reach = np.abs(self.axes) @ (self.size / 2)
-        return self._box(self.center - reach, self.center + reach)
+        return self.center - reach, self.center + reach
 
     def sweep(self, start, end, settled=False):
         """Slabs: a path is inside the box while it is inside all three at once; it enters at
@@ -335,7 +330,7 @@ class Cylinder(_Swept):
     def bounds(self):
         """Its bounding box (low, high) [m]."""
         reach = np.abs(self.axis) * self.height / 2 + self.radius * np.sqrt(np.maximum(0.0, 1 - self.axis**2))
-        return self._box(self.center - reach, self.center + reach)
+        return self.center - reach, self.center + reach
 
     def sweep(self, start, end, settled=False):
         """Inside is inside the slab of the caps and the infinite cylinder at once: a path
@@ -351,7 +346,7 @@ class Cylinder(_Swept):
         side_leave = np.where(parallel, np.where(within, np.inf, -np.inf), side_leave)
         through_cap = cap_enter >= side_enter
         t = np.where(through_cap, cap_enter, side_enter)
-        outside = (np.abs(z) >= self.height / 2) | ~(_dot(f_r, f_r) < self.radius**2)
+        outside = (np.abs(z) >= self.height / 2) | ~within
         hit = _entering(t, outside) & (t < np.minimum(cap_leave, side_leave))
         t = np.where(hit, t, 0.0)
         radial = _unit(f_r + t[:, None] * d_r, perpendicular(self.axis))

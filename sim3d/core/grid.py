@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SPRING_OFFSETS", "SpringFamily", "as_vector_field", "is_vector_field", "planes", "spring_families",
-           "vector_field"]
+__all__ = ["SPRING_OFFSETS", "SpringFamily", "as_vector_field", "field_of", "is_vector_field", "planes",
+           "spring_families", "vector_field"]
 
 #: (di, dj) of the four spring families: along a row, along a column, the two diagonals.
 SPRING_OFFSETS = ((0, 1), (1, 0), (1, 1), (1, -1))
@@ -91,6 +91,12 @@ def spring_families(rows: int, cols: int) -> list[SpringFamily]:
 def vector_field(rows: int, cols: int, dim: int) -> np.ndarray:
     """A zeroed ``(rows, cols, dim)`` array stored plane by plane, as :func:`planes` needs."""
     return np.zeros((dim, rows, cols)).transpose(1, 2, 0)
+
+
+def field_of(flat: np.ndarray, rows: int, cols: int, dim: int) -> np.ndarray:
+    """The :func:`vector_field` view (rows, cols, dim) of a flat array of its planes, the
+    inverse of ``planes(field).reshape(-1)``: for solvers that see a field as one vector."""
+    return flat.reshape(dim, rows, cols).transpose(1, 2, 0)
 
 
 def is_vector_field(a: np.ndarray) -> bool:

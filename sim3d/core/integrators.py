@@ -12,7 +12,7 @@ from typing import Protocol
 import numpy as np
 
 from .forces import Damping
-from .grid import planes, vector_field
+from .grid import field_of, planes, vector_field
 from .keys import INTEGRATOR_NAMES
 from .model import Model, State
 from .nonlinear_solve import minimise
@@ -102,19 +102,15 @@ class VelocityVerlet(_Buffered):
     def __init__(self, model: Model, timers: Timers | None = None):
         super().__init__(model, timers)
         self._half = self._field()
-        self._x_at, self._v_at = self._field(), self._field()   # where self._a was computed, if valid
-        self._valid_for = None                                  # (state, t) of that, or None
+        self._at = _Snapshot(self._field(), self._field())      # where self._a was computed, if it holds
 
     def forget(self) -> None:
-        self._valid_for = None
+        self._at.forget()
 
     def _still_valid(self, state: State, dt: float) -> bool:
-        """Whether self._a is the acceleration of ``state`` as it is now: the same state at the
-        same time, its positions (and velocities, if a force depends on them) bit for bit."""
-        if self._valid_for is None or self._valid_for[0] is not state or abs(self._valid_for[1] - state.t) > 1e-9 * dt:
-            return False
-        return _same_bits(self._x_at, state.x) and (not self.model.velocity_dependent
-                                                    or _same_bits(self._v_at, state.v))
+        """Whether self._a is the acceleration of ``state`` as it is now (its velocities count
+        if a force depends on them)."""
+        return self._at.holds(state, dt, velocities=self.model.velocity_dependent)
 
     def step(self, state: State, dt: float) -> None:
         a, dynamics, update = self._a, self.dynamics, self.model.updates
@@ -135,16 +131,40 @@ class VelocityVerlet(_Buffered):
             dynamics.acceleration(state.x, state.v, a, t1, kick=0.5)
         update.kick(state.v, a, 0.5 * dt)        # v1 = v(t + dt/2) + a(x1, v1) dt/2
         self.finish(state, dt)
-        self._valid_for = None
+        self._at.forget()
         if self.model.contacts is None:
-            np.copyto(self._x_at, state.x)
-            np.copyto(self._v_at, state.v)
-            self._valid_for = (state, state.t)
+            self._at.take(state, dt)
 
 
 def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
     """Whether two vector fields hold the same bits (a quick test: no copy, no float compare)."""
     return memoryview(a.transpose(2, 0, 1)).cast("B") == memoryview(b.transpose(2, 0, 1)).cast("B")
+
+
+class _Snapshot:
+    """The state a step ended at, kept bit for bit, so that an integrator may reuse what it
+    computed there only while the state is still that one: contact, a reset or a dragged point
+    change it from outside."""
+
+    def __init__(self, x: np.ndarray, v: np.ndarray):
+        self.x, self.v = x, v           # buffers shaped like the state's
+        self.dt = None
+        self._of = None                 # (state, t) kept, or None
+
+    def take(self, state: State, dt: float) -> None:
+        np.copyto(self.x, state.x)
+        np.copyto(self.v, state.v)
+        self.dt, self._of = dt, (state, state.t)
+
+    def forget(self) -> None:
+        self._of = None
+
+    def holds(self, state: State, dt: float, velocities: bool = True) -> bool:
+        """Whether ``state`` is still the one kept: the same object at the same time, its
+        positions (and, if asked, velocities) bit for bit."""
+        if self._of is None or self._of[0] is not state or abs(self._of[1] - state.t) > 1e-9 * dt:
+            return False
+        return _same_bits(self.x, state.x) and (not velocities or _same_bits(self.v, state.v))
 
 
 class RK4(_Buffered):
@@ -219,11 +239,6 @@ class ImplicitEuler(_Buffered):
         self._velocity_floor = 1e-12 * np.sqrt(2 * model.energy_scale() / max(float(np.sum(s.mass)), 1e-300))
         self.last_iterations = 0
 
-    def _field_of(self, flat: np.ndarray) -> np.ndarray:
-        """The vector field (rows, cols, dim) whose planes are the flat array ``flat`` (a view)."""
-        s = self.model.surface
-        return flat.reshape(s.dim, s.rows, s.cols).transpose(1, 2, 0)
-
     def step(self, state: State, dt: float) -> None:
         x0, v0, v1, x1 = state.x, state.v, self._v1, self._x1
         self._solve(x0, v0, dt, state.t + dt)
@@ -238,7 +253,11 @@ class ImplicitEuler(_Buffered):
         """Into ``self._v1``: the v1 of ``v1 = v0 + h a(x0 + h v1, v1)`` at time ``t1``, the
         minimum of ``1/2 |v1 - v0|_M^2 + U(x0 + h v1) + h/2 c |v1|^2``, from v1 = v0."""
         x1, v1, F, mass = self._x1, self._v1, self._force, self._mass
-        free, field = self.model.free_filter, self._field_of
+        s, free = self.model.surface, self.model.free_filter
+
+        def field(flat):
+            return field_of(flat, s.rows, s.cols, s.dim)
+
         hessian = self._hessian
         np.multiply(v0, h, out=x1)
         np.add(x1, x0, out=x1)
@@ -306,20 +325,15 @@ class BDF2(ImplicitEuler):
     def __init__(self, model: Model, timers: Timers | None = None):
         super().__init__(model, timers)
         self._x_before, self._v_before = self._field(), self._field()   # the state a dt before this one
-        self._x_at, self._v_at = self._field(), self._field()           # the state the last step ended at
-        self._history_for = None                                        # (state, t, dt) it holds, or None
+        self._at = _Snapshot(self._field(), self._field())              # the state the last step ended at
         self._x_hat, self._v_hat = self._field(), self._field()
         self._kicks_before = None       # the books' kicks of the last step, by term, if it kept books
 
     def _has_history(self, state: State, dt: float) -> bool:
-        if self._history_for is None:
-            return False
         books = self.dynamics.books
         if books is not None and (self._kicks_before is None or self._kicks_before.keys() != books.kicks.keys()):
             return False                # the ledger would miss a third of the last step's kicks
-        held, t, step = self._history_for
-        return (held is state and abs(t - state.t) <= 1e-9 * dt and step == dt
-                and _same_bits(self._x_at, state.x) and _same_bits(self._v_at, state.v))
+        return self._at.holds(state, dt) and self._at.dt == dt
 
     def step(self, state: State, dt: float) -> None:
         t1, books = state.t + dt, self.dynamics.books
@@ -358,9 +372,7 @@ class BDF2(ImplicitEuler):
             self._v_before[moved] = state.v[moved]
         self._kicks_before = None if books is None else {name: kick * ~moved[..., None]
                                                           for name, kick in books.kicks.items()}
-        np.copyto(self._x_at, state.x)
-        np.copyto(self._v_at, state.v)
-        self._history_for = (state, state.t, dt)
+        self._at.take(state, dt)
 
 
 INTEGRATORS = {cls.name: cls for cls in (ExplicitEuler, SemiImplicitEuler, VelocityVerlet, RK4, ImplicitEuler, BDF2)}

@@ -19,7 +19,7 @@ import numpy as np
 
 from .errors import SimulationError
 from .forces import Damping, Elasticity, Gravity
-from .grid import planes, vector_field
+from .grid import field_of, planes, vector_field
 from .model import Model
 from .nonlinear_solve import minimise
 from .scene import Scene
@@ -67,8 +67,10 @@ def _loose_points(model: Model) -> int:
     return sum(root(i) not in anchored for i in free)
 
 
-def _potential(model: Model, x) -> float:
-    e = model.energies(x, np.zeros_like(x))
+def _potential(model: Model, x, geometry=None) -> float:
+    """Gravity's, the springs' and the angles' energy at x [J] (``geometry``: buffers to measure
+    the springs into, as :meth:`~sim3d.core.model.Model.energies` takes them)."""
+    e = model.energies(x, np.zeros_like(x), geometry)
     return e["gravitational"] + e["elastic"] + e["curvature"]
 
 
@@ -110,7 +112,7 @@ def find_equilibrium(model: Model, tolerance: float, max_iterations: int = 3000,
     x, zero, F = (vector_field(s.rows, s.cols, s.dim) for _ in range(3))
 
     def field(flat):
-        return flat.reshape(s.dim, s.rows, s.cols).transpose(1, 2, 0)
+        return field_of(flat, s.rows, s.cols, s.dim)
 
     def gradient(w, out):                        # -F(x), on the free points
         x[...] = field(w)
@@ -120,7 +122,7 @@ def find_equilibrium(model: Model, tolerance: float, max_iterations: int = 3000,
     stores_energy = all(term.energy_name or type(term) is Damping for term in model.terms)   # (v = 0: no damping)
 
     def energy(w):
-        return _potential(model, field(w)) if stores_energy else None
+        return _potential(model, field(w), dynamics.springs) if stores_energy else None   # the run's buffers
 
     g = sum(float(np.linalg.norm(term.g)) for term in model.terms if type(term) is Gravity)
     tau = PSEUDO_TIME * np.sqrt(model.size() / (g or 9.81))      # (a notional g without gravity)
