@@ -20,7 +20,7 @@ CORE = Path(sim3d.__file__).parent / "core"
 
 #: The core's modules, each allowed to import only those listed before it.
 CORE_ORDER = ["errors", "keys", "atomic", "profile", "frontend", "scene", "grid", "surface", "springs", "trajectory",
-              "forces", "kernels", "compiled", "updates", "obstacles", "constraints", "model", "hessian", "nonlinear_solve",
+              "forces", "kernels", "collision_kernels", "compiled", "updates", "obstacles", "self_collision", "constraints", "model", "hessian", "nonlinear_solve",
               "integrators", "stability", "simulate", "live", "static", "bench", "describe", "render", "viewer", "cli"]
 
 
@@ -77,7 +77,7 @@ def test_pymunk_is_imported_only_where_2d_obstacles_are_adapted_and_matplotlib_o
         if "pymunk" in imports:
             assert name in ("sim2d/rigid.py", "sim2d/rigid_scene.py", "sim2d/__init__.py"), name
         if "numba" in imports:
-            assert name in ("sim3d/core/kernels.py", "sim3d/core/compiled.py"), name
+            assert name in ("sim3d/core/kernels.py", "sim3d/core/compiled.py", "sim3d/core/collision_kernels.py"), name
         if {"matplotlib", "mpl_toolkits", "imageio"} & imports:
             assert name in ("sim3d/core/render.py", "sim3d/core/viewer.py", "sim2d/render2d.py", "sim3d/render3d.py"), name
 

@@ -55,6 +55,8 @@ def inverse_mass(surface: Surface) -> np.ndarray:
 
 #: Passes of the contact constraint over points that one obstacle pushed into another.
 MAX_PASSES = 16
+#: Rounds of self-collision and the obstacles putting back what it pushed into them.
+SELF_PASSES = 3
 #: Re-solves of the coupled normal impulses as points join or leave the set in contact.
 ACTIVE_SET_PASSES = 8
 
@@ -74,23 +76,25 @@ class ContactState:
     settling_order: list[int]
     previous: np.ndarray | None = None
     previous_t: float = 0.0
+    paths: bool = False
 
     @classmethod
-    def start(cls, obstacles, x: np.ndarray, t: float = 0.0) -> "ContactState":
-        """The contact state of a run that starts at ``x`` at time ``t`` among ``obstacles``."""
+    def start(cls, obstacles, x: np.ndarray, t: float = 0.0, paths: bool = False) -> "ContactState":
+        """The contact state of a run that starts at ``x`` at time ``t`` among ``obstacles``;
+        ``paths``: whether the points' paths are needed even where no obstacle sweeps."""
         obstacles = list(obstacles)
         moving = [isinstance(o, MovingObstacle) for o in obstacles]
         # later passes end with the solids that do not move: squeezed between a body and a
         # fixed wall, a point is left on the wall's side
         order = sorted(range(len(obstacles)), key=lambda number: not moving[number])
         state = cls(obstacles, [isinstance(o, SweptObstacle) for o in obstacles], moving,
-                    [isinstance(o, CoupledObstacle) for o in obstacles], order)
+                    [isinstance(o, CoupledObstacle) for o in obstacles], order, paths=paths)
         state.remember(x, t)
         return state
 
     def remember(self, x: np.ndarray, t: float) -> None:
         """Remember ``x`` as where the points are at time ``t`` (the start of the next step)."""
-        if any(self.swept):
+        if self.paths or any(self.swept):
             self.previous, self.previous_t = planes(x).T.copy(), t
 
 
@@ -99,20 +103,24 @@ class Contacts:
 
     Each obstacle is asked first which points it ``contains``, and a swept one only about the
     points whose path over the step meets its ``bounds``: a solid that the cloth barely
-    touches costs little.
+    touches costs little. With self-collision (:mod:`sim3d.core.self_collision`), the surface
+    is then kept out of itself, last.
     """
 
     name = "contact"
 
-    def __init__(self, surface: Surface, solids):
-        """solids: the obstacles that never move; moving ones come with each run's world."""
+    def __init__(self, surface: Surface, solids, self_collision=None):
+        """solids: the obstacles that never move; moving ones come with each run's world;
+        self_collision: a :class:`~sim3d.core.self_collision.SelfCollision`, or None."""
         self.solids = list(solids)
+        self.self_collision = self_collision
         self.free = surface.free.reshape(-1)
         self.mass = surface.mass.reshape(-1)
 
     def start(self, x: np.ndarray, world=None) -> ContactState:
         """A run's contact state at its start, with the obstacles of its ``world`` (or None)."""
-        return ContactState.start(self.solids + (list(world.obstacles) if world is not None else []), x)
+        return ContactState.start(self.solids + (list(world.obstacles) if world is not None else []), x,
+                                  paths=self.self_collision is not None)
 
     def apply(self, x: np.ndarray, v: np.ndarray, dt: float, t: float, contact: ContactState) -> None:
         """Bring points inside an obstacle to its surface and stop their motion into it.
@@ -134,16 +142,37 @@ class Contacts:
         for _ in range(MAX_PASSES - 1):
             if moved.size == 0 or len(contact.obstacles) == 1:
                 break
-            touched = []
-            for number in contact.settling_order:
-                others = moved[placed_by[moved] != number]     # what it put, it need not look at again
-                index, closest, normal, _ = self._touching(contact, number, points, start, others, settled=True)
-                if index.size:
-                    self._respond(contact, number, index, closest, normal, points, velocities, dt)
-                    placed_by[index] = number
-                    touched.append(index)
-            moved = np.unique(np.concatenate(touched)) if touched else np.empty(0, int)
+            moved = self._settle(points, velocities, start, dt, placed_by, contact, moved)
+        if self.self_collision is not None:
+            self._apart(points, velocities, start, dt, placed_by, contact)
         contact.remember(x, t)
+
+    def _settle(self, points, velocities, start, dt, placed_by, contact, moved) -> np.ndarray:
+        """One more pass over the points ``moved``, each obstacle in the settling order looking
+        along their paths as the last pass left them; returns the points it moved."""
+        touched = []
+        for number in contact.settling_order:
+            others = moved[placed_by[moved] != number]     # what it put, it need not look at again
+            index, closest, normal, _ = self._touching(contact, number, points, start, others, settled=True)
+            if index.size:
+                self._respond(contact, number, index, closest, normal, points, velocities, dt)
+                placed_by[index] = number
+                touched.append(index)
+        return np.unique(np.concatenate(touched)) if touched else np.empty(0, int)
+
+    def _apart(self, points, velocities, start, dt, placed_by, contact) -> None:
+        """Self-collision, after the obstacles. What a solid that never moves put in place stays
+        there, and the layer on it yields; where self-collision pushed a point into a solid,
+        the solid puts it back and self-collision runs again, that point now held."""
+        # placed_by is -1 where no obstacle placed a point: the last entry, False
+        still = np.array([not m for m in contact.moving] + [False])
+        for _ in range(SELF_PASSES):
+            before = points.copy()
+            self.self_collision.apply(start, points, velocities, dt, immovable=still[placed_by])
+            moved = np.flatnonzero(np.any(points != before, axis=1))
+            if moved.size == 0 or not contact.obstacles or self._settle(
+                    points, velocities, start, dt, placed_by, contact, moved).size == 0:
+                break
 
     def _first_pass(self, points, velocities, start, dt, placed_by, contact) -> np.ndarray:
         """Every obstacle looks at every point's own motion over the step, and each point goes

@@ -11,7 +11,7 @@ This module depends on nothing: reading a scene file loads no integrator, force 
 
 from dataclasses import dataclass, field
 
-__all__ = ["BACKEND_NAMES", "FRICTION", "INTEGRATOR_NAMES", "OPTIONAL", "REQUIRED", "SCENE_KEYS", "Key",
+__all__ = ["BACKEND_NAMES", "DEFAULT_THICKNESS", "FRICTION", "INTEGRATOR_NAMES", "OPTIONAL", "REQUIRED", "SCENE_KEYS", "Key",
            "markdown_table", "shown_default"]
 
 #: The time integrators, by the name a scene gives (:mod:`sim3d.core.integrators` has their code).
@@ -29,7 +29,7 @@ class Key:
     """One key of a scene file or of an obstacle table.
 
     type: how its value is read and checked (see :class:`sim3d.core.scene.Reader`):
-        "text", "integer", "number" (any finite), "nonnegative", "positive", "vector",
+        "text", "boolean", "integer", "number" (any finite), "nonnegative", "positive", "vector",
         "velocity" (a vector a body's own check bounds), "positive vector", "direction"
         (non-zero, normalised where used), "unit vector",
         "points" ([[i, j], ...]), "mass" (a number or a rows x cols array), "choice" (one of
@@ -59,6 +59,11 @@ _DOWN = {2: [0.0, -1.0], 3: [0.0, -1.0, 0.0]}
 _RIGHT = {2: [1.0, 0.0], 3: [1.0, 0.0, 0.0]}
 _ZEROS = {2: [0.0, 0.0], 3: [0.0, 0.0, 0.0]}
 _NO_NORMAL = "needs dim = 3: a 2D surface has no normal for the wind to push on"
+_FLAT = "needs dim = 3: a 2D net lies in its own plane, with no layers to fold onto each other"
+#: Self-collision's thickness when a scene does not give one, as a fraction of the spacing:
+#: thick enough for the spatial hash's cells to stay small, thin enough that a point is never
+#: in contact with the triangles next to it (0.7 spacings away at rest).
+DEFAULT_THICKNESS = 0.25
 
 SCENE_KEYS = {key.name: key for key in (
     Key("name", "text", "", None, "short name of the scene", shown="file name"),
@@ -98,6 +103,13 @@ SCENE_KEYS = {key.name: key for key in (
     Key("wind_period", "positive", "s", 2.0, "period of the gusts", dims=(3,), why=_NO_NORMAL),
     Key("wind_drag", "nonnegative", "kg/m³", 0.6, "`k = ρ·C_d/2` of the drag `k·u_n·abs(u_n)·A·n` (air, `C_d = 1`)",
         dims=(3,), why=_NO_NORMAL),
+    Key("self_collision", "boolean", "", False,
+        "keep the surface out of itself: no point passes through its triangles, layers stay `thickness` apart",
+        dims=(3,), why=_FLAT),
+    Key("thickness", "positive", "m", OPTIONAL, "the gap self-collision leaves between layers",
+        dims=(3,), shown=f"`spacing`/{round(1 / DEFAULT_THICKNESS)}", why=_FLAT),
+    Key("self_friction", "nonnegative", "", 0.0, "Coulomb friction between layers in self-collision",
+        dims=(3,), why=_FLAT),
     Key("view", "vector", "deg", [20.0, -60.0], "camera of 3D pictures: `[elevation, azimuth]` (y is drawn up)",
         dims=(3,), why="needs dim = 3: it is the camera of 3D pictures"),
     Key("obstacles", "tables", "", [], "`[[obstacles]]` tables, one per rigid solid (below)", shown="none"),
@@ -109,6 +121,8 @@ FRICTION = Key("friction", "nonnegative", "", 0.0, "Coulomb friction coefficient
 
 
 def _value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
     if isinstance(value, str):
         return f'"{value}"'
     if isinstance(value, list):

@@ -62,10 +62,11 @@ class Model:
     """The surface, its force terms (only those in use), its constraints, the recipe of its world."""
 
     def __init__(self, surface: Surface, *, km=0.0, kc=0.0, damping=0.0, gravity=None, forces=(), obstacles=(),
-                 world=None, backend="numpy"):
+                 world=None, self_collision=None, backend="numpy"):
         """Coefficients as in a scene file; ``forces``: more terms (a front end's, such as wind);
         ``obstacles``: solids that never move; ``world``: a recipe that makes each run a
-        :class:`~sim3d.core.obstacles.RigidWorld` of its own (or None); ``backend``: "numpy"
+        :class:`~sim3d.core.obstacles.RigidWorld` of its own (or None); ``self_collision``:
+        (thickness [m], friction) to keep the surface out of itself (3D), or None; ``backend``: "numpy"
         (the reference) or "numba" (the same forces and updates, compiled)."""
         self.surface = surface
         gravity = np.zeros(surface.dim) if gravity is None else np.asarray(gravity, dtype=float)
@@ -92,7 +93,11 @@ class Model:
             self.updates = UPDATES
         elif backend != "numpy":
             raise ValueError(f"backend must be 'numpy' or 'numba', got {backend!r}")
-        self.contacts = Contacts(surface, obstacles) if obstacles or world is not None else None
+        if self_collision is not None:
+            from .self_collision import SelfCollision  # numba is imported only when asked for
+            self_collision = SelfCollision(surface, *self_collision)
+        self.contacts = (Contacts(surface, obstacles, self_collision)
+                         if obstacles or world is not None or self_collision is not None else None)
         #: whether some force depends on the velocity (integrators that split x and v care)
         self.velocity_dependent = any(term.uses_velocity for term in self.terms)
         #: 1 / m at free points, 0 at held ones, as a (rows, cols, dim) vector field

@@ -24,7 +24,7 @@ import tomli_w
 
 from .errors import SceneError, shown
 from .frontend import FrontEnd
-from .keys import FRICTION, OPTIONAL, REQUIRED, SCENE_KEYS, Key
+from .keys import DEFAULT_THICKNESS, FRICTION, OPTIONAL, REQUIRED, SCENE_KEYS, Key
 
 __all__ = ["MAX_LENGTH", "Reader", "Scene", "did_you_mean", "load_scene", "parse_scene", "parse_value",
            "scene_names", "table_of"]
@@ -70,6 +70,9 @@ class Scene:
     wind_gust: float
     wind_period: float
     wind_drag: float
+    self_collision: bool
+    thickness: float | None
+    self_friction: float
     view: tuple[float, float]
     obstacles: tuple
     front_end: FrontEnd = field(repr=False)
@@ -79,6 +82,11 @@ class Scene:
     def step_count(self) -> int:
         """Number of time steps: ``duration / dt``, rounded."""
         return max(1, round(self.duration / self.dt))
+
+    @property
+    def layer_thickness(self) -> float:
+        """Self-collision's gap between layers [m]: ``thickness``, or its default share of the spacing."""
+        return self.thickness if self.thickness is not None else DEFAULT_THICKNESS * self.spacing
 
     @property
     def sample_stride(self) -> int:
@@ -104,7 +112,7 @@ class Scene:
     def to_dict(self) -> dict:
         """The scene as plain TOML-able values (what a scene file would say)."""
         data = {key: _plain(getattr(self, key)) for key, spec in SCENE_KEYS.items()
-                if self.dim in spec.dims and key != "obstacles"}
+                if self.dim in spec.dims and key != "obstacles" and getattr(self, key) is not None}
         data["obstacles"] = [table_of(o) for o in self.obstacles]
         return data
 
@@ -207,6 +215,11 @@ class Reader:
     def _text(self, key: Key, value) -> str:
         if not isinstance(value, str):
             self.fail(key.name, f"must be a string, got {shown(value)}")
+        return value
+
+    def _boolean(self, key: Key, value) -> bool:
+        if not isinstance(value, bool):
+            self.fail(key.name, f"must be true or false, got {shown(value)}")
         return value
 
     def _integer(self, key: Key, value) -> int:
@@ -347,6 +360,12 @@ def _check(r: Reader, scene: dict) -> None:
     _check_size(r, scene)
     if abs(np.dot(scene["row_dir"], scene["col_dir"])) > 1 - 1e-9:
         r.fail("col_dir", f"must not be parallel to row_dir {list(scene['row_dir'])}")
+    if scene["thickness"] is OPTIONAL:
+        scene["thickness"] = None
+    if not scene["self_collision"]:
+        for name in ("thickness", "self_friction"):
+            if scene[name]:
+                r.fail(name, "needs self_collision = true")
     both = set(scene["fixed"]) & set(scene["absent"])
     if both:
         r.fail("absent", f"point {list(min(both))} is also fixed: a point cannot be both")

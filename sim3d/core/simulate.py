@@ -50,6 +50,7 @@ def build_model(scene: Scene, world=None, forces=()) -> Model:
     terms = tuple(front_end.forces(scene, surface)) + tuple(make(surface) for make in forces)
     model = Model(surface, km=scene.km, kc=scene.kc, damping=scene.damping, gravity=scene.gravity, forces=terms,
                   obstacles=scene.solids(), world=world if world is not None else front_end.world(scene),
+                  self_collision=(scene.layer_thickness, scene.self_friction) if scene.self_collision else None,
                   backend=scene.backend)
     _check_representable(model, scene)
     return model
