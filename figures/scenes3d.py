@@ -1,6 +1,6 @@
 """The paper's 3D scenes: a GIF and a three-moment PNG of each, next to this script.
 
-towel-nail, curtain, flag, tablecloth and sheet-on-sphere (``sim3d list``), each run with its
+towel-nail, curtain, flag, tablecloth, sheet-on-sphere and fold (``sim3d list``), each run with its
 shipped values and drawn with its own camera: ``<scene>.gif`` (the whole run, real time, small
 enough for the README) and ``<scene>.png`` (start, middle, end).
 
@@ -14,13 +14,13 @@ from pathlib import Path
 
 import sim3d
 
-SCENES = ("towel-nail", "curtain", "flag", "tablecloth", "sheet-on-sphere")
+SCENES = ("towel-nail", "curtain", "flag", "tablecloth", "sheet-on-sphere", "fold")
 HERE = Path(__file__).resolve().parent
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("scenes", nargs="*", default=SCENES, help="which scenes (default: all five)")
+    parser.add_argument("scenes", nargs="*", default=SCENES, help="which scenes (default: all six)")
     parser.add_argument("--outdir", type=Path, default=HERE, help="where to write (default: next to this script)")
     parser.add_argument("--frames", type=int, default=45, help="most frames in each GIF")
     args = parser.parse_args(argv)

@@ -51,8 +51,7 @@ def crossings(x0, x1, triangles, samples=32, slack=1e-9) -> int:
     crossed = np.zeros(point.size, bool)
     for s, k in zip(*np.nonzero(changes)):
         share = f[s, k] / (f[s, k] - f[s + 1, k]) if f[s, k] != f[s + 1, k] else 0.0  # linear within the sample
-        at = lambda q: q[s, k] + share * (q[s + 1, k] - q[s, k])               # noqa: E731
-        u, v, w = _barycentric(at(p), at(a), at(b), at(c))
+        u, v, w = _barycentric(*(q[s, k] + share * (q[s + 1, k] - q[s, k]) for q in (p, a, b, c)))
         crossed[k] |= min(u, v, w) >= -slack
     return int(crossed.sum())
 

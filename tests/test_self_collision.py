@@ -9,15 +9,18 @@ every triangle of the surface that is not its own. The same scenes without self-
 pass through themselves, which is what shows that the checks can fail.
 """
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
+from self_contact import crossings, smallest_gap, watched_run
 
 import sim2d
 import sim3d
+from sim3d.core.describe import describe
 from sim3d.core.errors import SceneError
 from sim3d.core.self_collision import triangles_of
-
-from self_contact import crossings, smallest_gap, watched_run
 
 FLOOR = {"shape": "half-plane", "point": [0.0, 0.0, 0.0], "normal": [0.0, 1.0, 0.0], "friction": 1.0}
 #: 3 degrees off the vertical, so that a sheet dropped upright buckles one way
@@ -148,3 +151,17 @@ def test_the_thickness_defaults_to_a_quarter_of_the_spacing_and_a_scene_keeps_it
     assert _cloth(rows=3, cols=3).layer_thickness == 0.025 / 4
     plain = sim3d.build_model(sim3d.parse_scene(dict(name="s", dim=3, rows=3, cols=3)))
     assert plain.contacts is None
+
+
+def test_a_scene_without_self_collision_never_loads_it(tmp_path):
+    code = ("import sys, sim3d\nsim3d.simulate(sim3d.load_scene('tablecloth').replace(duration=0.01, backend='numba'))"
+            "\nprint(any(name.endswith(('self_collision', 'collision_kernels')) for name in sys.modules))")
+    result = subprocess.run([sys.executable, "-P", "-c", code], capture_output=True, text=True, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "False"
+
+
+def test_describe_says_what_self_collision_keeps():
+    text = describe(sim3d.load_scene("fold"))
+    assert "0.00625 m between layers, friction 0 (self-collision)" in text
+    assert "self-collision" not in describe(sim3d.load_scene("tablecloth"))

@@ -7,9 +7,8 @@ corners do).
 
 1. :func:`candidates`: a spatial hash. Each triangle goes into the cells its box over the step
    (grown by a margin) meets, cells as large as such a box on average, so a triangle is in
-   about 8; each point looks in the cells its own path's box meets. A pair is kept once, in the
-   cell that holds the low corner of the two boxes' overlap. Two passes (count, then fill),
-   parallel over points.
+   about 8; each point looks in the cells its own path's box meets. A
+   pair is kept once, in the cell that holds the low corner of the two boxes' overlap.
 2. :func:`classify`: for each candidate pair, whether the point's path crossed the triangle
    (the first root in [0, 1] of the cubic ``(p - a) . ((b - a) x (c - a))`` of the time, at
    which the point is in the triangle), or else whether it ends nearer than the thickness; and
@@ -26,7 +25,7 @@ import math
 
 import numpy as np
 
-from .kernels import njit  # importing kernels sets numba up, with signals held
+from .kernels import njit, prange  # importing kernels sets numba up, with signals held
 
 __all__ = ["candidates", "classify", "respond", "triangle_boxes"]
 
@@ -66,8 +65,9 @@ def _cells_of(low, high, t, cell):
 
 @njit(cache=True)
 def _hash_triangles(low, high, cell, mask):
-    """Bucket starts (mask + 2,) and the triangles of each bucket (a triangle in a bucket as
-    often as it has cells there: a rare hash collision costs a repeated test, not a miss)."""
+    """Bucket starts (mask + 2,) and the triangle of each entry, bucket by bucket. A triangle is
+    in a bucket as often as it has cells there: a rare hash collision costs a repeated test,
+    not a miss."""
     m = low.shape[0]
     count = np.zeros(mask + 2, np.int64)
     for t in range(m):
@@ -92,36 +92,6 @@ def _hash_triangles(low, high, cell, mask):
 
 
 @njit(cache=True)
-def _pairs_of_point(p, x0, x1, triangles, low, high, cell, mask, start, entries, out, offset):
-    """The triangles whose box meets point p's path's box (not p's own), written to out from
-    ``offset`` if out is not empty; returns how many."""
-    plo0, plo1, plo2 = min(x0[p, 0], x1[p, 0]), min(x0[p, 1], x1[p, 1]), min(x0[p, 2], x1[p, 2])
-    phi0, phi1, phi2 = max(x0[p, 0], x1[p, 0]), max(x0[p, 1], x1[p, 1]), max(x0[p, 2], x1[p, 2])
-    found = 0
-    for i in range(int(math.floor(plo0 / cell)), int(math.floor(phi0 / cell)) + 1):
-        for j in range(int(math.floor(plo1 / cell)), int(math.floor(phi1 / cell)) + 1):
-            for k in range(int(math.floor(plo2 / cell)), int(math.floor(phi2 / cell)) + 1):
-                b = _bucket(i, j, k, mask)
-                for e in range(start[b], start[b + 1]):
-                    t = entries[e]
-                    if (low[t, 0] > phi0 or high[t, 0] < plo0 or low[t, 1] > phi1 or high[t, 1] < plo1
-                            or low[t, 2] > phi2 or high[t, 2] < plo2):
-                        continue
-                    if triangles[t, 0] == p or triangles[t, 1] == p or triangles[t, 2] == p:
-                        continue
-                    # the pair is counted in the one cell holding the low corner of the overlap
-                    if (int(math.floor(max(plo0, low[t, 0]) / cell)) != i
-                            or int(math.floor(max(plo1, low[t, 1]) / cell)) != j
-                            or int(math.floor(max(plo2, low[t, 2]) / cell)) != k):
-                        continue
-                    if out.shape[0]:
-                        out[offset + found, 0] = p
-                        out[offset + found, 1] = t
-                    found += 1
-    return found
-
-
-@njit(cache=True)
 def candidates(x0, x1, triangles, points, margin, low, high):
     """(k, 2) pairs (point, triangle) of ``points`` and the triangles whose boxes over the step,
     grown by ``margin``, meet the point's path's box; low, high: scratch (m, 3)."""
@@ -133,22 +103,45 @@ def candidates(x0, x1, triangles, points, margin, low, high):
             cell += (high[t, d] - low[t, d]) / (3 * m)
     cell = max(cell, 1e-300)
     size = 1
-    while size < 16 * m:
+    while size < 2 * m:                         # a table that stays in the cache
         size *= 2
     mask = size - 1
     start, entries = _hash_triangles(low, high, cell, mask)
-    n = points.size
-    count = np.zeros(n + 1, np.int64)
-    nothing = np.empty((0, 2), np.int64)
-    for q in range(n):
-        count[q + 1] = _pairs_of_point(points[q], x0, x1, triangles, low, high, cell, mask, start, entries,
-                                       nothing, 0)
-    for q in range(n):
-        count[q + 1] += count[q]
-    out = np.empty((count[n], 2), np.int64)
-    for q in range(n):
-        _pairs_of_point(points[q], x0, x1, triangles, low, high, cell, mask, start, entries, out, count[q])
-    return out
+    out = np.empty((8 * points.size + 64, 2), np.int64)
+    found = 0
+    for q in range(points.size):
+        p = points[q]
+        plo0, plo1, plo2 = min(x0[p, 0], x1[p, 0]), min(x0[p, 1], x1[p, 1]), min(x0[p, 2], x1[p, 2])
+        phi0, phi1, phi2 = max(x0[p, 0], x1[p, 0]), max(x0[p, 1], x1[p, 1]), max(x0[p, 2], x1[p, 2])
+        i0, i1 = int(math.floor(plo0 / cell)), int(math.floor(phi0 / cell))
+        j0, j1 = int(math.floor(plo1 / cell)), int(math.floor(phi1 / cell))
+        k0, k1 = int(math.floor(plo2 / cell)), int(math.floor(phi2 / cell))
+        several = i1 > i0 or j1 > j0 or k1 > k0
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                for k in range(k0, k1 + 1):
+                    b = _bucket(i, j, k, mask)
+                    for e in range(start[b], start[b + 1]):
+                        t = entries[e]
+                        if (low[t, 0] > phi0 or high[t, 0] < plo0 or low[t, 1] > phi1 or high[t, 1] < plo1
+                                or low[t, 2] > phi2 or high[t, 2] < plo2):
+                            continue
+                        if triangles[t, 0] == p or triangles[t, 1] == p or triangles[t, 2] == p:
+                            continue
+                        # met in several of the point's cells: kept in the one holding the low
+                        # corner of the two boxes' overlap
+                        if several and (int(math.floor(max(plo0, low[t, 0]) / cell)) != i
+                                        or int(math.floor(max(plo1, low[t, 1]) / cell)) != j
+                                        or int(math.floor(max(plo2, low[t, 2]) / cell)) != k):
+                            continue
+                        if found == out.shape[0]:
+                            grown = np.empty((2 * out.shape[0], 2), np.int64)
+                            grown[:found] = out[:found]
+                            out = grown
+                        out[found, 0] = p
+                        out[found, 1] = t
+                        found += 1
+    return out[:found]
 
 
 @njit(cache=True)
@@ -316,7 +309,7 @@ def _start_side(x0, x1, p, a, b, c, m0, m1, m2):
     return 1.0 if (start > 0.0) == same else -1.0
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def classify(x0, x1, triangles, pairs, thickness, cols, kind, bary, normal, gap, start_gap):
     """For each pair (point, triangle): kind (NONE, NEAR, CROSSED), and for a contact the
     barycentric coordinates (3,) of where it touches and the unit normal (3,) the point must
@@ -324,7 +317,7 @@ def classify(x0, x1, triangles, pairs, thickness, cols, kind, bary, normal, gap,
     (for NEAR) the distance at the start. A
     triangle with a corner next to the point in the grid (``cols`` a row) counts only if the
     point crosses it: near a fold, the cloth's own springs keep such neighbours apart."""
-    for q in range(pairs.shape[0]):
+    for q in prange(pairs.shape[0]):
         p, t = pairs[q, 0], pairs[q, 1]
         a, b, c = triangles[t, 0], triangles[t, 1], triangles[t, 2]
         kind[q] = NONE
@@ -395,7 +388,7 @@ def respond(x1, v, held, weight, triangles, pairs, bary, normal, target, frictio
     Impulses are per unit of effective inverse mass, accumulated in normal_impulse and
     tangential_impulse. Returns the largest shortfall of a target left before the last sweep."""
     worst = 0.0
-    for sweep in range(sweeps):
+    for _ in range(sweeps):
         worst = 0.0
         for q in range(pairs.shape[0]):
             p, t = pairs[q, 0], pairs[q, 1]

@@ -75,6 +75,8 @@ def describe(scene: Scene) -> str:
         f"    fixed points {len(scene.fixed)}" + (f": {', '.join(f'[{i}, {j}]' for i, j in scene.fixed)}"
                                                   if 0 < len(scene.fixed) <= 8 else ""),
         f"    obstacles    {', '.join(obstacles) or 'none (no contact pass)'}",
+        *([f"    itself       {scene.layer_thickness:g} m between layers, friction {scene.self_friction:g} "
+           "(self-collision)"] if scene.self_collision else []),
         f"  time:        dt = {scene.dt:g} s, {scene.step_count} steps ({scene.step_count * scene.dt:g} s), "
         f"a sample every {scene.sample_stride * scene.dt:g} s",
         f"  integrator:  {scene.integrator}: {INTEGRATORS[scene.integrator].summary}",

@@ -11,8 +11,8 @@ This module depends on nothing: reading a scene file loads no integrator, force 
 
 from dataclasses import dataclass, field
 
-__all__ = ["BACKEND_NAMES", "DEFAULT_THICKNESS", "FRICTION", "INTEGRATOR_NAMES", "OPTIONAL", "REQUIRED", "SCENE_KEYS", "Key",
-           "markdown_table", "shown_default"]
+__all__ = ["BACKEND_NAMES", "DEFAULT_THICKNESS", "FRICTION", "INTEGRATOR_NAMES", "OPTIONAL", "REQUIRED",
+           "SCENE_KEYS", "Key", "markdown_table", "shown_default"]
 
 #: The time integrators, by the name a scene gives (:mod:`sim3d.core.integrators` has their code).
 INTEGRATOR_NAMES = ("explicit-euler", "semi-implicit-euler", "velocity-verlet", "rk4", "implicit-euler", "bdf2")

@@ -36,8 +36,8 @@ DEFAULT_THICKNESS = 0.25
 #: Rounds of detection and response before the fail-safe; Gauss-Seidel sweeps a round.
 ROUNDS, SWEEPS = 4, 4
 #: A round ends the contact when no gap falls short of its target by more than this share of
-#: the thickness.
-TOLERANCE = 1e-3
+#: the thickness (and the targets are this share beyond the thickness).
+TOLERANCE = 0.05
 #: How much of the thickness a gap may grow by in one step, and where a point that crossed a
 #: triangle is put back (the gap, as a share of the thickness). Layers are parted over a few
 #: steps, not at once: a point pinched between two layers nearer than twice the thickness
@@ -70,7 +70,7 @@ class SelfCollision:
     def __init__(self, surface, thickness: float, friction: float = 0.0):
         if surface.dim != 3:
             raise ValueError("self-collision needs a 3D surface")
-        from . import collision_kernels      # numba, only for a scene that asks
+        from . import collision_kernels  # numba, only for a scene that asks
         self._kernels = collision_kernels
         self.thickness, self.friction = float(thickness), float(friction)
         self.cols = surface.cols
@@ -115,8 +115,8 @@ class SelfCollision:
         x1, v = np.ascontiguousarray(points).copy(), np.ascontiguousarray(velocities).copy()
         touched, h = False, self.thickness
         # the rounds look at one list of candidates, made with room for the points to move by
-        # half the thickness, and made again only if a point moves further
-        listed, slack = x1.copy(), h
+        # a quarter of the thickness, and made again only if a point moves further
+        listed, slack = x1.copy(), 0.5 * h
         candidates = self._candidates(x0, x1, slack)
         for round_ in range(ROUNDS + 1):
             if round_ and np.abs(x1 - listed).max() > 0.5 * slack / np.sqrt(3):
@@ -124,7 +124,8 @@ class SelfCollision:
                 candidates = self._candidates(x0, x1, slack)
             pairs, kind, bary, normal, gap, start_gap = self._detect(x0, x1, candidates)
             crossed = kind == self._kernels.CROSSED
-            target = np.where(crossed, CROSSED_GAP * h, np.minimum(h, start_gap + GROWTH * h))
+            # aimed a tolerance beyond the thickness, so that stopping within it leaves the thickness
+            target = np.where(crossed, CROSSED_GAP * h, np.minimum((1 + TOLERANCE) * h, start_gap + GROWTH * h))
             if not crossed.any() and (gap.size == 0 or np.max(target - gap) <= TOLERANCE * h):
                 break
             if round_ == ROUNDS:
