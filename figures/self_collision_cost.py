@@ -6,8 +6,8 @@ dropped upright on the floor. It is run with self-collision to two moments: whil
 (no layer touches another: what finding that out costs) and once it lies folded on the
 floor (layers on layers: what keeping them apart costs). From each, ``--steps`` steps are
 timed with the model that has self-collision and with the one that has not, alternately,
-``--rounds`` times; the table gives the median of each and their ratio. The points in
-contact are counted in the first round.
+``--rounds`` times; the table gives the median of each and their ratio, and how many points
+lie within 1.5 thicknesses of another layer.
 
 Run:  python figures/self_collision_cost.py               (64 x 64, numba and numpy; about two minutes)
       python figures/self_collision_cost.py --sizes 32 64 128 --backends numba
@@ -60,7 +60,8 @@ def time_steps(model, scene, start, steps) -> float:
 
 
 def touching(model, state) -> int:
-    """Points nearer than the thickness to a triangle not their own, at ``state``."""
+    """Points within 1.5 thicknesses of a triangle not their own (not a grid neighbour's), at
+    ``state``: those the response looks at (the layers end a thickness apart)."""
     collision = model.contacts.self_collision
     x = np.ascontiguousarray(state.x.reshape(-1, 3))
     pairs, kind, *_ = collision._detect(x, x)
@@ -74,7 +75,7 @@ def main(argv=None) -> int:
     parser.add_argument("--steps", type=int, default=40, help="steps timed in a round")
     parser.add_argument("--rounds", type=int, default=5, help="interleaved rounds")
     args = parser.parse_args(argv)
-    print("| grid | backend | moment | points in contact | step without [ms] | step with [ms] | with / without |")
+    print("| grid | backend | moment | points near a layer | step without [ms] | step with [ms] | with / without |")
     print("|---|---|---|---:|---:|---:|---:|")
     for n in args.sizes:
         for backend in args.backends:

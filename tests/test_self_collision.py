@@ -82,6 +82,48 @@ def test_without_self_collision_the_same_scenes_pass_through_themselves(name):
     assert crossed, "the check finds crossings where nothing prevents them"
 
 
+def test_the_lists_kept_from_step_to_step_find_what_a_new_search_finds():
+    """The pairs near each other are listed once and kept for the steps after, and each round
+    of a step looks again only where points moved (PairList, Detections): every detection of
+    a folding sheet is compared with a search from scratch, by a second SelfCollision."""
+    from sim3d.core.integrators import make_integrator
+    from sim3d.core.self_collision import SelfCollision
+    from sim3d.core.simulate import build_model
+
+    scene = _cloth(**SCENES["sheet folding on the floor"])
+    model = build_model(scene)
+    collision = model.contacts.self_collision
+    fresh = SelfCollision(model.surface, collision.thickness)
+    kept, listing = collision._detect, collision._listing
+    counts = {"detections": 0, "contacts": 0, "lists": 0}
+
+    def as_found(found):
+        pairs, kind, _, _, gap, _ = found
+        order = np.lexsort((pairs[:, 1], pairs[:, 0]))
+        return pairs[order], kind[order], gap[order]
+
+    def compared(x0, x1, listed=None):
+        found = kept(x0, x1, listed)
+        (pairs, kind, gap), (pairs_new, kind_new, gap_new) = as_found(found), as_found(fresh._detect(x0, x1))
+        assert np.array_equal(pairs, pairs_new) and np.array_equal(kind, kind_new)
+        assert np.allclose(gap, gap_new, rtol=0, atol=1e-12)
+        counts["detections"] += 1
+        counts["contacts"] += len(pairs)
+        return found
+
+    def counted(at):
+        counts["lists"] += 1
+        return listing(at)
+
+    collision._detect, collision._listing = compared, counted
+    state, integrator = model.initial_state(), make_integrator(scene.integrator, model)
+    for _ in range(scene.step_count):
+        integrator.step(state, scene.dt)
+    assert counts["contacts"] > 1000, "the sheet folds: there are contacts to find"
+    assert counts["lists"] < scene.step_count / 4, "the list is kept for steps on end"
+    assert counts["detections"] > scene.step_count
+
+
 def test_the_contact_impulses_keep_momentum_and_only_take_kinetic_energy():
     from sim3d.core import collision_kernels as kernels
 
@@ -97,8 +139,8 @@ def test_the_contact_impulses_keep_momentum_and_only_take_kinetic_energy():
     x, v = rng.standard_normal((n, 3)), rng.standard_normal((n, 3))
     held = np.where(rng.random(n) < 0.2, 0.0, 1.0 / mass)           # some points may not be pushed
     before_p, before_k = (mass[:, None] * v).sum(0), 0.5 * (mass[:, None] * v * v).sum()
-    kernels.respond(x, v, held, 1.0 / mass, triangles, pairs, bary, normal, np.full(len(pairs), 0.01), 0.4,
-                    1e-3, 4, np.zeros(len(pairs)), np.zeros(len(pairs)))
+    kernels.respond(x, v, held, 1.0 / mass, triangles, pairs, bary, normal, np.full(len(pairs), 0.01), 0.01,
+                    0.4, 1e-3, 4, 0.0, np.zeros(len(pairs)), np.zeros(len(pairs)))
     assert np.allclose((mass[:, None] * v).sum(0), before_p, rtol=0, atol=1e-12)
     assert 0.5 * (mass[:, None] * v * v).sum() < before_k
 
@@ -114,7 +156,7 @@ def test_a_point_stopped_on_a_moving_triangle_takes_its_velocity_and_friction_sl
         v[3] = [1.0, -2.0, 0.0]                          # falling onto the triangle and sliding
         mass = np.ones(4)
         kernels.respond(x.copy(), v, 1 / mass, 1 / mass, triangles, pairs, bary, normal, np.array([0.01]),
-                        friction, 1e-3, 1, np.zeros(1), np.zeros(1))
+                        0.01, friction, 1e-3, 1, 0.0, np.zeros(1), np.zeros(1))
         relative = v[3] - bary[0] @ v[:3]
         assert abs(relative[1]) < 1e-12                  # inelastic: no approach, no bounce
         assert (abs(relative[0]) > 0.5) == slides

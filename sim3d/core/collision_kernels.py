@@ -7,8 +7,10 @@ corners do).
 
 1. :func:`candidates`: a spatial hash. Each triangle goes into the cells its box over the step
    (grown by a margin) meets, cells as large as such a box on average, so a triangle is in
-   about 8; each point looks in the cells its own path's box meets. A
-   pair is kept once, in the cell that holds the low corner of the two boxes' overlap.
+   about 8; each point looks in the cells its own path's box meets. A pair is kept once, in
+   the cell that holds the low corner of the two boxes' overlap. It is made for many steps
+   at once: :func:`pair_distances` and :func:`movement` say which of its pairs a step must
+   look at.
 2. :func:`classify`: for each candidate pair, whether the point's path crossed the triangle
    (the first root in [0, 1] of the cubic ``(p - a) . ((b - a) x (c - a))`` of the time, at
    which the point is in the triangle), or else whether it ends nearer than the thickness; and
@@ -27,7 +29,7 @@ import numpy as np
 
 from .kernels import njit, prange  # importing kernels sets numba up, with signals held
 
-__all__ = ["candidates", "classify", "respond", "triangle_boxes"]
+__all__ = ["candidates", "classify", "compact", "movement", "pair_distances", "respond", "triangle_boxes"]
 
 #: Kinds of contact :func:`classify` finds.
 NONE, NEAR, CROSSED = 0, 1, 2
@@ -277,12 +279,47 @@ def _first_crossing(x0, x1, p, a, b, c, size):
     return -1.0
 
 
+@njit(cache=True, parallel=True)
+def pair_distances(x, triangles, pairs):
+    """The distance (k,) of each pair's point from its triangle, the points at x."""
+    distance = np.empty(pairs.shape[0])
+    for q in prange(pairs.shape[0]):
+        t = pairs[q, 1]
+        distance[q], _, _, _ = _distance_at(x, x, pairs[q, 0], triangles[t, 0], triangles[t, 1], triangles[t, 2], 1.0)
+    return distance
+
+
 @njit(cache=True)
-def _next_to(p, a, b, c, cols):
-    """Whether a corner of triangle abc is a grid neighbour of point p (a row is ``cols``)."""
-    i, j = p // cols, p % cols
+def movement(x0, x1, at, moved):
+    """How far (n,) each point is, at the step's start x0 or at its end x1, whichever is
+    further, from where it was at ``at``, once each of x0 and x1 is shifted by the mean of
+    the moves to it (distances between the points do not change with such a shift): into
+    ``moved``, and returns the largest."""
+    n = at.shape[0]
+    shift0, shift1 = np.zeros(3), np.zeros(3)
+    for k in range(n):
+        for d in range(3):
+            shift0[d] += (x0[k, d] - at[k, d]) / n
+            shift1[d] += (x1[k, d] - at[k, d]) / n
+    largest = 0.0
+    for k in range(n):
+        e0, e1 = 0.0, 0.0
+        for d in range(3):
+            u, w = x0[k, d] - at[k, d] - shift0[d], x1[k, d] - at[k, d] - shift1[d]
+            e0 += u * u
+            e1 += w * w
+        moved[k] = math.sqrt(max(e0, e1))
+        largest = max(largest, moved[k])
+    return largest
+
+
+@njit(cache=True)
+def _next_to(p, a, b, c, place):
+    """Whether a corner of triangle abc is a grid neighbour of point p (``place``: the row and
+    column (n, 2) of each point, looked up: integer division costs more than the rest)."""
+    i, j = place[p, 0], place[p, 1]
     for k in (a, b, c):
-        if abs(k // cols - i) <= 1 and abs(k % cols - j) <= 1:
+        if abs(place[k, 0] - i) <= 1 and abs(place[k, 1] - j) <= 1:
             return True
     return False
 
@@ -310,17 +347,29 @@ def _start_side(x0, x1, p, a, b, c, m0, m1, m2):
 
 
 @njit(cache=True, parallel=True)
-def classify(x0, x1, triangles, pairs, thickness, cols, kind, bary, normal, gap, start_gap):
-    """For each pair (point, triangle): kind (NONE, NEAR, CROSSED), and for a contact the
-    barycentric coordinates (3,) of where it touches and the unit normal (3,) the point must
-    be left along, at least ``thickness`` from the triangle, the gap along it at the end, and
-    (for NEAR) the distance at the start. A
-    triangle with a corner next to the point in the grid (``cols`` a row) counts only if the
-    point crosses it: near a fold, the cloth's own springs keep such neighbours apart."""
+def classify(x0, x1, triangles, pairs, listed, moved, distance_within, start_within, place, changed, kind,
+             bary, normal, gap, start_gap):
+    """For each pair (point, triangle): kind (NONE, NEAR: ending nearer than
+    ``distance_within``, CROSSED), and for either the barycentric coordinates (3,) of where
+    they touch and the unit normal (3,) the point must be left along, the gap along it at the
+    end, and (for NEAR) the distance at the start (measured only for pairs ending nearer than
+    ``start_within``: for the others, their distance at the end). A pair whose ``listed``
+    distance (k,), less what its point and its triangle's corners have ``moved`` (n,) since,
+    is beyond both ``distance_within`` and how far they can have moved relative to each other
+    is known not to touch (see :class:`~sim3d.core.self_collision.PairList`) and is NONE. A
+    triangle with a corner next to the point in the grid (``place``: each point's row and
+    column) counts only if the
+    point crosses it: near a fold, the cloth's own springs keep such neighbours apart. Only
+    pairs with a point that ``changed`` (n,) are looked at: the others keep what they had."""
     for q in prange(pairs.shape[0]):
         p, t = pairs[q, 0], pairs[q, 1]
         a, b, c = triangles[t, 0], triangles[t, 1], triangles[t, 2]
+        if not (changed[p] or changed[a] or changed[b] or changed[c]):
+            continue
         kind[q] = NONE
+        apart = moved[p] + max(moved[a], moved[b], moved[c])
+        if listed[q] - apart > max(distance_within, 2.0 * apart) * (1.0 + 1e-9):
+            continue
         reach = _moved(x0, x1, p) + max(_moved(x0, x1, a), _moved(x0, x1, b), _moved(x0, x1, c))
         # first, the distance from the point's end to the triangle's box at the end: the pairs
         # listed with room to spare are most of them far
@@ -330,7 +379,7 @@ def classify(x0, x1, triangles, pairs, thickness, cols, kind, bary, normal, gap,
             hi = max(x1[a, d], x1[b, d], x1[c, d])
             out = max(lo - x1[p, d], x1[p, d] - hi, 0.0)
             outside += out * out
-        limit = max(thickness, reach) * (1.0 + 1e-9)
+        limit = max(distance_within, reach) * (1.0 + 1e-9)
         if outside > limit * limit:
             continue
         distance, u, v, w = _distance_at(x0, x1, p, a, b, c, 1.0)
@@ -355,11 +404,11 @@ def classify(x0, x1, triangles, pairs, thickness, cols, kind, bary, normal, gap,
                                  + (x1[p, 1] - (u * x1[a, 1] + v * x1[b, 1] + w * x1[c, 1])) * m1
                                  + (x1[p, 2] - (u * x1[a, 2] + v * x1[b, 2] + w * x1[c, 2])) * m2)
                 continue
-        if distance >= thickness or _next_to(p, a, b, c, cols):
+        if distance >= distance_within or _next_to(p, a, b, c, place):
             continue
         kind[q] = NEAR
         gap[q] = distance
-        start_gap[q], _, _, _ = _distance_at(x0, x1, p, a, b, c, 0.0)
+        start_gap[q] = _distance_at(x0, x1, p, a, b, c, 0.0)[0] if distance < start_within else distance
         bary[q, 0], bary[q, 1], bary[q, 2] = u, v, w
         g0 = x1[p, 0] - (u * x1[a, 0] + v * x1[b, 0] + w * x1[c, 0])
         g1 = x1[p, 1] - (u * x1[a, 1] + v * x1[b, 1] + w * x1[c, 1])
@@ -374,21 +423,44 @@ def classify(x0, x1, triangles, pairs, thickness, cols, kind, bary, normal, gap,
 
 
 @njit(cache=True)
-def respond(x1, v, held, weight, triangles, pairs, bary, normal, target, friction, dt, sweeps, normal_impulse,
-            tangential_impulse):
-    """Gauss-Seidel over the contacts (pairs with their barycentric coordinates and normals):
-    ``sweeps`` times, each contact pushes its point and its triangle's corners apart to its
-    ``target`` gap along its normal, stops their approach and takes friction off their
-    sliding, at most ``friction`` times the normal impulse so far.
+def compact(pairs, kind, bary, normal, gap, start_gap, found, found_kind, found_bary, found_normal, found_gap,
+            found_start_gap):
+    """Gather the pairs that :func:`classify` found in contact (kind not NONE), with its other
+    outputs, into the first rows of the ``found`` arrays, in order; returns how many."""
+    count = 0
+    for q in range(pairs.shape[0]):
+        if kind[q] == NONE:
+            continue
+        found[count, 0], found[count, 1] = pairs[q, 0], pairs[q, 1]
+        found_kind[count], found_gap[count], found_start_gap[count] = kind[q], gap[q], start_gap[q]
+        for d in range(3):
+            found_bary[count, d], found_normal[count, d] = bary[q, d], normal[q, d]
+        count += 1
+    return count
+
+
+@njit(cache=True)
+def respond(x1, v, held, weight, triangles, pairs, bary, normal, target, thickness, friction, dt, sweeps,
+            tolerance, normal_impulse, tangential_impulse):
+    """Gauss-Seidel over the pairs near each other (with their barycentric coordinates and
+    normals): in each sweep, each pair whose gap falls short of its ``target`` is pushed apart
+    to it along its normal, the point against the triangle's corners, and a pair in contact
+    (short of its target, or nearer than ``thickness``) has its approach stopped and friction
+    taken off its sliding, at most ``friction`` times the normal impulse so far. Pairs not yet
+    in contact are there for the pushes: a push that brings a point to another layer meets it
+    within the same sweeps. Sweeps go on until no target is short by more than ``tolerance``
+    when a sweep begins, ``sweeps`` at most.
 
     weight: inverse masses, for the impulses, which therefore keep momentum and only ever take
     kinetic energy; held: the inverse masses for the pushes, 0 at points that must stay where
     they are (placed by a solid), and no point is pushed further than the gap's shortfall (a
     contact whose movable corner has a small share in it would otherwise throw that corner).
     Impulses are per unit of effective inverse mass, accumulated in normal_impulse and
-    tangential_impulse. Returns the largest shortfall of a target left before the last sweep."""
+    tangential_impulse. Returns the largest shortfall of a target when the last sweep began."""
     worst = 0.0
-    for _ in range(sweeps):
+    for sweep in range(sweeps):
+        if sweep and worst <= tolerance:
+            break
         worst = 0.0
         for q in range(pairs.shape[0]):
             p, t = pairs[q, 0], pairs[q, 1]
@@ -413,6 +485,8 @@ def respond(x1, v, held, weight, triangles, pairs, bary, normal, target, frictio
                         k = corners[i]
                         for d in range(3):
                             x1[k, d] -= bary[q, i] * held[k] * push * normal[q, d]
+            if short <= 0.0 and gap >= thickness:
+                continue
             W = weight[p]
             for i in range(3):
                 W += bary[q, i] * bary[q, i] * weight[corners[i]]

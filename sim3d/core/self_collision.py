@@ -3,16 +3,21 @@ its own triangles, at least ``thickness`` away, and never pass through one.
 
 The surface is cut into triangles (two a grid cell, one where a cell has three points). At
 the end of every step, after the obstacles' pass, each point's path from the step's start to
-its end is tested against the triangles whose paths come near it (a spatial hash, compiled:
-:mod:`sim3d.core.collision_kernels`):
+its end is tested against the triangles that may come near it (compiled:
+:mod:`sim3d.core.collision_kernels`). Which those are is found by a spatial hash, once for
+many steps: the pairs within a margin are listed with their distances, and a step looks only
+at those whose distance, less what their points have moved since, is still within reach
+(:class:`PairList`); a round looks again only at the pairs whose points the last one moved
+(:class:`Detections`). A cloth at rest pays for one look at the pairs near each other a step.
 
 1. Rounds of contact: a point whose path crossed a triangle, or that ends nearer to one than
    the thickness, is pushed with the triangle's corners apart along the triangle's normal
    (to the side the point came from) until the gap is the thickness, weighted by their
    inverse masses, so that momentum is unchanged; their approaching speed is removed
    (perfectly inelastic) and Coulomb friction (``self_friction``) takes up to ``mu`` times
-   the normal impulse off their sliding. Each round detects again where the last left the
-   points, up to :data:`ROUNDS`.
+   the normal impulse off their sliding. Gauss-Seidel sweeps over these contacts and the
+   pairs a little further apart (:data:`PROXIMITY`), which a push may close, until the gaps
+   hold; each round detects again where the last left the points, up to :data:`ROUNDS`.
 2. A fail-safe that cannot fail (Provot's rigid impact zones, as in Bridson, Fedkiw and
    Anderson 2002): points still crossing a triangle after the rounds are merged, with the
    triangle's corners, into zones that move as one over the step, at their mean velocity
@@ -27,14 +32,23 @@ numba is imported when the first SelfCollision is made.
 
 import numpy as np
 
-__all__ = ["DEFAULT_THICKNESS", "ROUNDS", "SelfCollision", "triangles_of"]
+__all__ = ["DEFAULT_THICKNESS", "ROUNDS", "Detections", "PairList", "SelfCollision", "triangles_of"]
 
 #: The thickness of a layer when a scene does not say, as a fraction of the grid spacing:
 #: thick enough that the hash's cells stay small, thin enough that neighbours in the grid
 #: (0.7 spacings from each other's triangles at rest) are never in contact.
 DEFAULT_THICKNESS = 0.25
-#: Rounds of detection and response before the fail-safe; Gauss-Seidel sweeps a round.
-ROUNDS, SWEEPS = 4, 4
+#: Rounds of detection and response before the fail-safe; Gauss-Seidel sweeps a round, at
+#: most (they stop when every gap is within the tolerance of its target).
+ROUNDS, SWEEPS = 4, 64
+#: Pairs nearer than this share of the thickness beyond it take part in the response, though
+#: not yet in contact: a point pushed onto another layer then meets it in the same sweeps,
+#: not in another round of detection.
+PROXIMITY = 0.5
+#: Room to spare in the list of pairs near each other, as a share of the thickness: the list
+#: holds until points have moved about a sixth of it (steps on end, for a cloth at rest; see
+#: :class:`PairList`).
+LIST_ROOM = 1.0
 #: A round ends the contact when no gap falls short of its target by more than this share of
 #: the thickness (and the targets are this share beyond the thickness).
 TOLERANCE = 0.05
@@ -70,10 +84,10 @@ class SelfCollision:
     def __init__(self, surface, thickness: float, friction: float = 0.0):
         if surface.dim != 3:
             raise ValueError("self-collision needs a 3D surface")
-        from . import collision_kernels  # numba, only for a scene that asks
-        self._kernels = collision_kernels
+        self._kernels = kernels()        # numba, only for a scene that asks
         self.thickness, self.friction = float(thickness), float(friction)
-        self.cols = surface.cols
+        rows, cols = np.divmod(np.arange(surface.rows * surface.cols), surface.cols)
+        self.place = np.column_stack([rows, cols]).astype(np.int64)       # each point's row and column
         self.triangles = triangles_of(surface.present)
         self.points = np.flatnonzero(surface.present.reshape(-1)).astype(np.int64)
         free = (surface.free & surface.present).reshape(-1)
@@ -82,26 +96,55 @@ class SelfCollision:
         self.mass = mass
         m = len(self.triangles)
         self._low, self._high = np.empty((m, 3)), np.empty((m, 3))
+        self._listed, self._found = None, Detections(surface.rows * surface.cols)
+        self._moved = np.zeros(surface.rows * surface.cols)
+        self._within = (1 + PROXIMITY) * self.thickness
 
-    def _candidates(self, x0, x1, slack=0.0):
+    def _candidates(self, x0, x1, room=0.0):
         """The pairs (point, triangle) whose boxes over the step come within the thickness, and
-        still would after any point has moved ``slack / 2`` more."""
-        return self._kernels.candidates(x0, x1, self.triangles, self.points, self.thickness + slack,
+        still would after any point has moved ``room / 2`` more."""
+        return self._kernels.candidates(x0, x1, self.triangles, self.points, self._within + room,
                                         self._low, self._high)
 
-    def _detect(self, x0, x1, pairs=None):
+    def _pairs_for(self, x0, x1):
+        """(pairs, their listed distances, how far each point has moved since) over the step
+        from x0 to x1 (see :class:`PairList`), from the list kept while it holds; a new one is
+        made where the step ends when it no longer does."""
+        listed = self._listed
+        if listed is None or not listed.holds(x0, x1, self._within, self._moved):
+            listed = self._listed = self._listing(x1)
+            if not listed.holds(x0, x1, self._within, self._moved):
+                # a step that moved points too far apart to share a list with the next
+                return self._unlisted(x0, x1)
+        return listed.pairs, listed.distance, self._moved
+
+    def _unlisted(self, x0, x1):
+        """The candidates of the step from x0 to x1 as :meth:`_pairs_for` gives them, all to be
+        looked at."""
+        pairs = self._candidates(x0, x1)
+        return pairs, np.zeros(len(pairs)), np.zeros(len(x0))
+
+    def _listing(self, at: np.ndarray) -> "PairList":
+        """The pairs nearer than the detection distance and :data:`LIST_ROOM` thicknesses
+        beyond it, with points at ``at``."""
+        margin = self._within + LIST_ROOM * self.thickness
+        pairs = self._kernels.candidates(at, at, self.triangles, self.points, margin, self._low, self._high)
+        distance = self._kernels.pair_distances(at, self.triangles, pairs)
+        near = distance <= margin
+        return PairList(pairs[near], distance[near], at, margin)
+
+    def _detect(self, x0, x1, listed=None):
         """(pairs, kind, bary, normal, gap, start_gap) of every point and triangle that touch
-        over the step (the gaps at its end and its start), among ``pairs`` if given (a superset
-        of the candidates: see :meth:`_candidates`)."""
-        k = self._kernels
-        pairs = self._candidates(x0, x1) if pairs is None else pairs
-        kind = np.empty(len(pairs), np.int64)
-        bary, normal = np.empty((len(pairs), 3)), np.empty((len(pairs), 3))
-        gap, start_gap = np.zeros(len(pairs)), np.zeros(len(pairs))
-        k.classify(x0, x1, self.triangles, pairs, self.thickness, self.cols, kind, bary, normal, gap, start_gap)
-        touching = kind != k.NONE
-        return (pairs[touching], kind[touching], bary[touching], normal[touching], gap[touching],
-                start_gap[touching])
+        over the step (the gaps at its end and its start), among ``listed`` (pairs, distances,
+        moves: see :meth:`_pairs_for`) if given, else among the candidates. The arrays are
+        valid until the next call."""
+        pairs, distance, moved = self._unlisted(x0, x1) if listed is None else listed
+        found = self._found
+        changed = found.changed(pairs, x0, x1)
+        self._kernels.classify(x0, x1, self.triangles, pairs, distance, moved, self._within,
+                               (1 + TOLERANCE) * self.thickness, self.place, changed, *found.each)
+        count = self._kernels.compact(pairs, *found.each, *found.touching)
+        return tuple(a[:count] for a in found.touching)
 
     def apply(self, start: np.ndarray, points: np.ndarray, velocities: np.ndarray, dt: float,
               immovable: np.ndarray | None = None) -> None:
@@ -114,15 +157,8 @@ class SelfCollision:
         x0 = np.ascontiguousarray(start)
         x1, v = np.ascontiguousarray(points).copy(), np.ascontiguousarray(velocities).copy()
         touched, h = False, self.thickness
-        # the rounds look at one list of candidates, made with room for the points to move by
-        # a quarter of the thickness, and made again only if a point moves further
-        listed, slack = x1.copy(), 0.5 * h
-        candidates = self._candidates(x0, x1, slack)
         for round_ in range(ROUNDS + 1):
-            if round_ and np.abs(x1 - listed).max() > 0.5 * slack / np.sqrt(3):
-                listed[...] = x1
-                candidates = self._candidates(x0, x1, slack)
-            pairs, kind, bary, normal, gap, start_gap = self._detect(x0, x1, candidates)
+            pairs, kind, bary, normal, gap, start_gap = self._detect(x0, x1, self._pairs_for(x0, x1))
             crossed = kind == self._kernels.CROSSED
             # aimed a tolerance beyond the thickness, so that stopping within it leaves the thickness
             target = np.where(crossed, CROSSED_GAP * h, np.minimum((1 + TOLERANCE) * h, start_gap + GROWTH * h))
@@ -131,8 +167,9 @@ class SelfCollision:
             if round_ == ROUNDS:
                 break
             touched = True
-            self._kernels.respond(x1, v, held, weight, self.triangles, pairs, bary, normal, target,
-                                  self.friction, dt, SWEEPS, np.zeros(len(pairs)), np.zeros(len(pairs)))
+            self._kernels.respond(x1, v, held, weight, self.triangles, pairs, bary, normal, target, h,
+                                  self.friction, dt, SWEEPS, TOLERANCE * h, np.zeros(len(pairs)),
+                                  np.zeros(len(pairs)))
         if crossed.any():
             self._impact_zones(x0, x1, v, held, pairs[crossed], dt)
         if touched or crossed.any():
@@ -161,3 +198,65 @@ class SelfCollision:
                 x1[index] = x0[index] + mean * dt
             pairs, kind, *_ = self._detect(x0, x1)
             crossing = pairs[kind == self._kernels.CROSSED]
+
+
+class Detections:
+    """What the last detection found for each pair of its list, kept for the next: over the
+    same list and from the same start, only the pairs with a point that has moved since are
+    looked at again (the rounds of a step move a few points). The arrays are kept too: new
+    arrays of this size cost more to touch for the first time than the detection that fills
+    them."""
+
+    def __init__(self, points: int):
+        self.pairs, self.start, self.end = None, np.empty((points, 3)), np.empty((points, 3))
+        self._everywhere = np.ones(points, bool)
+        self._grow(64)
+
+    def _grow(self, size: int) -> None:
+        def arrays():
+            return [np.empty(size, np.int64), np.empty((size, 3)), np.empty((size, 3)), np.empty(size),
+                    np.empty(size)]
+        self._each, self._touching = arrays(), [np.empty((size, 2), np.int64)] + arrays()
+
+    def changed(self, pairs: np.ndarray, x0: np.ndarray, x1: np.ndarray) -> np.ndarray:
+        """The points (n,) to look at again, to detect over ``pairs`` from x0 to x1; the
+        arrays are made ready for them."""
+        again = pairs is self.pairs and np.array_equal(x0, self.start)
+        changed = np.any(x1 != self.end, axis=1) if again else self._everywhere
+        if len(pairs) > len(self._each[0]):            # a new list (the same one has its size)
+            self._grow(2 * len(pairs))
+        self.pairs, self.start[...], self.end[...] = pairs, x0, x1
+        size = len(pairs)
+        self.each = [a[:size] for a in self._each]
+        self.touching = [a[:size] for a in self._touching]
+        return changed
+
+
+class PairList:
+    """The pairs (point, triangle) whose distance was at most ``margin`` [m] with the points at
+    ``at`` (n, 3), with those distances: what may touch over a step whose points have moved
+    little since.
+
+    Moving a point by e changes its distance to a triangle by e at most, moving the corners by
+    e as much again; so if no point, at the step's start or at its end, is further than e
+    from where it was (``at``, up to one shift of them all), a pair that was D apart ends at
+    least D - 2 e apart, and can have crossed only if that is within how far they moved, 4 e
+    at most. The pairs that may touch are those listed within a reach; the list holds while
+    that reach stays within ``margin`` (every pair not listed was further). Each pair is
+    judged by how far its own point and corners moved (see
+    :func:`~sim3d.core.collision_kernels.classify`)."""
+
+    def __init__(self, pairs: np.ndarray, distance: np.ndarray, at: np.ndarray, margin: float):
+        self.pairs, self.distance, self.at, self.margin = pairs, distance, at.copy(), margin
+
+    def holds(self, x0: np.ndarray, x1: np.ndarray, within: float, moved: np.ndarray) -> bool:
+        """Whether the list holds for the step from x0 to x1, for pairs that come nearer than
+        ``within`` [m] or cross; how far each point has moved since goes into ``moved`` (n,)."""
+        e = kernels().movement(x0, x1, self.at, moved)
+        return (max(within, 4.0 * e) + 2.0 * e) * (1 + 1e-9) <= self.margin
+
+
+def kernels():
+    """The compiled kernels (numba is imported on the first call)."""
+    from . import collision_kernels
+    return collision_kernels
