@@ -2,9 +2,10 @@
 same step without, from the same states, in interleaved rounds.
 
 The sheet is the shipped ``fold`` scene made square (n x n points, 0.8 m a side, 0.25 kg),
-dropped upright on the floor. It is run with self-collision to two moments: while it falls
-(no layer touches another: what finding that out costs) and once it lies folded on the
-floor (layers on layers: what keeping them apart costs). From each, ``--steps`` steps are
+dropped upright on the floor. It is run with self-collision to three moments (``MOMENTS``):
+while it falls (no layer touches another: what finding that out costs), while it folds onto
+itself on the floor and once it lies still, folded (layers on layers: what keeping them
+apart costs). From each, ``--steps`` steps are
 timed with the model that has self-collision and with the one that has not, alternately,
 ``--rounds`` times; the table gives the median of each and their ratio, and how many points
 lie within 1.5 thicknesses of another layer.
@@ -24,6 +25,10 @@ import numpy as np
 import sim3d
 from sim3d.core.integrators import make_integrator
 from sim3d.core.simulate import build_model
+
+#: When the steps are timed [s]: while the sheet falls, while it folds onto itself on the floor,
+#: and once it lies still, folded.
+MOMENTS = {"falling": 0.15, "folding": 1.2, "folded, still": 3.0}
 
 
 def square_fold(n: int, backend: str):
@@ -81,7 +86,7 @@ def main(argv=None) -> int:
         for backend in args.backends:
             scene = square_fold(n, backend)
             with_it, without = build_model(scene), build_model(scene.replace(self_collision=False))
-            for label, start in zip(("falling", "folded"), states(scene, (0.15, 1.2))):
+            for label, start in zip(MOMENTS, states(scene, MOMENTS.values())):
                 time_steps(with_it, scene, start, 2)                 # compiled code loads
                 time_steps(without, scene, start, 2)
                 on, off = [], []

@@ -456,8 +456,13 @@ def respond(x1, v, held, weight, triangles, pairs, bary, normal, target, thickne
     they are (placed by a solid), and no point is pushed further than the gap's shortfall (a
     contact whose movable corner has a small share in it would otherwise throw that corner).
     Impulses are per unit of effective inverse mass, accumulated in normal_impulse and
-    tangential_impulse. Returns the largest shortfall of a target when the last sweep began."""
+    tangential_impulse. Returns the largest shortfall of a target when the last sweep began.
+
+    A sweep passes over a pair not in contact whose points have not moved since it last
+    looked at it: its gap has not changed (most pairs, most sweeps)."""
     worst = 0.0
+    moved_in = np.full(x1.shape[0], -2, np.int64)          # the last sweep that moved each point
+    contact = np.zeros(pairs.shape[0], np.bool_)
     for sweep in range(sweeps):
         if sweep and worst <= tolerance:
             break
@@ -465,12 +470,16 @@ def respond(x1, v, held, weight, triangles, pairs, bary, normal, target, thickne
         for q in range(pairs.shape[0]):
             p, t = pairs[q, 0], pairs[q, 1]
             corners = triangles[t]
+            if (sweep and not contact[q] and moved_in[p] < sweep - 1 and moved_in[corners[0]] < sweep - 1
+                    and moved_in[corners[1]] < sweep - 1 and moved_in[corners[2]] < sweep - 1):
+                continue
             n0, n1, n2 = normal[q, 0], normal[q, 1], normal[q, 2]
             gap = x1[p, 0] * n0 + x1[p, 1] * n1 + x1[p, 2] * n2
             for i in range(3):
                 k = corners[i]
                 gap -= bary[q, i] * (x1[k, 0] * n0 + x1[k, 1] * n1 + x1[k, 2] * n2)
             short = target[q] - gap
+            contact[q] = short > 0.0 or gap < thickness
             if short > 0.0:
                 worst = max(worst, short)
                 H, largest = held[p], held[p]
@@ -481,11 +490,13 @@ def respond(x1, v, held, weight, triangles, pairs, bary, normal, target, thickne
                     push = min(short / H, short / largest)
                     for d in range(3):
                         x1[p, d] += held[p] * push * normal[q, d]
+                    moved_in[p] = sweep
                     for i in range(3):
                         k = corners[i]
+                        moved_in[k] = sweep
                         for d in range(3):
                             x1[k, d] -= bary[q, i] * held[k] * push * normal[q, d]
-            if short <= 0.0 and gap >= thickness:
+            if not contact[q]:
                 continue
             W = weight[p]
             for i in range(3):
@@ -517,6 +528,7 @@ def respond(x1, v, held, weight, triangles, pairs, bary, normal, target, thickne
                     tangential_impulse[q] += impulse
                     scale = -impulse / speed
                     _kick(x1, v, weight, corners, bary[q], p, scale * s0, scale * s1, scale * s2, dt)
+                    moved_in[p] = moved_in[corners[0]] = moved_in[corners[1]] = moved_in[corners[2]] = sweep
     return worst
 
 

@@ -44,7 +44,7 @@ ROUNDS, SWEEPS = 4, 64
 #: Pairs nearer than this share of the thickness beyond it take part in the response, though
 #: not yet in contact: a point pushed onto another layer then meets it in the same sweeps,
 #: not in another round of detection.
-PROXIMITY = 0.5
+PROXIMITY = 0.15
 #: Room to spare in the list of pairs near each other, as a share of the thickness: the list
 #: holds until points have moved about a sixth of it (steps on end, for a cloth at rest; see
 #: :class:`PairList`).
