@@ -343,3 +343,65 @@ def test_a_heavy_ball_falling_past_the_net_is_not_taken_for_a_blow_up():
     ball = {"shape": "circle", "center": [1.0, 0.8], "radius": 0.15, "body": "dynamic", "mass": 1e6}
     run = sim2d.simulate(_net_catch(obstacles=[ball], duration=0.2))
     assert run.poses[-1, 0, 1] == pytest.approx(0.8 - 0.5 * 9.81 * 0.2**2, abs=0.01)
+
+
+def _body(mass, moment, velocity, spin):
+    from sim2d.rigid import _RigidBody2D
+
+    body = pymunk.Body(mass, moment)
+    body.velocity, body.angular_velocity = tuple(velocity), spin
+    return _RigidBody2D(body)
+
+
+def _kinetic(body, mass, v) -> float:
+    b = body.body
+    return 0.5 * float(mass @ np.einsum("ij,ij->i", v, v)) + 0.5 * b.mass * b.velocity.dot(b.velocity) \
+        + 0.5 * b.moment * b.angular_velocity ** 2
+
+
+def _surface_velocity(body, points):
+    b = body.body
+    return np.array(tuple(b.velocity)) + b.angular_velocity * np.column_stack([-points[:, 1], points[:, 0]])
+
+
+def test_friction_with_a_dynamic_body_is_limited_point_by_point():
+    """Two points slide on a free box, one pressed into it hard, one barely touching: the first
+    is stopped (its own limit allows it), the second slowed only as far as its own small
+    limit; one factor for all would have left the first sliding too."""
+    from sim3d.core.constraints import _coupled_normal_impulses, _coupled_velocity_change
+
+    body = _body(5.0, 1.0, (0.0, 0.0), 0.0)
+    points, normals = np.array([[-0.1, 0.0], [0.1, 0.0]]), np.array([[0.0, 1.0], [0.0, 1.0]])
+    mass = np.array([0.01, 0.01])
+    relative = np.array([[1.0, -5.0], [1.0, -1e-3]])         # both sliding at 1 m/s, approaching unlike
+    lam = _coupled_normal_impulses(_body(5.0, 1.0, (0.0, 0.0), 0.0), points, normals, relative, mass)
+    change, slip = _coupled_velocity_change(body, points, normals, relative, mass, friction=0.5)
+    after = relative + change - _surface_velocity(body, points)
+    assert abs(after[0, 0]) < 1e-9, "the point pressed hard sticks"
+    assert abs(mass[1] * slip[1, 0]) == pytest.approx(0.5 * lam[1], rel=1e-9), "at its own limit"
+    assert after[1, 0] > 0.9, "the point barely touching slides on"
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_friction_with_a_dynamic_body_stays_within_each_limit_and_never_adds_energy(seed):
+    """Random points on random free bodies, light and heavy, with random velocities: every
+    friction impulse is within its own point's Coulomb limit, and kinetic energy only falls."""
+    from sim3d.core.constraints import _coupled_normal_impulses, _coupled_velocity_change
+
+    rng = np.random.default_rng(seed)
+    k = int(rng.integers(1, 12))
+    body_mass, velocity, spin = 10.0 ** rng.uniform(-3, 2), rng.standard_normal(2), float(rng.standard_normal())
+    make = lambda: _body(body_mass, body_mass * 0.05, velocity, spin)  # noqa: E731
+    points = rng.uniform(-0.3, 0.3, (k, 2))
+    angle = rng.uniform(0, 2 * np.pi, k)
+    normals = np.column_stack([np.cos(angle), np.sin(angle)])
+    mass = 10.0 ** rng.uniform(-3, 0, k)
+    v = rng.standard_normal((k, 2)) * 2
+    friction = float(rng.choice([0.1, 1.0, 10.0]))
+    body = make()
+    relative = v - _surface_velocity(body, points)
+    lam = _coupled_normal_impulses(make(), points, normals, relative, mass)
+    before = _kinetic(body, mass, v)
+    change, slip = _coupled_velocity_change(body, points, normals, relative, mass, friction)
+    assert np.all(np.linalg.norm(mass[:, None] * slip, axis=1) <= friction * lam * (1 + 1e-9) + 1e-15)
+    assert _kinetic(body, mass, v + change) <= before * (1 + 1e-12)

@@ -297,11 +297,11 @@ def _coupled_velocity_change(body, points, normals, relative, mass, friction):
     friction made (for the positions), after the body has taken the opposite impulses.
 
     First the normal impulses (:func:`_coupled_normal_impulses`). Then friction: the impulses
-    that would stop every point's sliding relative to the body, solved with the body's mass
-    the same way, all scaled by one factor so that none exceeds ``friction`` times its point's
-    normal impulse. Scaling the exact solution by a factor in [0, 1] only ever removes
-    kinetic energy, which clipping each impulse on its own would not guarantee (a light body
-    could be flung by the sum of impulses each computed as if it were immovable).
+    along each point's sliding, solved with the body's mass the same way, each at most
+    ``friction`` times its point's normal impulse (:func:`_coupled_friction_impulses`): the
+    impulses that take the most kinetic energy out within those limits, so they only ever
+    take it out (clipping impulses each computed as if the body were immovable would not
+    guarantee that: a light body could be flung by their sum).
     """
     lam = _coupled_normal_impulses(body, points, normals, relative, mass)
     impulse = lam[:, None] * normals
@@ -319,10 +319,8 @@ def _coupled_velocity_change(body, points, normals, relative, mass, friction):
         if moving.any():
             direction = sliding[moving] / speed[moving, None]
             G = body.generalized(points[moving], direction)
-            stop = _woodbury_solve(mass[moving], G, body.mass_matrix, -speed[moving])
-            limit = friction * lam[moving]
-            scale = min(1.0, float(np.min(np.where(stop < 0, limit / np.maximum(-stop, 1e-300), np.inf))))
-            tangential = scale * stop[:, None] * direction
+            along = _coupled_friction_impulses(mass[moving], G, body.mass_matrix, speed[moving], friction * lam[moving])
+            tangential = along[:, None] * direction
             body.apply_impulse(-body.generalized(points[moving], tangential).sum(axis=0))
             slip[moving] = tangential / mass[moving, None]
             impulse[moving] += tangential
@@ -354,6 +352,45 @@ def _coupled_normal_impulses(body, points, normals, relative, mass) -> np.ndarra
             break
         active = (active & ~leave) | join
     return np.maximum(lam, 0.0)
+
+
+def _coupled_friction_impulses(mass, G, mass_matrix, speed, limit) -> np.ndarray:
+    """Friction impulses ``t`` (k,) [N s] along the sliding directions of points on a free rigid
+    body, each within its own limit ``|t| <= limit`` (k,): those that take the most kinetic
+    energy out, the minimum of the energy change ``f(t) = speed . t + t A t / 2`` over that
+    box (``A`` as in :func:`_coupled_normal_impulses`, ``speed`` (k,) the sliding speeds).
+
+    An active set: the points whose impulse would pass its limit are held at it, the others
+    solved exactly (:func:`_woodbury_solve`), until none passes its limit and none held would
+    rather come off it. A point's sliding is stopped if its limit allows, whatever the limits
+    of the others. Should the passes run out, the best of the last pass clipped to the limits
+    and the exact solution scaled down as one to them is taken: both lie in the box, where
+    ``f(0) = 0`` bounds the minimum, so kinetic energy is never added.
+    """
+    inverse_mass_matrix = np.linalg.inv(mass_matrix)
+
+    def change(t):                                      # f(t) and its gradient A t + speed
+        gradient = speed + t / mass + G @ (inverse_mass_matrix @ (G.T @ t))
+        return float(speed @ t + 0.5 * t @ (gradient - speed)), gradient
+
+    exact = _woodbury_solve(mass, G, mass_matrix, -speed)
+    held = np.zeros(speed.size, bool)                   # at +-limit, with the sign of the exact solution
+    t = exact
+    for _ in range(ACTIVE_SET_PASSES):
+        free = ~held
+        t = np.where(held, np.sign(t) * limit, t)
+        if free.any():
+            pulled = G[free] @ (inverse_mass_matrix @ (G[held].T @ t[held]))     # the held ones' share
+            t[free] = _woodbury_solve(mass[free], G[free], mass_matrix, -speed[free] - pulled)
+        _, gradient = change(t)
+        passing = free & (np.abs(t) > limit)
+        leaving = held & (gradient * np.sign(t) > 0)    # would lower f by coming off its limit
+        if not (passing.any() or leaving.any()):
+            return t
+        held = (held | passing) & ~leaving
+    clipped = np.clip(t, -limit, limit)
+    scale = min(1.0, float(np.min(limit / np.maximum(np.abs(exact), 1e-300))))
+    return min((clipped, scale * exact), key=lambda candidate: change(candidate)[0])
 
 
 def _woodbury_solve(mass, G, mass_matrix, b):
