@@ -182,6 +182,13 @@ class _RigidBody2D:
         b.velocity = (b.velocity[0] + impulse[0] / b.mass, b.velocity[1] + impulse[1] / b.mass)
         b.angular_velocity += impulse[2] / b.moment
 
+    def displace(self, motion: np.ndarray) -> None:
+        """Move the centre of gravity by motion[:2] and turn the body about it by motion[2]."""
+        b = self.body
+        cog = np.array(tuple(b.local_to_world(b.center_of_gravity))) + motion[:2]
+        b.angle += float(motion[2])
+        b.position = tuple(cog - rotation(b.angle) @ np.array(tuple(b.center_of_gravity)))
+
 
 class ShapeObstacle:
     """One pymunk shape as an obstacle: signed distance, sweep, surface velocity, coupling.
@@ -290,6 +297,10 @@ class CoupledShapeObstacle(MovingShapeObstacle):
     def __init__(self, shape, name: str):
         super().__init__(shape, name)
         self.rigid_body = _RigidBody2D(self.body)
+
+    def refresh(self) -> None:
+        """Read the body's pose again, as the end of this step's (the contact moved the body)."""
+        self.end_step()
 
 
 def shape_obstacle(shape, name: str) -> ShapeObstacle:

@@ -405,3 +405,28 @@ def test_friction_with_a_dynamic_body_stays_within_each_limit_and_never_adds_ene
     change, slip = _coupled_velocity_change(body, points, normals, relative, mass, friction)
     assert np.all(np.linalg.norm(mass[:, None] * slip, axis=1) <= friction * lam * (1 + 1e-9) + 1e-15)
     assert _kinetic(body, mass, v + change) <= before * (1 + 1e-12)
+
+
+@pytest.mark.parametrize("body_mass", [20.0, 200.0])
+def test_a_heavy_box_on_a_cloth_on_a_thin_floor_rests_on_the_cloth(body_mass):
+    """The floor holds a heavy free box up through the cloth: the points the floor placed do
+    not yield, so the box rests on them, above the floor, with no point inside it at the end
+    of any step, and no energy gained once it rests. (Before, the box pushed them into the
+    floor, the floor put them back inside the box, and the box sank 1 mm into the floor.)"""
+    floor = {"shape": "segment", "start": [-2.0, 0.0], "end": [2.0, 0.0], "friction": 0.3}
+    box = {"shape": "box", "center": [0.0, 0.3], "size": [0.4, 0.1], "body": "dynamic", "mass": body_mass,
+           "friction": 0.3}
+    scene = _scene(cols=21, km=400.0, kc=0.001, damping=0.01, origin=[-0.5, 0.07], obstacles=[floor, box],
+                   duration=0.6)
+    lowest, deepest, energies = np.inf, 0.0, []
+    for model, state in _steps(scene, scene.step_count):
+        body = state.world.obstacles[1].body
+        lowest = min(lowest, *(body.local_to_world(v).y for v in state.world.obstacles[1].shape.get_vertices()))
+        deepest = max(deepest, _deepest(model, state))
+        energies.append(_total_energy(model, state))
+    assert lowest > 0.0 and deepest == 0.0 and state.x[..., 1].min() > 0.0
+    assert lowest < 1e-6, "the cloth under it is crushed: the floor holds the box, through it"
+    # pymunk's own first-order step gains energy while the box falls; once it rests on the
+    # cloth, what the cloth and the box hold only falls (the cloth's vibration aside)
+    quarter = len(energies) // 4
+    assert np.mean(energies[3 * quarter:]) < np.mean(energies[quarter:2 * quarter])

@@ -59,6 +59,8 @@ MAX_PASSES = 16
 SELF_PASSES = 3
 #: Re-solves of the coupled normal impulses as points join or leave the set in contact.
 ACTIVE_SET_PASSES = 8
+#: Passes moving a free body out of the points a fixed solid placed (see Contacts._hold_up).
+HOLD_PASSES = 4
 
 
 @dataclass(eq=False)
@@ -143,6 +145,8 @@ class Contacts:
             if moved.size == 0 or len(contact.obstacles) == 1:
                 break
             moved = self._settle(points, velocities, start, dt, placed_by, contact, moved)
+        if any(contact.coupled):
+            self._hold_up(points, velocities, placed_by, contact)
         if self.self_collision is not None:
             self._apart(points, velocities, start, dt, placed_by, contact)
         contact.remember(x, t)
@@ -173,6 +177,34 @@ class Contacts:
             if moved.size == 0 or not contact.obstacles or self._settle(
                     points, velocities, start, dt, placed_by, contact, moved).size == 0:
                 break
+
+    def _hold_up(self, points, velocities, placed_by, contact) -> None:
+        """Free bodies are held up by the points a solid that never moves put in place: a
+        heavy body on a cloth on the floor rests on the cloth, not sinking through it to the
+        floor. Such points do not yield (the solid has the last word), so each body is moved
+        out of them, with the least motion for its mass, and its velocity into them is
+        removed (perfectly inelastic: the floor takes the impulse, through the cloth)."""
+        still = [number for number, moving in enumerate(contact.moving) if not moving]
+        held = np.flatnonzero(np.isin(placed_by, still))
+        if held.size == 0:
+            return
+        for number, obstacle in enumerate(contact.obstacles):
+            if not contact.coupled[number]:
+                continue
+            body = obstacle.rigid_body
+            for _ in range(HOLD_PASSES):        # a body that turns out of some points may turn into others
+                distance, _, normal = obstacle.query(points[held])
+                on = distance < 0.5 * obstacle.skin
+                if not on.any():
+                    break
+                index, normal, gap = held[on], normal[on], distance[on] - obstacle.skin
+                G = body.generalized(points[index], normal)
+                approach = np.einsum("ij,ij->i", velocities[index] - obstacle.velocity(points[index]), normal)
+                body.apply_impulse(-G.T @ _clear_of(body, G, approach))
+                body.displace(-np.linalg.solve(body.mass_matrix, G.T @ _clear_of(body, G, gap)))
+                for other, coupled in zip(contact.obstacles, contact.coupled):
+                    if coupled:
+                        other.refresh()
 
     def _first_pass(self, points, velocities, start, dt, placed_by, contact) -> np.ndarray:
         """Every obstacle looks at every point's own motion over the step, and each point goes
@@ -391,6 +423,27 @@ def _coupled_friction_impulses(mass, G, mass_matrix, speed, limit) -> np.ndarray
     clipped = np.clip(t, -limit, limit)
     scale = min(1.0, float(np.min(limit / np.maximum(np.abs(exact), 1e-300))))
     return min((clipped, scale * exact), key=lambda candidate: change(candidate)[0])
+
+
+def _clear_of(body, G, b) -> np.ndarray:
+    """Impulses ``lam`` (k,) >= 0 on a free rigid body from points that do not yield, after
+    which none of the rates (or gaps) ``b`` (k,) is negative: ``b + K lam >= 0``,
+    ``lam (b + K lam) = 0``, with ``K = G B G^T`` (``G`` (k, dof): each point's direction in
+    the body's coordinates, ``B`` its inverse mass matrix), on an active set. K has the rank of
+    the body's freedom at most, so each solve is by least squares."""
+    K = G @ np.linalg.solve(body.mass_matrix, G.T)
+    active = b < 0
+    lam = np.zeros_like(b)
+    for _ in range(ACTIVE_SET_PASSES):
+        lam[:] = 0.0
+        if active.any():
+            lam[active] = np.linalg.lstsq(K[np.ix_(active, active)], -b[active], rcond=None)[0]
+        after = b + K @ lam
+        leave, join = active & (lam < 0), ~active & (after < -1e-12 * np.abs(b).max())
+        if not (leave.any() or join.any()):
+            break
+        active = (active & ~leave) | join
+    return np.maximum(lam, 0.0)
 
 
 def _woodbury_solve(mass, G, mass_matrix, b):

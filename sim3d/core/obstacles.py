@@ -84,12 +84,19 @@ class RigidBody(Protocol):
 
     def apply_impulse(self, impulse: np.ndarray) -> None: ...
 
+    def displace(self, motion: np.ndarray) -> None:
+        """Move the body by ``motion`` in its generalised coordinates (2D: a translation of its
+        centre of gravity and a turn about it)."""
+
 
 @runtime_checkable
 class CoupledObstacle(MovingObstacle, Protocol):
-    """A moving obstacle on a free body, which takes the reaction of the contact impulses."""
+    """A moving obstacle on a free body, which takes the reaction of the contact impulses;
+    ``refresh()`` reads the body's pose again, after the contact moved the body."""
 
     rigid_body: RigidBody
+
+    def refresh(self) -> None: ...
 
 
 class RigidWorld(Protocol):
