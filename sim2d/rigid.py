@@ -35,6 +35,13 @@ __all__ = ["BODY_TYPE_NAMES", "CoupledShapeObstacle", "MovingShapeObstacle", "Py
 #: (down to a thousandth of it, for a millimetre), never so much that it shows.
 SKIN = 1e-9
 
+#: The largest turn [rad] of a body over which a point's motion relative to it is taken as
+#: straight: in the body's frame a point's path is an arc, which the straight chord cuts
+#: short (over 30 degrees, by 3.4 % of its radius: points beyond a paddle's tip were taken
+#: for hits). A step that turns the body further is cut into pieces of at most this turn;
+#: over one degree the chord strays 4e-5 of the radius from the arc.
+MAX_TURN = math.radians(1.0)
+
 #: The scene files' name of each type of pymunk body.
 BODY_TYPE_NAMES = {pymunk.Body.STATIC: "static", pymunk.Body.KINEMATIC: "kinematic", pymunk.Body.DYNAMIC: "dynamic"}
 
@@ -215,6 +222,11 @@ class ShapeObstacle:
     def _pose(self):
         return np.array(tuple(self.body.position), float), rotation(self.body.angle)
 
+    def _motion(self):
+        """(centre of gravity (2,), angle): what pymunk moves on straight lines over a step."""
+        b = self.body
+        return np.array(tuple(b.local_to_world(b.center_of_gravity)), float), float(b.angle)
+
     def settle(self) -> None:
         """Take the body's pose now as both the start and the end of a step (at rest)."""
         self._start_box = None
@@ -224,17 +236,41 @@ class ShapeObstacle:
 
     def begin_step(self) -> None:
         """Remember the pose at the start of a step (for the swept test)."""
-        self._start_pose, self._start_box = self._end_pose, self._box
+        self._start_pose, self._start_box, self._start_motion = self._end_pose, self._box, self._end_motion
 
     def end_step(self) -> None:
         """Read the pose at the end of a step, after pymunk moved the body."""
-        self._end_pose = self._pose()
-        position, rotation = self._end_pose
+        self._end_pose, self._end_motion = self._pose(), self._motion()
+        self._box = self._box_at(*self._end_pose)
+        if self._start_box is None:
+            self._bounds = self._box
+            return
+        boxes = [self._start_box, self._box]
+        pieces = self._pieces()
+        if pieces > 1:       # the box of every piece's pose, grown by how far an arc strays from its chord
+            reach = np.max(np.linalg.norm(self.geometry.vertices - np.array(tuple(self.body.center_of_gravity)),
+                                          axis=1)) + self.geometry.radius
+            stray = reach * (1.0 - math.cos(0.5 * abs(self._end_motion[1] - self._start_motion[1]) / pieces))
+            boxes = [(low - stray, high + stray) for low, high in
+                     boxes + [self._box_at(*self._pose_at(k / pieces)) for k in range(1, pieces)]]
+        self._bounds = (np.min([low for low, _ in boxes], axis=0), np.max([high for _, high in boxes], axis=0))
+
+    def _box_at(self, position, rotation):
+        """(low, high): the shape's bounding box at a pose, a skin beyond it."""
         corners = self.geometry.vertices @ rotation.T + position
         reach = self.geometry.radius + self.skin
-        self._box = (corners.min(axis=0) - reach, corners.max(axis=0) + reach)
-        start = self._box if self._start_box is None else self._start_box
-        self._bounds = (np.minimum(start[0], self._box[0]), np.maximum(start[1], self._box[1]))
+        return corners.min(axis=0) - reach, corners.max(axis=0) + reach
+
+    def _pieces(self) -> int:
+        """Into how many pieces of at most :data:`MAX_TURN` this step's turn is cut."""
+        return max(1, math.ceil(abs(self._end_motion[1] - self._start_motion[1]) / MAX_TURN - 1e-9))
+
+    def _pose_at(self, fraction: float):
+        """(position, rotation) of the body at ``fraction`` of the step, as pymunk moves it:
+        its centre of gravity on a straight line, its angle at a steady rate."""
+        (c0, a0), (c1, a1) = self._start_motion, self._end_motion
+        turned = rotation(a0 + fraction * (a1 - a0))
+        return c0 + fraction * (c1 - c0) - turned @ np.array(tuple(self.body.center_of_gravity)), turned
 
     def bounds(self):
         """(low, high) (2,): the shape's bounding box, over its poses at the start and the end of
@@ -270,15 +306,41 @@ class ShapeObstacle:
         (a later pass, whose start another pass may have put there), when it is not caught."""
         (p0, r0), (p1, r1) = self._start_pose, self._end_pose
         s, e = (start - p0) @ r0, (end - p1) @ r1
-        t, normal = self.geometry.first_entry(s, e, self.skin, settled)
+        t, normal, entry = self._first_entry(start, end, s, e, settled)
         hit = np.isfinite(t)
         if hit.any():
             hit[hit] = self.geometry.query(s[hit])[0] >= 0    # a path that starts inside is pushed out
-        s, e, t, normal = s[hit], e[hit], t[hit], normal[hit]
-        entry = s + t[:, None] * (e - s)
+        e, t, normal, entry = e[hit], t[hit], normal[hit], entry[hit]
         depth = np.einsum("ij,ij->i", e - entry, normal)           # <= 0: how far past the tangent line
         placed = e - (depth - self.skin)[:, None] * normal
         return hit, placed @ r1.T + p1, normal @ r1.T, t
+
+
+    def _first_entry(self, start, end, s, e, settled):
+        """(path fraction (m,), outward normal (m, 2), entry point in the body's frame (m, 2))
+        where the paths from ``start`` to ``end`` (the world's) first enter the shape, s and e
+        being their ends in the body's frame; inf where they do not. Over each piece of the
+        body's turn (:data:`MAX_TURN`) the path in the body's frame is taken as straight."""
+        pieces = self._pieces()
+        if pieces == 1:
+            t, normal = self.geometry.first_entry(s, e, self.skin, settled)
+            return t, normal, s + np.where(np.isfinite(t), t, 0.0)[:, None] * (e - s)
+        when, normal, entry = np.full(len(s), np.inf), np.zeros_like(s), np.zeros_like(s)
+        before = s
+        for k in range(pieces):
+            if k + 1 == pieces:
+                after = e
+            else:
+                position, turned = self._pose_at((k + 1) / pieces)
+                after = (start + (k + 1) / pieces * (end - start) - position) @ turned
+            open_ = np.flatnonzero(~np.isfinite(when))
+            t, n = self.geometry.first_entry(before[open_], after[open_], self.skin, settled)
+            met = np.isfinite(t)
+            index, t = open_[met], t[met]
+            when[index], normal[index] = (k + t) / pieces, n[met]
+            entry[index] = before[index] + t[:, None] * (after[index] - before[index])
+            before = after
+        return when, normal, entry
 
 
 class MovingShapeObstacle(ShapeObstacle):

@@ -12,6 +12,7 @@ import pymunk
 import pytest
 
 import sim2d
+from sim2d.shapes import rotation
 from sim3d.core.integrators import make_integrator
 from sim3d.core.scene import table_of
 from sim3d.core.simulate import MAX_STRETCH
@@ -430,3 +431,37 @@ def test_a_heavy_box_on_a_cloth_on_a_thin_floor_rests_on_the_cloth(body_mass):
     # cloth, what the cloth and the box hold only falls (the cloth's vibration aside)
     quarter = len(energies) // 4
     assert np.mean(energies[3 * quarter:]) < np.mean(energies[quarter:2 * quarter])
+
+
+def _turned_once(turn_degrees, paddle=True):
+    """A field of still points (no gravity, springs of no account) about the tip of a paddle
+    that turns by ``turn_degrees`` in one step, counterclockwise about its end at the origin:
+    (the paddle's obstacle or None, positions before, after)."""
+    dt = 0.0005
+    blade = {"shape": "box", "center": [0.275, 0.0], "size": [0.55, 0.06], "body": "kinematic", "pivot": [0.0, 0.0],
+             "angular_velocity": turn_degrees / dt, "friction": 0.0}
+    scene = _scene(rows=60, cols=60, spacing=0.005, km=1e-6, dt=dt, duration=dt, gravity=[0.0, 0.0],
+                   origin=[0.42, 0.3], obstacles=[blade] if paddle else [])
+    (model, state), = _steps(scene, 1)
+    before = model.surface.positions.reshape(-1, 2)
+    return (state.contact.obstacles[0] if paddle else None), before, state.x.reshape(-1, 2).copy()
+
+
+@pytest.mark.parametrize("turn", [30.0, 60.0, 90.0])
+def test_a_body_turning_tens_of_degrees_a_step_sweeps_what_it_meets_and_nothing_beyond_its_tip(turn):
+    """In the paddle's frame a still point moves on an arc; taken as the straight chord over a
+    30 degree turn, points up to 3.4 % beyond the tip were hit and left on the blade's line,
+    past the tip. The turn is cut into pieces of a degree: a point beyond the tip is not
+    touched, every point the blade's face sweeps is left ahead of it, none inside."""
+    paddle, before, after = _turned_once(turn)
+    _, _, untouched = _turned_once(turn, paddle=False)
+    moved = np.any(after != untouched, axis=1)
+    radius, angle = np.linalg.norm(before, axis=1), np.degrees(np.arctan2(before[:, 1], before[:, 0]))
+    tip = math.hypot(0.55, 0.03)
+    assert not np.any(moved & (radius > tip * (1 + 1e-6))), "nothing beyond the tip's reach is touched"
+    assert not np.any(paddle.query(after)[0] < 0), "no point inside"
+    face_start = np.degrees(np.arcsin(0.03 / radius))                # the leading face, at the start
+    swept = (radius < tip - 1e-3) & (angle > face_start) & (angle < turn)
+    assert swept.sum() > 100 and np.all(moved[swept])
+    ahead = (after @ rotation(math.radians(turn)))[:, 1]            # across the blade, in its frame
+    assert np.all(ahead[swept] >= 0.03), "left on the blade's leading face, not behind it"
