@@ -66,16 +66,25 @@ def test_a_cloth_dropped_on_a_box_never_ends_a_step_inside_and_gains_no_energy(i
     assert abs(state.x[..., 1].min() - (-0.05)) < 0.01, "it landed on the top face, at y = -0.05"
 
 
-def test_a_cloth_resting_on_a_box_settles_without_jitter():
-    """(With friction: on a frictionless top, the sideways drift the landing leaves never stops.)"""
-    scene = _scene(origin=[0.0, 0.1], obstacles=[dict(BOX, friction=0.5)], damping=0.02, duration=4.0)
-    history = [(state.x.copy(), model.energies(state.x, state.v)["kinetic"]) for model, state in _steps(scene, 8000)]
-    last = np.array([x for x, _ in history[-1000:]])
+@pytest.mark.parametrize("integrator", ["semi-implicit-euler", "velocity-verlet"])
+def test_a_cloth_resting_on_a_box_settles_without_jitter(integrator):
+    """(With friction: on a frictionless top, the sideways drift the landing leaves never stops.)
+    With velocity Verlet, whose positions drift at the half-step velocity, sticking points had
+    crept by a dt^2 / 2 a step: 5e-5 m of jitter in the last 0.5 s, and energy rising by 3e-5 J
+    after the cloth had settled."""
+    scene = _scene(origin=[0.0, 0.1], obstacles=[dict(BOX, friction=0.5)], damping=0.02, duration=4.0,
+                   integrator=integrator)
+    history = [(state.x.copy(), model.energies(state.x, state.v)["kinetic"], _total_energy(model, state))
+               for model, state in _steps(scene, 8000)]
+    last = np.array([x for x, _, _ in history[-1000:]])
     lying = last[-1][..., 1] < -0.05 + 1e-6
     assert lying.sum() == scene.cols, "the lower row lies on the top face"
     assert np.ptp(last[:, lying], axis=0).max() < 1e-12, "and does not move at all in the last 0.5 s"
-    kinetic = np.array([k for _, k in history])
+    kinetic = np.array([k for _, k, _ in history])
     assert kinetic[-1] < 1e-6 * kinetic.max() and kinetic[-1] < kinetic[-1001], "the rest of it dies down"
+    energy = np.array([e for _, _, e in history])
+    lowest = int(np.argmin(energy))
+    assert energy[lowest:].max() - energy[lowest] < 1e-6 * abs(energy[0]), "and its energy does not creep up"
 
 
 def _incline(angle_deg, friction, shape="segment"):

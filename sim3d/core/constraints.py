@@ -159,7 +159,7 @@ class Contacts:
             others = moved[placed_by[moved] != number]     # what it put, it need not look at again
             index, closest, normal, _ = self._touching(contact, number, points, start, others, settled=True)
             if index.size:
-                self._respond(contact, number, index, closest, normal, points, velocities, dt)
+                self._respond(contact, number, index, closest, normal, points, velocities, start, dt)
                 placed_by[index] = number
                 touched.append(index)
         return np.unique(np.concatenate(touched)) if touched else np.empty(0, int)
@@ -226,7 +226,8 @@ class Contacts:
             keep = first[offset:offset + mine.size]
             offset += mine.size
             if keep.any():
-                self._respond(contact, number, mine[keep], closest[keep], normal[keep], points, velocities, dt)
+                self._respond(contact, number, mine[keep], closest[keep], normal[keep], points, velocities, start,
+                              dt)
                 placed_by[mine[keep]] = number
         return np.unique(index)
 
@@ -293,35 +294,49 @@ class Contacts:
             return np.flatnonzero(obstacle.contains(points) & self.free)
         return candidates[obstacle.contains(points[candidates])]
 
-    def _respond(self, contact, number, index, closest, normal, points, velocities, dt) -> None:
-        """Place the points ``index`` on the surface and apply the contact impulses."""
+    def _respond(self, contact, number, index, closest, normal, points, velocities, start, dt) -> None:
+        """Place the points ``index`` on the surface and apply the contact impulses.
+
+        A point that friction stops ends the step where it began it, relative to the surface
+        (if ``start``, the positions at the step's start, is known): the position moving with
+        the velocity friction took (``x += slip dt``) does that only where the step drifted
+        the point at its end velocity (semi-implicit Euler), not at the half-step one
+        (velocity Verlet), whose sticking points crept by ``a dt^2 / 2`` a step."""
         obstacle = contact.obstacles[number]
         surface_velocity = obstacle.velocity(closest) if contact.moving[number] else 0.0
         relative = velocities[index] - surface_velocity
         if not contact.coupled[number]:
             stopped = -np.minimum(np.einsum("ij,ij->i", relative, normal), 0.0)
-            relative, slip = _contact_velocity(relative, normal, stopped, obstacle.friction)
+            relative, slip, stuck = _contact_velocity(relative, normal, stopped, obstacle.friction)
             velocities[index] = relative + surface_velocity
         else:
             change, slip = _coupled_velocity_change(obstacle.rigid_body, closest, normal, relative, self.mass[index],
                                                     obstacle.friction)
             velocities[index] += change
+            stuck = None
         points[index] = closest + slip * dt
+        if stuck is not None and start is not None and stuck.any():
+            at = index[stuck]
+            drift = points[at] - start[at] - surface_velocity[stuck] * dt if contact.moving[number] else \
+                points[at] - start[at]
+            across = normal[stuck]
+            points[at] -= drift - np.einsum("ij,ij->i", drift, across)[:, None] * across
 
 
 def _contact_velocity(v: np.ndarray, n: np.ndarray, stopped: np.ndarray, friction: float):
     """Relative velocities (k, dim) after a normal velocity change ``stopped`` (k,) >= 0 on unit
     normals n (k, dim) and Coulomb friction of at most ``friction * stopped`` on the tangential
-    part, and the change of tangential velocity that friction made (the position moves with it)."""
+    part, the change of tangential velocity that friction made (the position moves with it),
+    and which points it stopped (k,) (None without friction)."""
     normal_speed = np.einsum("ij,ij->i", v, n)
     v = v + stopped[:, None] * n
     if friction <= 0:
-        return v, 0.0
+        return v, 0.0, None
     tangential = v - (normal_speed + stopped)[:, None] * n
     speed = np.linalg.norm(tangential, axis=1)
     keep = np.clip(1.0 - friction * stopped / np.maximum(speed, 1e-300), 0.0, 1.0)
     change = (keep - 1.0)[:, None] * tangential
-    return v + change, change
+    return v + change, change, (keep == 0.0) & (stopped > 0.0)
 
 
 def _coupled_velocity_change(body, points, normals, relative, mass, friction):
