@@ -421,7 +421,7 @@ def _coupled_friction_impulses(mass, G, mass_matrix, speed, limit) -> np.ndarray
         return float(speed @ t + 0.5 * t @ (gradient - speed)), gradient
 
     exact = _woodbury_solve(mass, G, mass_matrix, -speed)
-    held = np.zeros(speed.size, bool)                   # at +-limit, with the sign of the exact solution
+    held = np.zeros(speed.size, bool)                   # at +-limit, the sign it passed the limit with
     t = exact
     for _ in range(ACTIVE_SET_PASSES):
         free = ~held

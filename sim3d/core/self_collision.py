@@ -7,8 +7,9 @@ its end is tested against the triangles that may come near it (compiled:
 :mod:`sim3d.core.collision_kernels`). Which those are is found by a spatial hash, once for
 many steps: the pairs within a margin are listed with their distances, and a step looks only
 at those whose distance, less what their points have moved since, is still within reach
-(:class:`PairList`); a round looks again only at the pairs whose points the last one moved
-(:class:`Detections`). A cloth at rest pays for one look at the pairs near each other a step.
+(:class:`PairList`); a later round looks again only at the pairs whose points the last one
+moved (:class:`Detections`). A cloth that moves little is searched afresh only every few
+dozen steps.
 
 1. Rounds of contact: a point whose path crossed a triangle, or that ends nearer to one than
    the thickness, is pushed with the triangle's corners apart along the triangle's normal
@@ -84,7 +85,7 @@ class SelfCollision:
     def __init__(self, surface, thickness: float, friction: float = 0.0):
         if surface.dim != 3:
             raise ValueError("self-collision needs a 3D surface")
-        self._kernels = kernels()        # numba, only for a scene that asks
+        self._kernels = _compiled()        # numba, only for a scene that asks
         self.thickness, self.friction = float(thickness), float(friction)
         rows, cols = np.divmod(np.arange(surface.rows * surface.cols), surface.cols)
         self.place = np.column_stack([rows, cols]).astype(np.int64)       # each point's row and column
@@ -101,8 +102,9 @@ class SelfCollision:
         self._within = (1 + PROXIMITY) * self.thickness
 
     def _candidates(self, x0, x1, room=0.0):
-        """The pairs (point, triangle) whose boxes over the step come within the thickness, and
-        still would after any point has moved ``room / 2`` more."""
+        """The pairs (point, triangle) whose boxes over the step come within the detection
+        distance (:data:`PROXIMITY` beyond the thickness), and still would after any point has
+        moved ``room / 2`` more."""
         return self._kernels.candidates(x0, x1, self.triangles, self.points, self._within + room,
                                         self._low, self._high)
 
@@ -203,9 +205,9 @@ class SelfCollision:
 class Detections:
     """What the last detection found for each pair of its list, kept for the next: over the
     same list and from the same start, only the pairs with a point that has moved since are
-    looked at again (the rounds of a step move a few points). The arrays are kept too: new
-    arrays of this size cost more to touch for the first time than the detection that fills
-    them."""
+    looked at again (the floor putting back what self-collision pushed into it moves a few).
+    The arrays are kept too: new arrays of this size cost more to touch for the first time
+    than the detection that fills them."""
 
     def __init__(self, points: int):
         self.pairs, self.start, self.end = None, np.empty((points, 3)), np.empty((points, 3))
@@ -252,11 +254,11 @@ class PairList:
     def holds(self, x0: np.ndarray, x1: np.ndarray, within: float, moved: np.ndarray) -> bool:
         """Whether the list holds for the step from x0 to x1, for pairs that come nearer than
         ``within`` [m] or cross; how far each point has moved since goes into ``moved`` (n,)."""
-        e = kernels().movement(x0, x1, self.at, moved)
+        e = _compiled().movement(x0, x1, self.at, moved)
         return (max(within, 4.0 * e) + 2.0 * e) * (1 + 1e-9) <= self.margin
 
 
-def kernels():
+def _compiled():
     """The compiled kernels (numba is imported on the first call)."""
     from . import collision_kernels
     return collision_kernels
