@@ -118,7 +118,8 @@ class _Geometry:
                 closest[inside] = q[inside] - depth[:, None] * self.normals[deepest]
         return distance - self.radius, closest + self.radius * normal, normal
 
-    def first_entry(self, s: np.ndarray, e: np.ndarray, skin: float = 0.0, settled: bool = False):
+    def first_entry(self, s: np.ndarray, e: np.ndarray, skin: float = 0.0, settled: bool = False,
+                    ends: bool = True):
         """Where the paths s -> e (m, 2) first enter the grown polygon from outside: the path
         fraction t (m,) (inf: no entry) and the outward normal there (m, 2).
 
@@ -126,7 +127,8 @@ class _Geometry:
         than ``skin`` above it (a point resting there is left at ``skin``), from a start at
         most ``skin / 2`` behind it (on a wall of radius 0, a point that starts exactly on it,
         to round-off, has no side, and its motion decides); if ``settled``, by a path from at
-        least ``skin / 2`` in front of it to behind it."""
+        least ``skin / 2`` in front of it to behind it. A path that does not end the step
+        (``ends`` false: a piece of a body's turn) meets it only by crossing the line."""
         d = e - s
         best = np.full(len(s), np.inf)
         normal = np.zeros_like(s)
@@ -135,7 +137,7 @@ class _Geometry:
             if settled:     # a start already put at the skin: only a crossing of the line itself counts
                 crossing = (before >= 0.5 * skin) & (after < 0)
             else:
-                crossing = (before >= -0.5 * skin) & (after < skin) & (after < before)
+                crossing = (before >= -0.5 * skin) & (after < (skin if ends else 0.0)) & (after < before)
             with np.errstate(divide="ignore", invalid="ignore"):
                 t = np.clip(np.maximum(before, 0.0) / (before - after), 0.0, 1.0)
             f = b - a
@@ -246,11 +248,12 @@ class ShapeObstacle:
             self._bounds = self._box
             return
         boxes = [self._start_box, self._box]
-        pieces = self._pieces()
-        if pieces > 1:       # the box of every piece's pose, grown by how far an arc strays from its chord
+        turn = abs(self._end_motion[1] - self._start_motion[1])
+        if turn > 0:         # the box of every piece's pose, grown by how far an arc strays from its chord
+            pieces = self._pieces()
             reach = np.max(np.linalg.norm(self.geometry.vertices - np.array(tuple(self.body.center_of_gravity)),
                                           axis=1)) + self.geometry.radius
-            stray = reach * (1.0 - math.cos(0.5 * abs(self._end_motion[1] - self._start_motion[1]) / pieces))
+            stray = reach * (1.0 - math.cos(0.5 * turn / pieces))
             boxes = [(low - stray, high + stray) for low, high in
                      boxes + [self._box_at(*self._pose_at(k / pieces)) for k in range(1, pieces)]]
         self._bounds = (np.min([low for low, _ in boxes], axis=0), np.max([high for _, high in boxes], axis=0))
@@ -334,7 +337,7 @@ class ShapeObstacle:
                 position, turned = self._pose_at((k + 1) / pieces)
                 after = (start + (k + 1) / pieces * (end - start) - position) @ turned
             open_ = np.flatnonzero(~np.isfinite(when))
-            t, n = self.geometry.first_entry(before[open_], after[open_], self.skin, settled)
+            t, n = self.geometry.first_entry(before[open_], after[open_], self.skin, settled, ends=k + 1 == pieces)
             met = np.isfinite(t)
             index, t = open_[met], t[met]
             when[index], normal[index] = (k + t) / pieces, n[met]

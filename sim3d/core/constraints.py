@@ -183,7 +183,9 @@ class Contacts:
         heavy body on a cloth on the floor rests on the cloth, not sinking through it to the
         floor. Such points do not yield (the solid has the last word), so each body is moved
         out of them, with the least motion for its mass, and its velocity into them is
-        removed (perfectly inelastic: the floor takes the impulse, through the cloth)."""
+        removed (perfectly inelastic: the floor takes the impulse, through the cloth). They
+        count as moving with the solid that holds them, which never moves: a point sliding
+        under the body does not kick it. A body of several shapes is moved shape by shape."""
         still = [number for number, moving in enumerate(contact.moving) if not moving]
         held = np.flatnonzero(np.isin(placed_by, still))
         if held.size == 0:
@@ -199,7 +201,8 @@ class Contacts:
                     break
                 index, normal, gap = held[on], normal[on], distance[on] - obstacle.skin
                 G = body.generalized(points[index], normal)
-                approach = np.einsum("ij,ij->i", velocities[index] - obstacle.velocity(points[index]), normal)
+                # the points move as the solid that holds them, which never moves
+                approach = -np.einsum("ij,ij->i", obstacle.velocity(points[index]), normal)
                 body.apply_impulse(-G.T @ _clear_of(body, G, approach))
                 body.displace(-np.linalg.solve(body.mass_matrix, G.T @ _clear_of(body, G, gap)))
                 for other, coupled in zip(contact.obstacles, contact.coupled):
@@ -297,11 +300,13 @@ class Contacts:
     def _respond(self, contact, number, index, closest, normal, points, velocities, start, dt) -> None:
         """Place the points ``index`` on the surface and apply the contact impulses.
 
-        A point that friction stops ends the step where it began it, relative to the surface
-        (if ``start``, the positions at the step's start, is known): the position moving with
-        the velocity friction took (``x += slip dt``) does that only where the step drifted
-        the point at its end velocity (semi-implicit Euler), not at the half-step one
-        (velocity Verlet), whose sticking points crept by ``a dt^2 / 2`` a step."""
+        A point that friction stops on a solid that does not move ends the step where it began
+        it, along the surface (if ``start``, the positions at the step's start, is known): the
+        position moving with the velocity friction took (``x += slip dt``) does that only
+        where the step drifted the point at its end velocity (semi-implicit Euler), not at the
+        half-step one (velocity Verlet), whose sticking points crept by ``a dt^2 / 2`` a step.
+        On a moving body the old rule stays (a point stuck to a turning body moves on an arc,
+        which a straight step along the surface would miss by as much)."""
         obstacle = contact.obstacles[number]
         surface_velocity = obstacle.velocity(closest) if contact.moving[number] else 0.0
         relative = velocities[index] - surface_velocity
@@ -315,11 +320,9 @@ class Contacts:
             velocities[index] += change
             stuck = None
         points[index] = closest + slip * dt
-        if stuck is not None and start is not None and stuck.any():
-            at = index[stuck]
-            drift = points[at] - start[at] - surface_velocity[stuck] * dt if contact.moving[number] else \
-                points[at] - start[at]
-            across = normal[stuck]
+        if stuck is not None and start is not None and not contact.moving[number] and stuck.any():
+            at, across = index[stuck], normal[stuck]
+            drift = points[at] - start[at]
             points[at] -= drift - np.einsum("ij,ij->i", drift, across)[:, None] * across
 
 
@@ -410,9 +413,9 @@ def _coupled_friction_impulses(mass, G, mass_matrix, speed, limit) -> np.ndarray
     An active set: the points whose impulse would pass its limit are held at it, the others
     solved exactly (:func:`_woodbury_solve`), until none passes its limit and none held would
     rather come off it. A point's sliding is stopped if its limit allows, whatever the limits
-    of the others. Should the passes run out, the best of the last pass clipped to the limits
-    and the exact solution scaled down as one to them is taken: both lie in the box, where
-    ``f(0) = 0`` bounds the minimum, so kinetic energy is never added.
+    of the others. Should the passes run out, the better of the last pass clipped to the
+    limits and the exact solution scaled down as one to them is taken: the latter has
+    ``f <= 0`` (a convex f, 0 at both ends of the scaling), so kinetic energy is never added.
     """
     inverse_mass_matrix = np.linalg.inv(mass_matrix)
 
@@ -445,7 +448,10 @@ def _clear_of(body, G, b) -> np.ndarray:
     which none of the rates (or gaps) ``b`` (k,) is negative: ``b + K lam >= 0``,
     ``lam (b + K lam) = 0``, with ``K = G B G^T`` (``G`` (k, dof): each point's direction in
     the body's coordinates, ``B`` its inverse mass matrix), on an active set. K has the rank of
-    the body's freedom at most, so each solve is by least squares."""
+    the body's freedom at most, so each solve is by least squares (the least-norm impulses);
+    with more points than that the active set is a heuristic, and what it leaves is taken up
+    by the next of :data:`HOLD_PASSES`. (Projected Gauss-Seidel, stopped when the rates held,
+    spread the impulses unevenly enough to tip a box by a corner into the floor.)"""
     K = G @ np.linalg.solve(body.mass_matrix, G.T)
     active = b < 0
     lam = np.zeros_like(b)
