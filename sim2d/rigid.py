@@ -355,6 +355,11 @@ class MovingShapeObstacle(ShapeObstacle):
         cog = np.array(tuple(b.local_to_world(b.center_of_gravity)))
         return np.array(tuple(b.velocity)) + b.angular_velocity * _perpendicular(points - cog)
 
+    def carry(self, points: np.ndarray) -> np.ndarray:
+        """Where points (k, 2) fixed to the body at the start of the step are at its end."""
+        (p0, r0), (p1, r1) = self._start_pose, self._end_pose
+        return (points - p0) @ r0 @ r1.T + p1
+
 
 class CoupledShapeObstacle(MovingShapeObstacle):
     """A shape on a dynamic body, which takes the reaction of the contact impulses."""

@@ -385,11 +385,12 @@ def test_friction_with_a_dynamic_body_is_limited_point_by_point():
     mass = np.array([0.01, 0.01])
     relative = np.array([[1.0, -5.0], [1.0, -1e-3]])         # both sliding at 1 m/s, approaching unlike
     lam = _coupled_normal_impulses(_body(5.0, 1.0, (0.0, 0.0), 0.0), points, normals, relative, mass)
-    change, slip = _coupled_velocity_change(body, points, normals, relative, mass, friction=0.5)
+    change, slip, stuck = _coupled_velocity_change(body, points, normals, relative, mass, friction=0.5)
     after = relative + change - _surface_velocity(body, points)
     assert abs(after[0, 0]) < 1e-9, "the point pressed hard sticks"
     assert abs(mass[1] * slip[1, 0]) == pytest.approx(0.5 * lam[1], rel=1e-9), "at its own limit"
     assert after[1, 0] > 0.9, "the point barely touching slides on"
+    assert stuck.tolist() == [True, False]
 
 
 @pytest.mark.parametrize("seed", range(40))
@@ -412,7 +413,7 @@ def test_friction_with_a_dynamic_body_stays_within_each_limit_and_never_adds_ene
     relative = v - _surface_velocity(body, points)
     lam = _coupled_normal_impulses(make(), points, normals, relative, mass)
     before = _kinetic(body, mass, v)
-    change, slip = _coupled_velocity_change(body, points, normals, relative, mass, friction)
+    change, slip, _ = _coupled_velocity_change(body, points, normals, relative, mass, friction)
     assert np.all(np.linalg.norm(mass[:, None] * slip, axis=1) <= friction * lam * (1 + 1e-9) + 1e-15)
     assert _kinetic(body, mass, v + change) <= before * (1 + 1e-12)
 
@@ -474,3 +475,25 @@ def test_a_body_turning_tens_of_degrees_a_step_sweeps_what_it_meets_and_nothing_
     assert swept.sum() > 100 and np.all(moved[swept])
     ahead = (after @ rotation(math.radians(turn)))[:, 1]            # across the blade, in its frame
     assert np.all(ahead[swept] >= 0.03), "left on the blade's leading face, not behind it"
+
+
+@pytest.mark.parametrize("integrator", ["semi-implicit-euler", "velocity-verlet"])
+@pytest.mark.parametrize("body", ["kinematic", "dynamic"])
+def test_a_cloth_resting_on_a_moving_box_settles_on_it(integrator, body):
+    """A cloth resting on a box that carries it sideways at a steady 0.2 m/s (a kinematic box,
+    or a heavy free one on a frictionless floor): once it has settled, the points lying on the
+    box keep their place on it, with either integrator (velocity Verlet's sticking points had
+    crept by a dt^2 / 2 a step, relative to the box)."""
+    floor = {"shape": "segment", "start": [-50.0, -0.45], "end": [50.0, -0.45], "friction": 0.0}
+    box = dict(BOX, friction=0.5, body=body, velocity=[0.2, 0.0])
+    if body == "dynamic":
+        box["mass"] = 1e4
+    scene = _scene(origin=[0.0, 0.1], obstacles=[box] + ([floor] if body == "dynamic" else []), damping=0.02,
+                   duration=3.0, integrator=integrator, gravity=[0.0, -9.81])
+    history = []
+    for model, state in _steps(scene, 6000):
+        b = state.world.obstacles[0].body
+        history.append([tuple(b.world_to_local(tuple(p))) for p in state.x[-1]])   # the lower row, on the box
+    last = np.array(history[-1000:])
+    assert np.allclose(last[-1][:, 1], 0.2, atol=1e-6), "the lower row lies on the box's top (0.2 m above its centre)"
+    assert np.ptp(last, axis=0).max() < 1e-9, "and keeps its place on it in the last 0.5 s"

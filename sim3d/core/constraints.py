@@ -300,13 +300,13 @@ class Contacts:
     def _respond(self, contact, number, index, closest, normal, points, velocities, start, dt) -> None:
         """Place the points ``index`` on the surface and apply the contact impulses.
 
-        A point that friction stops on a solid that does not move ends the step where it began
-        it, along the surface (if ``start``, the positions at the step's start, is known): the
-        position moving with the velocity friction took (``x += slip dt``) does that only
-        where the step drifted the point at its end velocity (semi-implicit Euler), not at the
-        half-step one (velocity Verlet), whose sticking points crept by ``a dt^2 / 2`` a step.
-        On a moving body the old rule stays (a point stuck to a turning body moves on an arc,
-        which a straight step along the surface would miss by as much)."""
+        A point that friction stops ends the step where it began it relative to the solid,
+        along its surface (if ``start``, the positions at the step's start, is known): where
+        a point fixed to a moving body at the start is at the end (``carry``), or its start
+        on a solid that does not move. The position moving with the velocity friction took
+        (``x += slip dt``) does that only where the step drifted the point at its end velocity
+        (semi-implicit Euler), not at the half-step one (velocity Verlet), whose sticking
+        points crept by ``a dt^2 / 2`` a step."""
         obstacle = contact.obstacles[number]
         surface_velocity = obstacle.velocity(closest) if contact.moving[number] else 0.0
         relative = velocities[index] - surface_velocity
@@ -315,14 +315,13 @@ class Contacts:
             relative, slip, stuck = _contact_velocity(relative, normal, stopped, obstacle.friction)
             velocities[index] = relative + surface_velocity
         else:
-            change, slip = _coupled_velocity_change(obstacle.rigid_body, closest, normal, relative, self.mass[index],
-                                                    obstacle.friction)
+            change, slip, stuck = _coupled_velocity_change(obstacle.rigid_body, closest, normal, relative,
+                                                           self.mass[index], obstacle.friction)
             velocities[index] += change
-            stuck = None
         points[index] = closest + slip * dt
-        if stuck is not None and start is not None and not contact.moving[number] and stuck.any():
+        if stuck is not None and start is not None and stuck.any():
             at, across = index[stuck], normal[stuck]
-            drift = points[at] - start[at]
+            drift = points[at] - (obstacle.carry(start[at]) if contact.moving[number] else start[at])
             points[at] -= drift - np.einsum("ij,ij->i", drift, across)[:, None] * across
 
 
@@ -343,8 +342,9 @@ def _contact_velocity(v: np.ndarray, n: np.ndarray, stopped: np.ndarray, frictio
 
 
 def _coupled_velocity_change(body, points, normals, relative, mass, friction):
-    """The velocity changes (k, dim) of points touching a free rigid body, and the part of them
-    friction made (for the positions), after the body has taken the opposite impulses.
+    """The velocity changes (k, dim) of points touching a free rigid body, the part of them
+    friction made (for the positions) and which points it stopped (k,) (None without
+    friction), after the body has taken the opposite impulses.
 
     First the normal impulses (:func:`_coupled_normal_impulses`). Then friction: the impulses
     along each point's sliding, solved with the body's mass the same way, each at most
@@ -357,8 +357,9 @@ def _coupled_velocity_change(body, points, normals, relative, mass, friction):
     impulse = lam[:, None] * normals
     reaction = -body.generalized(points, impulse).sum(axis=0)
     body.apply_impulse(reaction)
-    slip = np.zeros_like(impulse)
+    slip, stuck = np.zeros_like(impulse), None
     if friction > 0 and lam.any():
+        stuck = lam > 0                                 # touching, and not sliding (so far)
         turned = np.linalg.solve(body.mass_matrix, reaction)      # the body's change of velocity
         surface_change = np.column_stack([body.generalized(points, np.broadcast_to(axis, points.shape)) @ turned
                                           for axis in np.eye(points.shape[1])])
@@ -369,12 +370,14 @@ def _coupled_velocity_change(body, points, normals, relative, mass, friction):
         if moving.any():
             direction = sliding[moving] / speed[moving, None]
             G = body.generalized(points[moving], direction)
-            along = _coupled_friction_impulses(mass[moving], G, body.mass_matrix, speed[moving], friction * lam[moving])
+            limit = friction * lam[moving]
+            along = _coupled_friction_impulses(mass[moving], G, body.mass_matrix, speed[moving], limit)
+            stuck[moving] &= np.abs(along) < limit * (1 - 1e-9)        # within its limit: its sliding stopped
             tangential = along[:, None] * direction
             body.apply_impulse(-body.generalized(points[moving], tangential).sum(axis=0))
             slip[moving] = tangential / mass[moving, None]
             impulse[moving] += tangential
-    return impulse / mass[:, None], slip
+    return impulse / mass[:, None], slip, stuck
 
 
 def _coupled_normal_impulses(body, points, normals, relative, mass) -> np.ndarray:

@@ -70,9 +70,12 @@ class SweptObstacle(Obstacle, Protocol):
 
 @runtime_checkable
 class MovingObstacle(Obstacle, Protocol):
-    """An obstacle that moves: its surface velocity at points (k, dim) [m/s]."""
+    """An obstacle that moves: its surface velocity at points (k, dim) [m/s], and where points
+    (k, dim) fixed to it at the start of a step are at its end (``carry``)."""
 
     def velocity(self, points: np.ndarray) -> np.ndarray: ...
+
+    def carry(self, points: np.ndarray) -> np.ndarray: ...
 
 
 class RigidBody(Protocol):
