@@ -8,7 +8,7 @@ itself on the floor and once it lies still, folded (layers on layers: what keepi
 apart costs). From each, ``--steps`` steps are
 timed with the model that has self-collision and with the one that has not, alternately,
 ``--rounds`` times; the table gives the median of each and their ratio, and how many points
-lie within 1.5 thicknesses of another layer.
+lie within the detection distance (``PROXIMITY`` beyond the thickness) of another layer.
 
 Run:  python figures/self_collision_cost.py               (64 x 64, numba and numpy; about two minutes)
       python figures/self_collision_cost.py --sizes 32 64 128 --backends numba
@@ -65,7 +65,8 @@ def time_steps(model, scene, start, steps) -> float:
 
 
 def touching(model, state) -> int:
-    """Points within 1.5 thicknesses of a triangle not their own (not a grid neighbour's), at
+    """Points within the detection distance (``PROXIMITY`` beyond the thickness) of a triangle
+    not their own (not a grid neighbour's), at
     ``state``: those the response looks at (the layers end a thickness apart)."""
     collision = model.contacts.self_collision
     x = np.ascontiguousarray(state.x.reshape(-1, 3))

@@ -318,7 +318,6 @@ class ShapeObstacle:
         placed = e - (depth - self.skin)[:, None] * normal
         return hit, placed @ r1.T + p1, normal @ r1.T, t
 
-
     def _first_entry(self, start, end, s, e, settled):
         """(path fraction (m,), outward normal (m, 2), entry point in the body's frame (m, 2))
         where the paths from ``start`` to ``end`` (the world's) first enter the shape, s and e

@@ -358,8 +358,8 @@ def classify(x0, x1, triangles, pairs, listed, moved, distance_within, start_wit
     is beyond both ``distance_within`` and how far they can have moved relative to each other
     is known not to touch (see :class:`~sim3d.core.self_collision.PairList`) and is NONE. A
     triangle with a corner next to the point in the grid (``place``: each point's row and
-    column) counts only if the
-    point crosses it: near a fold, the cloth's own springs keep such neighbours apart. Only
+    column) counts only if the point crosses it: near a fold, the cloth's own springs keep
+    such neighbours apart. Only
     pairs with a point that ``changed`` (n,) are looked at: the others keep what they had."""
     for q in prange(pairs.shape[0]):
         p, t = pairs[q, 0], pairs[q, 1]

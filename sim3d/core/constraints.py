@@ -392,15 +392,22 @@ def _coupled_normal_impulses(body, points, normals, relative, mass) -> np.ndarra
     w = np.einsum("ij,ij->i", relative, normals)
     G = body.generalized(points, normals)                   # (k, dof)
     inverse_mass_matrix = np.linalg.inv(body.mass_matrix)
-    active = w < 0
-    lam = np.zeros_like(w)
+    return _complementarity(w, lambda active: _woodbury_solve(mass[active], G[active], body.mass_matrix, -w[active]),
+                            lambda lam: w + lam / mass + G @ (inverse_mass_matrix @ (G.T @ lam)))
+
+
+def _complementarity(b, solve, after) -> np.ndarray:
+    """``lam`` (k,) >= 0 with ``after(lam) = b + A lam >= 0`` and ``lam after(lam) = 0`` for a
+    positive semi-definite A, on an active set: the rows with a negative rate are solved as
+    equalities (``solve(active)``: lam on them), rows leave when their lam turns negative and
+    join when their rate does, up to :data:`ACTIVE_SET_PASSES`."""
+    active = b < 0
+    lam = np.zeros_like(b)
     for _ in range(ACTIVE_SET_PASSES):
         lam[:] = 0.0
         if active.any():
-            lam[active] = _woodbury_solve(mass[active], G[active], body.mass_matrix, -w[active])
-        after = w + lam / mass + G @ (inverse_mass_matrix @ (G.T @ lam))
-        scale = np.abs(w).max()
-        leave, join = active & (lam < 0), ~active & (after < -1e-12 * scale)
+            lam[active] = solve(active)
+        leave, join = active & (lam < 0), ~active & (after(lam) < -1e-12 * np.abs(b).max())
         if not (leave.any() or join.any()):
             break
         active = (active & ~leave) | join
@@ -450,24 +457,14 @@ def _clear_of(body, G, b) -> np.ndarray:
     """Impulses ``lam`` (k,) >= 0 on a free rigid body from points that do not yield, after
     which none of the rates (or gaps) ``b`` (k,) is negative: ``b + K lam >= 0``,
     ``lam (b + K lam) = 0``, with ``K = G B G^T`` (``G`` (k, dof): each point's direction in
-    the body's coordinates, ``B`` its inverse mass matrix), on an active set. K has the rank of
-    the body's freedom at most, so each solve is by least squares (the least-norm impulses);
+    the body's coordinates, ``B`` its inverse mass matrix), by :func:`_complementarity`. K has
+    the rank of the body's freedom at most, so each solve is by least squares (least norm);
     with more points than that the active set is a heuristic, and what it leaves is taken up
     by the next of :data:`HOLD_PASSES`. (Projected Gauss-Seidel, stopped when the rates held,
     spread the impulses unevenly enough to tip a box by a corner into the floor.)"""
     K = G @ np.linalg.solve(body.mass_matrix, G.T)
-    active = b < 0
-    lam = np.zeros_like(b)
-    for _ in range(ACTIVE_SET_PASSES):
-        lam[:] = 0.0
-        if active.any():
-            lam[active] = np.linalg.lstsq(K[np.ix_(active, active)], -b[active], rcond=None)[0]
-        after = b + K @ lam
-        leave, join = active & (lam < 0), ~active & (after < -1e-12 * np.abs(b).max())
-        if not (leave.any() or join.any()):
-            break
-        active = (active & ~leave) | join
-    return np.maximum(lam, 0.0)
+    return _complementarity(b, lambda active: np.linalg.lstsq(K[np.ix_(active, active)], -b[active], rcond=None)[0],
+                            lambda lam: b + K @ lam)
 
 
 def _woodbury_solve(mass, G, mass_matrix, b):

@@ -130,7 +130,7 @@ class SelfCollision:
         """The pairs nearer than the detection distance and :data:`LIST_ROOM` thicknesses
         beyond it, with points at ``at``."""
         margin = self._within + LIST_ROOM * self.thickness
-        pairs = self._kernels.candidates(at, at, self.triangles, self.points, margin, self._low, self._high)
+        pairs = self._candidates(at, at, LIST_ROOM * self.thickness)
         distance = self._kernels.pair_distances(at, self.triangles, pairs)
         near = distance <= margin
         return PairList(pairs[near], distance[near], at, margin)
