@@ -67,9 +67,9 @@ def _cells_of(low, high, t, cell):
 
 @njit(cache=True)
 def _hash_triangles(low, high, cell, mask):
-    """Bucket starts (mask + 2,) and the triangle of each entry, bucket by bucket. A triangle is
-    in a bucket as often as it has cells there: a rare hash collision costs a repeated test,
-    not a miss."""
+    """Bucket starts (mask + 2,) and the triangle of each entry, bucket by bucket, in the order of
+    the triangles. A triangle is in a bucket as often as it has cells there (a rare hash
+    collision), one entry after the other: :func:`candidates` passes over the repeats."""
     m = low.shape[0]
     count = np.zeros(mask + 2, np.int64)
     for t in range(m):
@@ -125,6 +125,8 @@ def candidates(x0, x1, triangles, points, margin, low, high):
                     b = _bucket(i, j, k, mask)
                     for e in range(start[b], start[b + 1]):
                         t = entries[e]
+                        if e > start[b] and entries[e - 1] == t:
+                            continue            # two of its cells in one bucket: met once
                         if (low[t, 0] > phi0 or high[t, 0] < plo0 or low[t, 1] > phi1 or high[t, 1] < plo1
                                 or low[t, 2] > phi2 or high[t, 2] < plo2):
                             continue
