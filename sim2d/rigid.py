@@ -219,6 +219,7 @@ class ShapeObstacle:
         self.friction = float(shape.friction)
         self.kind = BODY_TYPE_NAMES[self.body.body_type]
         self.skin = SKIN * min(max(self.geometry.extent, 1e-3), 1.0)
+        self._kernel_record, self._record_fresh = None, False
         self.settle()
 
     def _pose(self):
@@ -243,6 +244,7 @@ class ShapeObstacle:
     def end_step(self) -> None:
         """Read the pose at the end of a step, after pymunk moved the body."""
         self._end_pose, self._end_motion = self._pose(), self._motion()
+        self._record_fresh = False
         self._box = self._box_at(*self._end_pose)
         if self._start_box is None:
             self._bounds = self._box
@@ -279,6 +281,43 @@ class ShapeObstacle:
         """(low, high) (2,): the shape's bounding box, over its poses at the start and the end of
         the step."""
         return self._bounds
+
+    @staticmethod
+    def sweep_together(obstacles, start: np.ndarray, end: np.ndarray, candidates: np.ndarray,
+                       settled: bool = False) -> list:
+        """The whole swept test of the contact constraint against each of ``obstacles`` (shapes),
+        for the paths from ``start`` to ``end`` (n, 2) of the points ``candidates``, compiled and
+        reading each point once (:func:`sim2d.shape_kernels.sweep`): a list of what each found."""
+        from . import shape_kernels  # numba is imported only by the compiled backend
+        return shape_kernels.sweep(start, end, candidates, [o._record() for o in obstacles], settled)
+
+    @staticmethod
+    def compiled_passes(obstacles, order):
+        """The contact constraint's passes against ``obstacles`` (shapes, none on a free body)
+        in the settling ``order``, compiled, for one run (a
+        :class:`sim3d.core.compiled_contact.CompiledPasses` of :mod:`sim2d.shape_kernels`' kernels)."""
+        from . import shape_kernels
+        return shape_kernels.compiled_passes(obstacles, order)
+
+    def _record(self):
+        """This step's record of the shape for the compiled kernels (a :class:`sim2d.shape_kernels.ShapeRecord`);
+        a static body's is made again only if someone moved it (a static body's pose is read each
+        step with the others', and writing the record costs more than comparing)."""
+        if not self._record_fresh and self.kind == "static" and self._kernel_record is not None:
+            self._record_fresh = self._recorded_pose == (tuple(self.body.position), self.body.angle)
+        if not self._record_fresh:
+            self._recorded_pose = (tuple(self.body.position), self.body.angle)
+            if self._kernel_record is None:
+                from .shape_kernels import ShapeRecord
+                self._kernel_record = ShapeRecord(self.geometry, self.skin, self.friction)
+            pieces = self._pieces()
+            poses = [self._start_pose] + [self._pose_at(k / pieces) for k in range(1, pieces)] + [self._end_pose]
+            b = self.body
+            motion = None if self.kind == "static" else (
+                b.velocity, b.angular_velocity, b.local_to_world(b.center_of_gravity))
+            self._kernel_record.update(poses, *self._bounds, motion)
+            self._record_fresh = True
+        return self._kernel_record
 
     def contains(self, points: np.ndarray) -> np.ndarray:
         """Strictly inside (n,), querying only the points in its bounding box."""

@@ -9,8 +9,7 @@ from pathlib import Path
 
 from .core.describe import scene_value
 from .core.frontend import FrontEnd
-from .core.obstacles import HALF_PLANE
-from .solids import SOLIDS
+from .solids import HALF_SPACE, SOLIDS
 from .wind import Wind
 
 __all__ = ["FRONT_END"]
@@ -48,7 +47,7 @@ def _drawing():
 #: sim3d: 3D scenes, solids that never move, the wind.
 FRONT_END = FrontEnd(
     name="sim3d", dim=3, scene_dir=Path(__file__).parent / "scenes",
-    obstacle_kinds={kind.shape: kind for kind in (HALF_PLANE, *SOLIDS)},
+    obstacle_kinds={kind.shape: kind for kind in (HALF_SPACE, *SOLIDS)},
     drawing=_drawing, home=__name__,
     other_shapes=("circle", "segment", "poly"),
     other_scene_dir=Path(__file__).parents[1] / "sim2d" / "scenes",   # sim2d's, installed beside sim3d

@@ -16,15 +16,17 @@ a rod or a small ball unseen, however fast: it is stopped where it entered (see
 :func:`_placed`). The half-plane needs no sweep: a path that crosses its surface ends inside.
 """
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .core.frontend import ObstacleKind
 from .core.keys import REQUIRED, Key
-from .core.obstacles import unit
+from .core.obstacles import HALF_PLANE, HalfPlane, unit
 
-__all__ = ["SKIN", "SOLIDS", "Box", "Capsule", "Cylinder", "Sphere", "perpendicular", "rotation"]
+__all__ = ["HALF_SPACE", "SKIN", "SOLIDS", "Box", "Capsule", "Cylinder", "HalfSpace", "Sphere", "perpendicular",
+           "rotation"]
 
 #: A point the contact puts on a solid is left this far outside it [m], on the side it came
 #: from, so that the next step's path starts unambiguously outside whatever the round-off.
@@ -106,10 +108,28 @@ def _entering(t, start_outside):
     return start_outside & (t >= 0.0) & (t <= 1.0)
 
 
+def _compiled_passes(obstacles, order):
+    """The contact passes of one run against 3D solids, compiled (:mod:`sim3d.solid_kernels`)."""
+    from . import solid_kernels  # numba is imported only by the compiled backend
+    return solid_kernels.compiled_passes(obstacles, order)
+
+
 class _Swept:
-    """What every 3D solid's sweep shares: the skin it leaves."""
+    """What every 3D solid's sweep shares: the skin it leaves, and the compiled passes."""
 
     skin = SKIN
+    compiled_passes = staticmethod(_compiled_passes)
+
+
+class HalfSpace(HalfPlane):
+    """The half-plane of a 3D scene (:class:`~sim3d.core.obstacles.HalfPlane`), which the
+    compiled passes take with the solids."""
+
+    compiled_passes = staticmethod(_compiled_passes)
+
+
+#: The half-plane's table in a 3D scene: the shared one, made a :class:`HalfSpace`.
+HALF_SPACE = dataclasses.replace(HALF_PLANE, make=HalfSpace)
 
 
 @dataclass(frozen=True, eq=False)

@@ -34,12 +34,12 @@ next (where the points were, for the swept tests) is its :class:`ContactState`, 
 run's :class:`~sim3d.core.model.State` with the run's own moving bodies.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from .grid import planes
-from .obstacles import CoupledObstacle, MovingObstacle, SweptObstacle
+from .obstacles import CompiledObstacle, CompiledSweptObstacle, CoupledObstacle, MovingObstacle, SweptObstacle
 from .surface import Surface
 
 __all__ = ["ContactState", "Contacts", "inverse_mass"]
@@ -68,7 +68,10 @@ class ContactState:
     """The obstacles one run meets (the model's solids and the run's own moving bodies), with
     the abilities of each, and where the points were at the end of the last step.
 
-    previous: (n, dim) positions at time ``previous_t`` [s], or None (no obstacle sweeps).
+    previous: (n, dim) positions at time ``previous_t`` [s], or None (no obstacle sweeps);
+    compiled: which obstacles are swept in one compiled call (the numba backend's);
+    together: the compiled passes against all of them, where they can all be taken so (they
+    are of one kind, none is on a free body, and their front end's kernels take them), else None.
     """
 
     obstacles: list
@@ -76,28 +79,41 @@ class ContactState:
     moving: list[bool]
     coupled: list[bool]
     settling_order: list[int]
+    compiled: list[bool] = field(default_factory=list)
+    together: object = None
     previous: np.ndarray | None = None
     previous_t: float = 0.0
     paths: bool = False
 
+    def __post_init__(self):
+        if not self.compiled:
+            self.compiled = [False] * len(self.obstacles)
+
     @classmethod
-    def start(cls, obstacles, x: np.ndarray, t: float = 0.0, paths: bool = False) -> "ContactState":
+    def start(cls, obstacles, x: np.ndarray, t: float = 0.0, paths: bool = False,
+              compiled: bool = False) -> "ContactState":
         """The contact state of a run that starts at ``x`` at time ``t`` among ``obstacles``;
-        ``paths``: whether the points' paths are needed even where no obstacle sweeps."""
+        ``paths``: whether the points' paths are needed even where no obstacle sweeps;
+        ``compiled``: whether to sweep in one compiled call the obstacles that can."""
         obstacles = list(obstacles)
         moving = [isinstance(o, MovingObstacle) for o in obstacles]
         # later passes end with the solids that do not move: squeezed between a body and a
         # fixed wall, a point is left on the wall's side
         order = sorted(range(len(obstacles)), key=lambda number: not moving[number])
         state = cls(obstacles, [isinstance(o, SweptObstacle) for o in obstacles], moving,
-                    [isinstance(o, CoupledObstacle) for o in obstacles], order, paths=paths)
+                    [isinstance(o, CoupledObstacle) for o in obstacles], order,
+                    [compiled and isinstance(o, CompiledSweptObstacle) for o in obstacles], paths=paths)
+        kinds = {o.compiled_passes for o in obstacles if isinstance(o, CompiledObstacle)}
+        if (compiled and obstacles and all(isinstance(o, CompiledObstacle) for o in obstacles)
+                and not any(state.coupled) and len(kinds) == 1):
+            state.together = kinds.pop()(obstacles, order)
         state.remember(x, t)
         return state
 
     def remember(self, x: np.ndarray, t: float) -> None:
         """Remember ``x`` as where the points are at time ``t`` (the start of the next step)."""
         if self.paths or any(self.swept):
-            self.previous, self.previous_t = planes(x).T.copy(), t
+            self.previous, self.previous_t = planes(x).copy().T, t
 
 
 class Contacts:
@@ -111,18 +127,21 @@ class Contacts:
 
     name = "contact"
 
-    def __init__(self, surface: Surface, solids, self_collision=None):
+    def __init__(self, surface: Surface, solids, self_collision=None, compiled: bool = False):
         """solids: the obstacles that never move; moving ones come with each run's world;
-        self_collision: a :class:`~sim3d.core.self_collision.SelfCollision`, or None."""
+        self_collision: a :class:`~sim3d.core.self_collision.SelfCollision`, or None;
+        compiled: whether obstacles that can are swept in one compiled call (the numba backend)."""
         self.solids = list(solids)
+        self.compiled = compiled
         self.self_collision = self_collision
         self.free = surface.free.reshape(-1)
+        self.free_points = np.flatnonzero(self.free)
         self.mass = surface.mass.reshape(-1)
 
     def start(self, x: np.ndarray, world=None) -> ContactState:
         """A run's contact state at its start, with the obstacles of its ``world`` (or None)."""
         return ContactState.start(self.solids + (list(world.obstacles) if world is not None else []), x,
-                                  paths=self.self_collision is not None)
+                                  paths=self.self_collision is not None, compiled=self.compiled)
 
     def apply(self, x: np.ndarray, v: np.ndarray, dt: float, t: float, contact: ContactState) -> None:
         """Bring points inside an obstacle to its surface and stop their motion into it.
@@ -140,11 +159,14 @@ class Contacts:
         points, velocities = planes(x).T, planes(v).T      # (n, dim) views: writes go through
         start = self._start(points, velocities, dt, t, contact)
         placed_by = np.full(points.shape[0], -1)           # which obstacle last put each point
-        moved = self._first_pass(points, velocities, start, dt, placed_by, contact)
-        for _ in range(MAX_PASSES - 1):
-            if moved.size == 0 or len(contact.obstacles) == 1:
-                break
-            moved = self._settle(points, velocities, start, dt, placed_by, contact, moved)
+        if contact.together is not None and start is not None:
+            contact.together(start, points, velocities, dt, self.free_points, MAX_PASSES, placed_by)
+        else:
+            moved = self._first_pass(points, velocities, start, dt, placed_by, contact)
+            for _ in range(MAX_PASSES - 1):
+                if moved.size == 0 or len(contact.obstacles) == 1:
+                    break
+                moved = self._settle(points, velocities, start, dt, placed_by, contact, moved)
         if any(contact.coupled):
             self._hold_up(points, velocities, placed_by, contact)
         if self.self_collision is not None:
@@ -213,9 +235,20 @@ class Contacts:
         """Every obstacle looks at every point's own motion over the step, and each point goes
         to the obstacle it met first along it; returns the points met (for the next passes,
         which look again at them, their paths now ending where this pass put them)."""
-        paths = None if start is None else (np.minimum(start.T, points.T), np.maximum(start.T, points.T))
-        found = [self._touching(contact, number, points, start, None, paths=paths)
-                 for number in range(len(contact.obstacles))]
+        found = [None] * len(contact.obstacles)
+        together = {}                                      # the compiled ones, by how they sweep together
+        for number, obstacle in enumerate(contact.obstacles):
+            if start is not None and contact.compiled[number]:
+                together.setdefault(obstacle.sweep_together, []).append(number)
+        for sweep, numbers in together.items():
+            for number, what in zip(numbers, sweep([contact.obstacles[k] for k in numbers], start, points,
+                                                   self.free_points)):
+                found[number] = what
+        rest = [number for number, what in enumerate(found) if what is None]
+        paths = None if start is None or not any(contact.swept[k] for k in rest) else (
+            np.minimum(start.T, points.T), np.maximum(start.T, points.T))
+        for number in rest:
+            found[number] = self._touching(contact, number, points, start, None, paths=paths)
         met = [index for index, *_ in found if index.size]
         if not met:
             return np.empty(0, int)
@@ -261,6 +294,9 @@ class Contacts:
                 return index, None, None, np.empty(0)
             _, closest, normal = obstacle.query(points[index])
             return index, closest, normal, np.ones(index.size)
+        if contact.compiled[number]:
+            return obstacle.sweep_together([obstacle], start, points,
+                                           self.free_points if candidates is None else candidates, settled)[0]
         skin = obstacle.skin
         index = self._near(obstacle, start, points, candidates, paths)
         if index.size == 0:

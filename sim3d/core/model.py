@@ -96,7 +96,7 @@ class Model:
         if self_collision is not None:
             from .self_collision import SelfCollision  # numba is imported only when asked for
             self_collision = SelfCollision(surface, *self_collision)
-        self.contacts = (Contacts(surface, obstacles, self_collision)
+        self.contacts = (Contacts(surface, obstacles, self_collision, compiled=backend == "numba")
                          if obstacles or world is not None or self_collision is not None else None)
         #: whether some force depends on the velocity (integrators that split x and v care)
         self.velocity_dependent = any(term.uses_velocity for term in self.terms)

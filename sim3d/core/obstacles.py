@@ -19,6 +19,9 @@ Abilities some obstacles add, each a protocol of its own, which the contact cons
 - :class:`SweptObstacle`: ``bounds()`` and ``sweep(...)``: where a point's path over the step
   first enters it, so that a point is caught at a thin wall, not let through; ``skin``, a
   distance outside the surface where points are left;
+- :class:`CompiledObstacle`: ``compiled_passes(...)``, all the contact passes against
+  obstacles of its kind in one compiled call a step, and :class:`CompiledSweptObstacle`:
+  ``sweep_together(...)``, one pass's swept test of several of them (the numba backend's);
 - :class:`MovingObstacle`: ``velocity(points)``, its surface velocity (a paddle pushes);
 - :class:`CoupledObstacle`: ``rigid_body``, a free body that takes the reaction of the
   contact impulses (two-way coupling).
@@ -35,8 +38,8 @@ import numpy as np
 from .frontend import ObstacleKind
 from .keys import REQUIRED, Key
 
-__all__ = ["HALF_PLANE", "CoupledObstacle", "HalfPlane", "MovingObstacle", "Obstacle", "RigidBody", "RigidWorld",
-           "SweptObstacle", "unit"]
+__all__ = ["HALF_PLANE", "CompiledObstacle", "CompiledSweptObstacle", "CoupledObstacle", "HalfPlane", "MovingObstacle",
+           "Obstacle", "RigidBody", "RigidWorld", "SweptObstacle", "unit"]
 
 
 @runtime_checkable
@@ -66,6 +69,33 @@ class SweptObstacle(Obstacle, Protocol):
     def bounds(self) -> tuple[np.ndarray, np.ndarray]: ...
 
     def sweep(self, start: np.ndarray, end: np.ndarray, settled: bool = False): ...
+
+
+@runtime_checkable
+class CompiledObstacle(Obstacle, Protocol):
+    """An obstacle the numba backend makes its contact passes against in compiled kernels of
+    its front end: ``compiled_passes(obstacles, order)``, for obstacles of one kind none of
+    which is on a free body, makes a run's ``passes(start, points, velocities, dt, free_points,
+    passes, placed_by)`` (a :class:`~sim3d.core.compiled_contact.CompiledPasses`), or None if
+    it cannot: all the contact constraint's passes in one compiled call, as ``Contacts.apply``
+    makes them, in the settling ``order``."""
+
+    @staticmethod
+    def compiled_passes(obstacles, order): ...
+
+
+@runtime_checkable
+class CompiledSweptObstacle(SweptObstacle, Protocol):
+    """A swept obstacle that the numba backend tests compiled, several of a kind at once:
+    ``sweep_together(obstacles, start, end, candidates, settled)`` does for each of
+    ``obstacles`` what the contact constraint's numpy methods do with ``bounds``, ``sweep``
+    and ``query`` (cull the paths of the points ``candidates``, find where they enter, place
+    them, find the points that end inside), to round-off, and returns a list of what each
+    found (where a free body among them keeps the passes in Python)."""
+
+    @staticmethod
+    def sweep_together(obstacles, start: np.ndarray, end: np.ndarray, candidates: np.ndarray,
+                       settled: bool = False) -> list: ...
 
 
 @runtime_checkable
