@@ -5,13 +5,15 @@ a box, a rounded convex poly, a thin segment (radius 0) and a kinematic paddle t
 cloth starts across them, so the first step pushes the points inside out, and then falls onto
 them: a contact-heavy load. After a few warm-up steps, each phase of the step is timed by
 wrapping the model's calls: forces (``Model.resultant``), moving the bodies
-(``world.advance``: a pymunk step) and contact (``Contacts.apply``: bounding-box cull, swept
-test, signed distances, impulses), with the points in contact counted. For comparison, the
-last column is what one call of pymunk's own ``point_query`` per point per shape costs (the
-way the adapter does not work), timed once over the same points.
+(``world.advance``: a pymunk step) and contact (``Contacts.apply``: the whole pass, compiled
+on the numba backend), in rounds, a run with the compiled contact pass and one with the numpy
+pass (what the numpy backend makes, and what a run with a free body sweeps one shape at a
+time) in turn; medians of the rounds. The points touching are counted at the end. For
+comparison, the last column is what one call of pymunk's own ``point_query`` per point per
+shape costs (the way the adapter does not work), timed once over the same points.
 
 Run:  python figures/obstacle_cost.py              (64 and 256; about a minute)
-      python figures/obstacle_cost.py --sizes 32 64 128 --steps 50
+      python figures/obstacle_cost.py --sizes 32 64 128 --steps 50 --rounds 5
 """
 
 import argparse
@@ -45,44 +47,60 @@ def cloth(n: int):
         f"<{n} x {n}>")
 
 
-def measure(n: int, steps: int, warmup: int = 5) -> dict:
+def _run(n: int, compiled: bool):
+    """A model and a run of the n x n cloth, with the contact pass compiled or in numpy (the
+    forces compiled either way), and its integrator and timers."""
     scene = cloth(n)
     model = sim2d.build_model(scene)
-    state = model.initial_state()
+    model.contacts.compiled = compiled
     timers = Timers()
-    integrator = make_integrator(scene.integrator, model, timers)
-    for _ in range(warmup):
-        integrator.step(state, scene.dt)
-    timers.clear()
-    touching = 0
-    start = time.perf_counter()
-    for _ in range(steps):
-        integrator.step(state, scene.dt)
-        points = state.x.reshape(-1, 2)
-        touching += sum(int((o.query(points)[0] < 2 * o.skin).sum()) for o in state.contact.obstacles)
-    total = time.perf_counter() - start
+    return scene, model.initial_state(), make_integrator(scene.integrator, model, timers), timers
+
+
+def measure(n: int, steps: int, rounds: int, warmup: int = 5) -> dict:
+    """Median times per step over ``rounds`` rounds of ``steps`` steps, the compiled run's and
+    the numpy one's taken in turn (each continuing its own run)."""
+    runs = {compiled: _run(n, compiled) for compiled in (True, False)}
+    for scene, state, integrator, _ in runs.values():
+        for _ in range(warmup):
+            integrator.step(state, scene.dt)
+    times = {key: [] for key in ("forces", "contact", "world", "numpy contact")}
+    for _ in range(rounds):
+        for compiled, (scene, state, integrator, timers) in runs.items():
+            timers.clear()
+            for _ in range(steps):
+                integrator.step(state, scene.dt)
+            if compiled:
+                times["forces"].append(force_seconds(timers) / steps)
+                times["contact"].append(timers["contact"].total / steps)
+                times["world"].append(timers["rigid bodies"].total / steps)
+            else:
+                times["numpy contact"].append(timers["contact"].total / steps)
+    _, state, _, _ = runs[True]
+    points = state.x.reshape(-1, 2)
+    touching = sum(int((o.query(points)[0] < 2 * o.skin).sum()) for o in state.contact.obstacles)
     start = time.perf_counter()
     for o in state.contact.obstacles:
         for p in points:
             o.shape.point_query((p[0], p[1]))
     naive = time.perf_counter() - start
-    return {"n": n, "forces": force_seconds(timers) / steps, "contact": timers["contact"].total / steps,
-            "world": timers["rigid bodies"].total / steps, "touching": touching / steps, "step": total / steps,
-            "naive": naive}
+    return {"n": n, "touching": touching, "naive": naive, **{key: float(np.median(t)) for key, t in times.items()}}
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[64, 256], help="grid sizes n (n x n)")
-    parser.add_argument("--steps", type=int, default=100, help="steps timed at each size")
+    parser.add_argument("--steps", type=int, default=50, help="steps timed in each round at each size")
+    parser.add_argument("--rounds", type=int, default=3, help="rounds, the two contact passes in turn")
     args = parser.parse_args(argv)
-    print("| grid | points touching | forces [ms] | contact [ms] | pymunk step [ms] | contact / forces "
-          "| point_query per point [ms] |")
-    print("|---|---:|---:|---:|---:|---:|---:|")
+    print("| grid | points touching | forces [ms] | contact [ms] | contact in numpy [ms] | pymunk step [ms] "
+          "| contact / forces | point_query per point [ms] |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for n in args.sizes:
-        r = measure(n, args.steps)
+        r = measure(n, args.steps, args.rounds)
         print(f"| {n}x{n} | {r['touching']:,.0f} | {1e3 * r['forces']:.2f} | {1e3 * r['contact']:.2f} | "
-              f"{1e3 * r['world']:.3f} | {r['contact'] / r['forces']:.2f} | {1e3 * r['naive']:,.0f} |")
+              f"{1e3 * r['numpy contact']:.2f} | {1e3 * r['world']:.3f} | {r['contact'] / r['forces']:.2f} | "
+              f"{1e3 * r['naive']:,.0f} |")
     return 0
 
 
