@@ -71,7 +71,7 @@ class ShapeRecord:
         at_vertices = at_walls + 6 * len(walls)
         self.layout = np.array([0, _HEADER, len(edges), at_walls, len(walls), at_vertices, len(geometry.vertices),
                                 at_vertices + 2 * len(geometry.vertices), -1], np.int64)
-        self.numbers, self.version = None, 0
+        self.numbers, self.version, self.moving = None, 0, False
         self.box = np.zeros(4)              # over the step: low x, y, high x, y
 
     def update(self, poses, low, high, motion=None) -> "ShapeRecord":
@@ -86,7 +86,7 @@ class ShapeRecord:
         self.box[:2], self.box[2:] = low, high
         if motion is not None:
             (rec[_VX], rec[_VY]), rec[_OMEGA], (rec[_GX], rec[_GY]) = motion
-            rec[_MOVING] = 1.0
+            rec[_MOVING], self.moving = 1.0, True
         at = self.layout[_POSES]
         for (x, y), r in poses:
             rec[at:at + 6] = x, y, r[0, 0], r[0, 1], r[1, 0], r[1, 1]
@@ -406,26 +406,35 @@ def _first_pass_points(start, x, v, dt, points, first, last, rec, lay, boxes, pl
     first (the first of them where two met it at once), and is marked in ``met`` if any met it.
 
     A point is tested only if its path may reach where a shape could catch it: its
-    ``clearance`` (how far it was from there, at ``anchor``, when last tested, plus the moving
-    shapes' boxes' growth over the run then) less how far its path's ends are from ``anchor``
-    must not pass ``growth`` (their growth over the run now). Whatever moved the point since
-    (a step, self-collision, a hand), the path is no further from ``anchor`` than its ends are.
-    The points it tests get both anew."""
+    ``clearance`` (how far it was from there, at ``anchor``, when last tested: from the shapes
+    that stay still, and from those that move plus their boxes' growth over the run then)
+    less how far its path's ends are from ``anchor`` must not pass 0 (still shapes) or
+    ``growth`` (moving ones: their boxes' growth over the run now). Whatever moved the point
+    since (a step, self-collision, a hand), the path is no further from ``anchor`` than its
+    ends are. The points it tests get both anew."""
     for c in range(first, last):
         i = points[c]
         x0, y0, x1, y1 = start[i, 0], start[i, 1], x[i, 0], x[i, 1]
         ax, ay = anchor[i, 0], anchor[i, 1]
         away = max(abs(x0 - ax) + abs(y0 - ay), abs(x1 - ax) + abs(y1 - ay)) * (1 + 1e-9) + 1e-300
-        if clearance[i] - away > growth:
+        if clearance[i, 0] - away > 0.0 and clearance[i, 1] - away > growth:
             continue
-        best, chosen, clear = np.inf, -1, np.inf
+        best, chosen, still, moving = np.inf, -1, np.inf, np.inf
         bx = by = bnx = bny = 0.0
         for s in range(lay.shape[0]):
+            moves = rec[lay[s, _AT] + _MOVING] != 0
             if not _meets(x0, y0, x1, y1, boxes, s):
-                clear = min(clear, max(boxes[s, 0] - x1, x1 - boxes[s, 2], boxes[s, 1] - y1, y1 - boxes[s, 3]))
+                clear = max(boxes[s, 0] - x1, x1 - boxes[s, 2], boxes[s, 1] - y1, y1 - boxes[s, 3])
+                if moves:
+                    moving = min(moving, clear)
+                else:
+                    still = min(still, clear)
                 continue
             kind, px, py, nx, ny, t, shape_clear = _test(x0, y0, x1, y1, rec, lay, s, False)
-            clear = min(clear, -np.inf if rec[lay[s, _AT] + _MOVING] else shape_clear)
+            if moves:
+                moving = -np.inf
+            else:
+                still = min(still, shape_clear)
             if kind != NONE:
                 met[i] = True
                 if t < best:
@@ -433,7 +442,10 @@ def _first_pass_points(start, x, v, dt, points, first, last, rec, lay, boxes, pl
         if chosen >= 0:
             _respond(i, chosen, bx, by, bnx, bny, start, x, v, dt, rec, lay)
             placed_by[i] = chosen
-        clearance[i] = -np.inf if met[i] else clear * (1 - 1e-9) + growth
+        if met[i]:
+            clearance[i, 0] = clearance[i, 1] = -np.inf
+        else:
+            clearance[i, 0], clearance[i, 1] = still * (1 - 1e-9), moving * (1 - 1e-9) + growth
         anchor[i, 0], anchor[i, 1] = x1, y1
 
 

@@ -63,7 +63,7 @@ class SolidRecord:
     never moves, so they never change; its box is unbounded for a half-plane."""
 
     POSITIONS = (0,)
-    version = 0
+    version, moving = 0, False
 
     def __init__(self, solid):
         kind, params = _params(solid)
@@ -379,12 +379,13 @@ def _first_pass_points(start, x, v, dt, points, first, last, rec, lay, boxes, pl
     """The first pass over ``points[first:last]`` (as :mod:`sim2d.shape_kernels`' in 2D): each
     point goes to the solid its path met first, and is marked in ``met`` if any met it; a
     point is tested only if its path's ends are near enough its ``anchor`` to use up its
-    ``clearance`` (see :mod:`sim3d.core.compiled_contact`), and gets both anew."""
+    ``clearance`` from still obstacles (its first column: see
+    :mod:`sim3d.core.compiled_contact`; 3D solids never move), and gets both anew."""
     for c in range(first, last):
         i = points[c]
         start_away = abs(start[i, 0] - anchor[i, 0]) + abs(start[i, 1] - anchor[i, 1]) + abs(start[i, 2] - anchor[i, 2])
         end_away = abs(x[i, 0] - anchor[i, 0]) + abs(x[i, 1] - anchor[i, 1]) + abs(x[i, 2] - anchor[i, 2])
-        if clearance[i] - (max(start_away, end_away) * (1 + 1e-9) + 1e-300) > growth:
+        if clearance[i, 0] - (max(start_away, end_away) * (1 + 1e-9) + 1e-300) > 0.0:
             continue
         best, chosen, clear = np.inf, -1, np.inf
         bx = by = bz = bnx = bny = bnz = 0.0
@@ -402,7 +403,7 @@ def _first_pass_points(start, x, v, dt, points, first, last, rec, lay, boxes, pl
         if chosen >= 0:
             _respond(i, bx, by, bz, bnx, bny, bnz, start, x, v, dt, rec[lay[chosen, 0] + _FRICTION])
             placed_by[i] = chosen
-        clearance[i] = -np.inf if met[i] else clear * (1 - 1e-9) + growth
+        clearance[i, 0] = -np.inf if met[i] else clear * (1 - 1e-9)
         anchor[i, 0], anchor[i, 1], anchor[i, 2] = x[i, 0], x[i, 1], x[i, 2]
 
 

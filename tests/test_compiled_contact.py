@@ -73,7 +73,7 @@ def _cloth(obstacles, **values):
     return sim2d.parse_scene({**base, **values}, "<test>")
 
 
-def _step_by_step(scene, steps: int, v0=None):
+def _step_by_step(scene, steps: int, v0=None, before_step=None):
     """Run ``scene`` with the compiled pass, and at each step apply the numpy pass to a copy of
     what the compiled one was given: the largest difference between the two at each step, how
     many points the compiled one moved at each, which obstacles the cloth touched (a run that
@@ -100,7 +100,9 @@ def _step_by_step(scene, steps: int, v0=None):
 
     contacts.apply = both
     integrator = make_integrator(scene.integrator, model)
-    for _ in range(steps):
+    for step in range(steps):
+        if before_step is not None:
+            before_step(step, state)
         integrator.step(state, scene.dt)
     return np.array(differences), np.array(moved), touched, state
 
@@ -151,13 +153,35 @@ def test_the_compiled_pass_tests_again_the_points_a_moving_box_comes_near():
     cloth = _cloth([box], origin=[-0.4, 0.0], rows=12, cols=20, spacing=0.04, fixed=[[0, j] for j in range(20)],
                    damping=0.02)
     differences, moved, touched, state = _step_by_step(cloth, 1200)
-    skipped = state.contact.together._clearance > state.contact.together._growth
+    passes = state.contact.together
+    skipped = np.all(passes._clearance > [0.0, passes._growth], axis=1)
     assert moved[:200].max() == 0 and moved.max() > 20   # the box came to the cloth, and pushed it
     assert skipped.any()                                 # while the cloth was far from it, it was not tested
     assert differences.max() <= 1e-12
     compiled, _ = _run(cloth, 1200, True)
     reference, _ = _run(cloth, 1200, False)
     assert np.abs(compiled - reference).max() <= 1e-9
+
+
+def test_a_still_shape_moved_by_hand_has_every_point_tested_again():
+    """A cloth hangs still, far from a static ball (its points skipped, a paddle turning
+    elsewhere), until the ball is put into it by hand: the compiled pass must find the points
+    now inside as the numpy pass does (a still shape's clearances do not count its moves)."""
+    ball = {"shape": "circle", "center": [0.0, -1.5], "radius": 0.15}
+    paddle = {"shape": "box", "center": [1.5, -1.5], "size": [0.3, 0.04], "body": "kinematic",
+              "pivot": [1.5, -1.5], "angular_velocity": 200.0}
+    cloth = _cloth([ball, paddle], origin=[-0.4, 0.0], rows=12, cols=20, spacing=0.04,
+                   fixed=[[0, j] for j in range(20)], damping=0.02)
+
+    def hand(step, state):
+        if step == 300:
+            ball = state.contact.obstacles[0]
+            ball.body.position = (0.0, -0.2)           # into the cloth
+            ball.settle()
+
+    differences, moved, touched, state = _step_by_step(cloth, 400, before_step=hand)
+    assert moved[:300].max() == 0 and moved[300:].max() > 10   # nothing touched until the ball came
+    assert differences.max() <= 1e-12
 
 
 def _sheet_3d(**values):

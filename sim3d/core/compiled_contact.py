@@ -16,10 +16,11 @@ slow). What is the same for both is here:
   and each point's clearance. A point is tested only if its path may reach where an
   obstacle could catch it: its clearance is how far it was from there when last tested (at
   its anchor), and its path is no further from the anchor than the path's ends are,
-  whatever moved it since (steps, self-collision, the live window's hand), while the
-  obstacles' boxes have grown by their growth since. So a cloth far from every obstacle
-  costs a few subtractions a point, and what is skipped is what the test would have passed
-  over.
+  whatever moved it since (steps, self-collision, the live window's hand). It is kept in two
+  columns: from the obstacles that stay still, and from those that move, whose boxes have
+  grown by their growth since (a point resting near a still box is not tested again because
+  a paddle far away turned). So a cloth far from every obstacle costs a few subtractions a
+  point, and what is skipped is what the test would have passed over.
 """
 
 from typing import Protocol
@@ -40,14 +41,16 @@ CHUNKS, PARALLEL_POINTS, BLOCK = 32, 16384, 256
 class Record(Protocol):
     """One obstacle's numbers for the kernels: ``numbers`` (floats), ``layout`` (ints: where its
     parts start in ``numbers``, in the columns ``POSITIONS``, and how many of each), ``box``
-    (the low then the high corner of its box over the step, (2 dim,)) and ``version``, which
-    changes when they do."""
+    (the low then the high corner of its box over the step, (2 dim,)), ``version``, which
+    changes when they do, and ``moving``: whether it moves from step to step (a still one
+    that someone moves has every point tested again)."""
 
     POSITIONS: tuple
     numbers: np.ndarray
     layout: np.ndarray
     box: np.ndarray
     version: int
+    moving: bool
 
 
 def records(shapes) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -96,7 +99,10 @@ class CompiledPasses:
                         dim = shape.box.size // 2
                         grown = np.maximum(np.maximum(self._boxes[k, :dim] - shape.box[:dim],
                                                       shape.box[dim:] - self._boxes[k, dim:]), 0.0)
-                        self._growth += float(grown.sum()) * (1 + 1e-9)
+                        if shape.moving:
+                            self._growth += float(grown.sum()) * (1 + 1e-9)
+                        else:                              # a still obstacle was moved (by a hand)
+                            self._clearance = None
                         self._boxes[k] = shape.box
             else:
                 self._rec, self._lay, self._boxes = records(shapes)
@@ -108,7 +114,8 @@ class CompiledPasses:
                  placed_by: np.ndarray) -> None:
         rec, lay, boxes = self._records()
         if self._clearance is None:                        # every point is tested
-            self._clearance, self._anchor = np.full(placed_by.size, -np.inf), np.zeros_like(start)
+            # from the still obstacles, and from the moving ones (counted with their growth)
+            self._clearance, self._anchor = np.full((placed_by.size, 2), -np.inf), np.zeros_like(start)
             self._met = np.zeros(placed_by.size, bool)      # each call leaves it all False
         serial, parallel, settle_all = self._kernels
         first_pass = parallel if points.size >= PARALLEL_POINTS else serial
