@@ -2,9 +2,9 @@
 
 The 2D front end's drawing module (see :mod:`sim3d.core.render`). Structural springs (rows
 and columns) are dark, shear springs (diagonals) light, mass points are dots and fixed points
-red triangles, like a net pinned to a board. Rigid bodies are drawn from their scene tables
-and moved to each sample's pose: static ones grey, kinematic ones amber, dynamic ones coral, a
-circle with a spoke so that its turning shows.
+red triangles, like a net pinned to a board; a spring that broke is not drawn. Rigid bodies
+are drawn from their scene tables and moved to each sample's pose: static ones grey,
+kinematic ones amber, dynamic ones coral, a circle with a spoke so that its turning shows.
 """
 
 import functools
@@ -16,6 +16,7 @@ from matplotlib.patches import Polygon
 from sim3d.core.grid import spring_families
 from sim3d.core.obstacles import HalfPlane
 from sim3d.core.render import grown_limits, padded, surface_points
+from sim3d.core.trajectory import spring_arrays
 
 from .shapes import rotation
 
@@ -75,9 +76,13 @@ class Frame:
         for body, pose in zip(self.bodies, poses[k] if poses is not None else []):
             body(pose)
         flat = x.reshape(-1, 2)
+        springs = self.springs
+        if self.trajectory.springs is not None:           # broken springs are gone
+            intact = spring_arrays(self.trajectory.springs["intact"][k], [f for f, _ in springs])
+            springs = [(f, mask & alive) for (f, mask), alive in zip(springs, intact)]
         for lines, diagonal in ((self.structural, False), (self.shear, True)):
             lines.set_segments(np.concatenate([np.stack([flat[f.start][mask], flat[f.end][mask]], axis=1)
-                                               for f, mask in self.springs if f.is_diagonal == diagonal]))
+                                               for f, mask in springs if f.is_diagonal == diagonal]))
         free = x[self.present & ~self.fixed]
         self.points.set_data(free[:, 0], free[:, 1])
         self.pins.set_data(x[self.fixed][:, 0], x[self.fixed][:, 1])

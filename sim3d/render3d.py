@@ -2,8 +2,8 @@
 
 The 3D front end's drawing module (see :mod:`sim3d.core.render`). Each cell of the grid is a
 quad shaded by how much it faces a fixed light (both sides lit alike, as cloth is); fixed
-points are red triangles. The world's ``y`` axis is drawn up: plot axes (x, z, y), with the z
-axis reversed so that the picture is not mirrored. The camera is the scene's
+points are red triangles; a cell with a broken edge is not drawn. The world's ``y`` axis is
+drawn up: plot axes (x, z, y), with the z axis reversed so that the picture is not mirrored. The camera is the scene's
 ``view = [elevation, azimuth]``.
 """
 
@@ -14,8 +14,10 @@ from matplotlib.ticker import MaxNLocator
 from mpl_toolkits.mplot3d import proj3d
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+from .core.grid import spring_families
 from .core.obstacles import HalfPlane
 from .core.render import grown_limits, padded, surface_points
+from .core.trajectory import spring_arrays
 from .solids import Box, Capsule, Cylinder, Sphere, perpendicular
 
 __all__ = ["PROJECTION", "Frame", "Live", "limits", "obstacle_meshes"]
@@ -87,7 +89,8 @@ class Frame:
 
     def show(self, k: int) -> None:
         x = self.trajectory.x[k]
-        corners = np.stack([x[:-1, :-1], x[:-1, 1:], x[1:, 1:], x[1:, :-1]], axis=2)[self.cells]   # (cells, 4, 3)
+        cells = self.cells if self.trajectory.springs is None else self.cells & self._whole(k)
+        corners = np.stack([x[:-1, :-1], x[:-1, 1:], x[1:, 1:], x[1:, :-1]], axis=2)[cells]   # (cells, 4, 3)
         normal = np.cross(corners[:, 2] - corners[:, 0], corners[:, 3] - corners[:, 1])
         normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
         shade = 0.35 + 0.65 * np.abs(normal @ LIGHT)
@@ -100,6 +103,16 @@ class Frame:
         pins = _plot(x[self.fixed])
         self.pins.set_data(pins[:, 0], pins[:, 1])
         self.pins.set_3d_properties(pins[:, 2])
+
+    def _whole(self, k: int) -> np.ndarray:
+        """bool (rows - 1, cols - 1): the cells of sample k whose four edges have not broken."""
+        rows, cols = self.cells.shape[0] + 1, self.cells.shape[1] + 1
+        families = spring_families(rows, cols)
+        intact = dict(zip((f.offset for f in families),
+                          spring_arrays(self.trajectory.springs["intact"][k], families)))
+        along = np.append(intact[(0, 1)], np.ones(1, bool)).reshape(rows, cols)     # (i, j)-(i, j+1)
+        down = np.append(intact[(1, 0)], np.ones(cols, bool)).reshape(rows, cols)   # (i, j)-(i+1, j)
+        return along[:-1, :-1] & along[1:, :-1] & down[:-1, :-1] & down[:-1, 1:]
 
 
 class Live:

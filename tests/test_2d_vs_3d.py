@@ -12,6 +12,8 @@ def _in_3d(scene):
     data = scene.to_dict()
     for key in ("gravity", "origin", "row_dir", "col_dir"):
         data[key] = list(data[key]) + [0.0]
+    velocity = np.asarray(data["velocity"], float)          # a vector, or one a point
+    data["velocity"] = np.concatenate([velocity, np.zeros(velocity.shape[:-1] + (1,))], axis=-1).tolist()
     for obstacle in data["obstacles"]:
         obstacle["point"], obstacle["normal"] = obstacle["point"] + [0.0], obstacle["normal"] + [0.0]
     data["dim"] = 3
@@ -37,6 +39,19 @@ def test_curvature_damping_and_contact_agree_in_2d_and_3d(name):
     scene = sim2d.load_scene(name).replace(duration=0.4)
     assert scene.kc > 0 and scene.damping > 0
     _compare(scene, _in_3d(scene))
+
+
+def test_springs_that_yield_and_break_agree_in_2d_and_3d():
+    """The yield-strip, and the same strip torn from its top row, run in the z = 0 plane of 3D
+    space: the same run to round-off, rest lengths and broken springs with it."""
+    strip = sim2d.load_scene("yield-strip").replace(duration=0.5)
+    for scene in (strip, strip.replace(break_strain=0.15)):
+        flat = _compare(scene, _in_3d(scene))
+        space = sim3d.simulate(_in_3d(scene))
+        np.testing.assert_allclose(space.springs["rest"], flat.springs["rest"], rtol=1e-12)
+        np.testing.assert_array_equal(space.springs["intact"], flat.springs["intact"])
+        assert flat.energy["plastic"][-1] > 0
+    assert not flat.springs["intact"][-1][flat.springs["intact"][0]].all()      # the second one tore
 
 
 def _hanging_cloth(dim, col_dir, kc=0.0):

@@ -20,7 +20,7 @@ CORE = Path(sim3d.__file__).parent / "core"
 
 #: The core's modules, each allowed to import only those listed before it.
 CORE_ORDER = ["errors", "keys", "atomic", "profile", "frontend", "scene", "grid", "surface", "springs", "trajectory",
-              "forces", "kernels", "collision_kernels", "compiled", "updates", "obstacles", "compiled_contact", "self_collision", "constraints", "model", "hessian", "nonlinear_solve",
+              "forces", "kernels", "collision_kernels", "compiled", "updates", "obstacles", "compiled_contact", "self_collision", "constraints", "inelastic", "model", "hessian", "nonlinear_solve",
               "integrators", "stability", "simulate", "live", "static", "bench", "describe", "render", "viewer", "cli"]
 
 

@@ -89,6 +89,7 @@ def test_a_static_solve_on_a_surface_with_holes_and_curvature(dim):
     scene = sim2d.load_scene("paper-5x5").replace(kc=0.1, fixed=[[0, 0], [0, 4]], absent=[[2, 2]])
     if dim == 3:
         scene = sim3d.parse_scene({**scene.to_dict(), "dim": 3, "gravity": [0.0, -0.1, 0.0], "origin": [0.0] * 3,
+                                   "velocity": [0.0] * 3,
                                    "row_dir": [0.0, -1.0, 0.0], "col_dir": [1.0, 0.0, 0.0], "wind": [0.0] * 3})
     rest = sim3d.solve_static(scene)
     assert rest.residual < 1e-6 * 0.1

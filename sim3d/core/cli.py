@@ -323,6 +323,11 @@ def _run(args, scene: Scene, prog: str) -> None:
     scale = model.energy_scale()
     printed = [_energy(e, scale) for e in (total[0], total[-1], total.min(), total.max())]
     say(f"total energy: {printed[0]} J at start, {printed[1]} J at end (range {printed[2]} .. {printed[3]} J)")
+    if trajectory.springs is not None:
+        intact = trajectory.springs["intact"]
+        broken = int(intact[0].sum() - intact[-1].sum())
+        say(f"springs: plastic flow took {_energy(trajectory.energy['plastic'][-1], scale)} J, "
+            f"{broken} broken springs {_energy(trajectory.energy['fracture'][-1], scale)} J")
     if timers:
         say("time per term: " + ", ".join(f"{name} {share:.0%}" for name, share in shares(timers, elapsed).items()))
         if scene.backend == "numba":

@@ -51,7 +51,7 @@ class CompiledForces:
         self.rest, self.min_length = np.ones((4, n)), np.ones((4, n))
         for family, rest, minimum, springs, angles in zip(s.families, s.spring_rest_length, s.spring_min_length,
                                                          s.spring_present, s.angle_present):
-            f, shift = SPRING_OFFSETS.index(family.offset), family.shift
+            f, shift = self.family_row(family), family.shift
             self.spring_k[f, :n - shift] = km * springs
             self.rest[f, :n - shift] = rest
             self.min_length[f, :n - shift] = minimum
@@ -60,6 +60,11 @@ class CompiledForces:
         if Gravity in by_kind:
             self.weight[...] = planes(by_kind[Gravity].weight)
         self.damping = by_kind[Damping].c if Damping in by_kind else 0.0
+
+    @staticmethod
+    def family_row(family) -> int:
+        """The row of a spring family in the flat tables (spring_k, rest, min_length, angle_k)."""
+        return SPRING_OFFSETS.index(family.offset)
 
     def buffers(self) -> kernels.SpringBuffers:
         """Scratch for one run."""

@@ -32,7 +32,8 @@ class Key:
         "text", "boolean", "integer", "number" (any finite), "nonnegative", "positive", "vector",
         "velocity" (a vector a body's own check bounds), "positive vector", "direction"
         (non-zero, normalised where used), "unit vector",
-        "points" ([[i, j], ...]), "mass" (a number or a rows x cols array), "choice" (one of
+        "points" ([[i, j], ...]), "mass" (a number or a rows x cols array), "point velocities" (a
+        vector or a rows x cols x dim array), "choice" (one of
         ``choices``), "tables", or a front end's own (e.g. "vertices");
     default: the value, a ``{dim: value}`` table, :data:`REQUIRED` or :data:`OPTIONAL`;
     shown: how the README shows the default, where the value alone would not say it;
@@ -79,6 +80,12 @@ SCENE_KEYS = {key.name: key for key in (
     Key("damping", "nonnegative", "kg/s", 0.0, "coefficient `c` of the damping force `−c·v` on every point; 0 = off"),
     Key("gravity", "vector", "m/s²", {2: [0.0, -9.81], 3: [0.0, -9.81, 0.0]},
         "acceleration of gravity `g`; the force is `m·g`"),
+    Key("yield_strain", "nonnegative", "", 0.0,
+        "perfect plasticity: a Hooke spring strained past it, `abs(l − L0) / L0`, takes a permanent set (its `L0` "
+        "follows, in tension and in compression); 0 = off"),
+    Key("break_strain", "nonnegative", "", 0.0,
+        "fracture: a Hooke spring stretched past it, `(l − L0) / L0` from its first rest length, breaks for good, "
+        "with the angular springs on it; 0 = off"),
     Key("fixed", "points", "", [], "points that never move, as `[[i, j], …]`"),
     Key("absent", "points", "", [], "points that do not exist (non-rectangular surfaces), as `[[i, j], …]`"),
     Key("dt", "positive", "s", 0.01, "time step"),
@@ -93,6 +100,8 @@ SCENE_KEYS = {key.name: key for key in (
     Key("sample_every", "positive", "s", 0.05,
         "time between saved samples (rounded to a whole number of steps, at least one)"),
     Key("origin", "vector", "m", _ZEROS, "position of `M[0, 0]`", shown="zeros"),
+    Key("velocity", "point velocities", "m/s", _ZEROS,
+        "initial velocity of every free point: a vector, or a `rows × cols × dim` array", shown="zeros"),
     Key("row_dir", "unit vector", "", _DOWN, "unit vector from `M[i, j]` to `M[i+1, j]`: row 0 on top"),
     Key("col_dir", "unit vector", "", _RIGHT,
         "unit vector from `M[i, j]` to `M[i, j+1]`; not parallel to `row_dir`"),

@@ -52,8 +52,9 @@ MAX_REACH = 1e6
 HAND_OVER_SPRINGS = 20.0
 #: The ledger's lines of work, in the order shown: the force terms that store no energy (by
 #: their names; a front end's other such terms get lines of their own, after these), the
-#: constraint pass and the sliders.
-WORKS = ("damping", "wind", "mouse", "contact", "sliders")
+#: constraint pass, the springs that yield and break (what they took, as negative work) and
+#: the sliders.
+WORKS = ("damping", "wind", "mouse", "contact", "plastic flow", "fracture", "sliders")
 
 
 @dataclass
@@ -161,9 +162,10 @@ class LiveRun:
                         done = dt * float(np.vdot(kick, mean_v))
                         work[name] = work.get(name, 0.0) + done
                         kicked += done
+                lost = self._springs_took()
                 if books.constrained:
                     if books.constraint_work != 0.0:    # the pass acted: it takes the step's mismatch too
-                        work["contact"] += books.energy - self._energy - kicked
+                        work["contact"] += books.energy - self._energy - kicked + lost
                     self._energy = books.energy
                 taken += 1
                 self.steps += 1
@@ -172,6 +174,16 @@ class LiveRun:
         if self.blow_up is None and taken:
             self._check_finite()
         return taken
+
+    def _springs_took(self) -> float:
+        """What the springs' yield and fracture took in the step just taken [J], now on the
+        ledger's lines (0 where the scene has neither)."""
+        springs, work = self.state.springs, self.ledger.work
+        if springs is None:
+            return 0.0
+        lost = (work["plastic flow"] + work["fracture"]) + springs.plastic + springs.fracture
+        work["plastic flow"], work["fracture"] = -springs.plastic, -springs.fracture
+        return lost
 
     def check(self) -> None:
         """Stop the run if it has diverged, with the guard's message in :attr:`blow_up`."""
@@ -263,14 +275,22 @@ class LiveRun:
         sliders always (a slider can turn damping on), the others where the scene has them."""
         names = [term.name for term in self.model.terms if not term.energy_name]
         lines = [w for w in WORKS if w in ("damping", "mouse", "sliders") or w in names
-                 or (w == "contact" and (self.state.world is not None or self.state.contact is not None))]
+                 or (w == "contact" and (self.state.world is not None or self.state.contact is not None))
+                 or (w in ("plastic flow", "fracture") and self.state.springs is not None)]
         return lines + [name for name in names if name not in WORKS]
 
     def strains(self) -> list[np.ndarray]:
         """Each spring family's strain ``(l - L0) / L0`` now, flat as in
         :attr:`Surface.spring_present` (meaningless where no spring is)."""
-        springs = self._geometry.measure(self.state.x)
-        return [length / rest - 1.0 for length, rest in zip(springs.length, self.surface.spring_rest_length)]
+        springs, rest = self._geometry.measure(self.state.x), self.surface.spring_rest_length
+        if self.state.springs is not None:
+            rest = self.state.springs.rest
+        return [length / r - 1.0 for length, r in zip(springs.length, rest)]
+
+    def springs_present(self) -> list[np.ndarray]:
+        """Each spring family's springs that exist now (those that broke are gone), flat as in
+        :attr:`Surface.spring_present`."""
+        return self.surface.spring_present if self.state.springs is None else self.state.springs.intact
 
     def warning(self) -> str | None:
         """Why the current dt and integrator will blow up, or None: the guard's stability limit."""

@@ -24,6 +24,7 @@ import numpy as np
 from .constraints import Contacts, ContactState, inverse_mass
 from .forces import Curvature, Damping, Elasticity, ForceTerm, Gravity
 from .grid import as_vector_field, vector_field
+from .inelastic import Inelastic, SpringState
 from .obstacles import RigidWorld
 from .profile import Timers
 from .springs import SpringGeometry
@@ -38,13 +39,15 @@ _UNTIMED = contextlib.nullcontext()
 @dataclass(eq=False)
 class State:
     """Time t [s], positions x [m] and velocities v [m/s] ((rows, cols, dim) vector fields),
-    and the run's own moving bodies (``world``) and contact memory (``contact``), or None."""
+    and the run's own moving bodies (``world``), contact memory (``contact``) and springs that
+    yield or break (``springs``, :mod:`sim3d.core.inelastic`), or None."""
 
     t: float
     x: np.ndarray
     v: np.ndarray
     world: RigidWorld | None = None
     contact: ContactState | None = None
+    springs: SpringState | None = None
     _clock: tuple[float, float, int] = field(default=(0.0, 0.0, 0), repr=False)
 
     def tick(self, dt: float) -> float:
@@ -62,8 +65,11 @@ class Model:
     """The surface, its force terms (only those in use), its constraints, the recipe of its world."""
 
     def __init__(self, surface: Surface, *, km=0.0, kc=0.0, damping=0.0, gravity=None, forces=(), obstacles=(),
-                 world=None, self_collision=None, backend="numpy"):
-        """Coefficients as in a scene file; ``forces``: more terms (a front end's, such as wind);
+                 world=None, self_collision=None, backend="numpy", yield_strain=0.0, break_strain=0.0,
+                 velocity=None):
+        """Coefficients as in a scene file (``yield_strain`` and ``break_strain`` too: see
+        :mod:`sim3d.core.inelastic`); ``velocity``: every point's at the start [m/s], a vector
+        or a (rows, cols, dim) array (default: at rest); ``forces``: more terms (a front end's, such as wind);
         ``obstacles``: solids that never move; ``world``: a recipe that makes each run a
         :class:`~sim3d.core.obstacles.RigidWorld` of its own (or None); ``self_collision``:
         (thickness [m], friction) to keep the surface out of itself (3D), or None; ``backend``: "numpy"
@@ -98,6 +104,17 @@ class Model:
             self_collision = SelfCollision(surface, *self_collision)
         self.contacts = (Contacts(surface, obstacles, self_collision, compiled=backend == "numba")
                          if obstacles or world is not None or self_collision is not None else None)
+        #: yield and fracture of the Hooke springs, or None (the scene has neither)
+        self.inelastic = None
+        if (yield_strain or break_strain) and km:
+            first = {type(term): term for term in reversed(terms)}
+            self.inelastic = Inelastic(surface, first[Elasticity], first.get(Curvature), self.compiled,
+                                       yield_strain, break_strain)
+        #: every free point's velocity at the start [m/s] (rows, cols, dim), or None (at rest)
+        self.initial_velocity = None
+        if velocity is not None and np.any(velocity):
+            self.initial_velocity = np.where(surface.free[..., None], np.broadcast_to(
+                np.asarray(velocity, float), surface.positions.shape), 0.0)
         #: whether some force depends on the velocity (integrators that split x and v care)
         self.velocity_dependent = any(term.uses_velocity for term in self.terms)
         #: 1 / m at free points, 0 at held ones, as a (rows, cols, dim) vector field
@@ -115,9 +132,13 @@ class Model:
         s = self.surface
         x = vector_field(s.rows, s.cols, s.dim)
         x[...] = s.positions
+        v = vector_field(s.rows, s.cols, s.dim)
+        if self.initial_velocity is not None:
+            v[...] = self.initial_velocity
         world = self.world() if self.world is not None else None
         contact = self.contacts.start(x, world) if self.contacts is not None else None
-        return State(0.0, x, vector_field(s.rows, s.cols, s.dim), world, contact)
+        springs = self.inelastic.start() if self.inelastic is not None else None
+        return State(0.0, x, v, world, contact, springs)
 
     def dynamics(self, timers: Timers | None = None) -> "Dynamics":
         """The model in motion, with buffers of its own (and ``timers``, to profile a run)."""
@@ -145,8 +166,14 @@ class Model:
                 energies[term.energy_name] = term.energy(x, v, springs)
         return energies
 
+    def begin(self, state: State) -> None:
+        """Make the force terms those of ``state``'s run (its springs' rest lengths and breaks)."""
+        if state.springs is not None:
+            self.inelastic.bind(state.springs)
+
     def energies_of(self, state: State, geometry: SpringGeometry | None = None) -> dict[str, float]:
         """The surface's energies at ``state`` and, if it has a world, its bodies' energy now [J]."""
+        self.begin(state)
         energies = self.energies(state.x, state.v, geometry)
         if state.world is not None:
             energies["bodies"] = state.world.energy()
@@ -315,6 +342,17 @@ class Dynamics:
             books.energy = sum(self.model.energies_of(state, self.springs).values())
             books.constraint_work = books.energy - before
             books.constrained = True
+        if state.springs is not None:
+            with self._timer("yield and fracture"):
+                self._yield_and_break(state, books)
+
+    def _yield_and_break(self, state: State, books: "StepBooks | None") -> None:
+        """Let the springs yield and break where the step left them; the energy they took is
+        the run's (``state.springs``), and the books' energy after the step is without it."""
+        springs = state.springs
+        taken = springs.plastic + springs.fracture
+        if self.model.inelastic.update(springs, self.springs.measure(state.x)) and books is not None:
+            books.energy -= springs.plastic + springs.fracture - taken
 
     def derivative(self, x: np.ndarray, v: np.ndarray, t: float, analytic: bool = False):
         """``apply(dx, dv, out)``: the directional derivative ``dF/dx dx + dF/dv dv`` [N] of the

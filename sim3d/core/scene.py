@@ -56,6 +56,8 @@ class Scene:
     kc: float
     damping: float
     gravity: tuple[float, ...]
+    yield_strain: float
+    break_strain: float
     fixed: tuple[tuple[int, int], ...]
     absent: tuple[tuple[int, int], ...]
     dt: float
@@ -64,6 +66,7 @@ class Scene:
     backend: str
     sample_every: float
     origin: tuple[float, ...]
+    velocity: tuple[float, ...] | np.ndarray
     row_dir: tuple[float, ...]
     col_dir: tuple[float, ...]
     wind: tuple[float, ...]
@@ -322,6 +325,17 @@ class Reader:
                           for j, m in enumerate(row)] for i, row in enumerate(value)])
 
 
+    def _point_velocities(self, key: Key, value) -> tuple[float, ...] | np.ndarray:
+        rows, cols, dim = self.rows, self.cols, self.dim
+        if not isinstance(value, list) or not value or not isinstance(value[0], list):
+            return self._vector(key, value, bounded=False)
+        if (len(value) != rows or any(not isinstance(r, list) or len(r) != cols for r in value)
+                or any(not isinstance(p, list) or len(p) != dim for r in value for p in r)):
+            self.fail(key.name, f"must be a list of {dim} numbers or a {rows} x {cols} x {dim} array of numbers")
+        return np.array([[[self.check_number(key.name, c, sign=None, what=f"[{i}][{j}] ") for c in p]
+                          for j, p in enumerate(row)] for i, row in enumerate(value)])
+
+
 def parse_scene(data: dict, source: str, front_end: FrontEnd) -> Scene:
     """Validate a scene's values (as read from TOML) into a :class:`Scene` of ``front_end``."""
     if not isinstance(data, dict):
@@ -355,6 +369,9 @@ def _check(r: Reader, scene: dict) -> None:
     """What no single key can say: keys that must agree (and the front end's own checks), and
     the size of the run."""
     r.front_end.check(r, scene)
+    for name in ("yield_strain", "break_strain"):
+        if scene[name] and not scene["km"]:
+            r.fail(name, "needs Hooke springs to act on: km is 0")
     if scene["dt"] > scene["duration"]:
         r.fail("dt", f"must not be longer than the duration, {scene['duration']:g} s, got {scene['dt']:g}")
     _check_size(r, scene)

@@ -19,7 +19,7 @@ from .scene import Scene, table_of
 from .springs import SpringGeometry
 from .stability import gershgorin, stability
 from .surface import Surface, grid_positions
-from .trajectory import ENERGY_KINDS, Trajectory
+from .trajectory import ENERGY_KINDS, LOSSES, Trajectory
 
 __all__ = ["MAX_STRETCH", "Guard", "build_model", "memory_needed", "simulate", "with_world"]
 
@@ -51,7 +51,8 @@ def build_model(scene: Scene, world=None, forces=()) -> Model:
     model = Model(surface, km=scene.km, kc=scene.kc, damping=scene.damping, gravity=scene.gravity, forces=terms,
                   obstacles=scene.solids(), world=world if world is not None else front_end.world(scene),
                   self_collision=(scene.layer_thickness, scene.self_friction) if scene.self_collision else None,
-                  backend=scene.backend)
+                  backend=scene.backend, yield_strain=scene.yield_strain, break_strain=scene.break_strain,
+                  velocity=scene.velocity)
     _check_representable(model, scene)
     return model
 
@@ -119,15 +120,24 @@ def simulate(scene: Scene, model: Model | None = None, timers: Timers | None = N
     v = np.stack([s[2] for s in samples])
     energy = {kind: np.array([s[3][kind] for s in samples]) for kind in ENERGY_KINDS}
     energy["total"] = sum(energy[kind] for kind in ENERGY_KINDS)
+    springs = None
+    if state.springs is not None:
+        energy.update({kind: np.array([s[5][kind] for s in samples]) for kind in LOSSES})
+        springs = {name: np.stack([s[5][name] for s in samples]) for name in ("rest", "intact")}
     if state.world is None:
-        return Trajectory(scene, t, x, v, energy)
-    return Trajectory(with_world(scene, state.world), t, x, v, energy, np.stack([s[4] for s in samples]))
+        return Trajectory(scene, t, x, v, energy, None, springs)
+    return Trajectory(with_world(scene, state.world), t, x, v, energy, np.stack([s[4] for s in samples]), springs)
 
 
 def _sample(model: Model, state: State, geometry: SpringGeometry):
     poses = state.world.poses() if state.world is not None else None
+    springs = None
+    if state.springs is not None:
+        s = state.springs
+        springs = {"plastic": s.plastic, "fracture": s.fracture, "rest": np.concatenate(s.rest),
+                   "intact": np.concatenate(s.intact)}
     return (state.t, np.ascontiguousarray(state.x), np.ascontiguousarray(state.v),
-            model.energies_of(state, geometry), poses)
+            model.energies_of(state, geometry), poses, springs)
 
 
 def with_world(scene: Scene, world) -> Scene:

@@ -65,9 +65,11 @@ STRAIN_BANDS = 11
 #: is charged to it whole, the integrator's mismatch in that step too: see sim3d.core.live).
 LEDGER_COLOURS = {"kinetic": "#d62728", "gravitational": "#2ca02c", "elastic": "#1f77b4",
                   "curvature": "#9467bd", "bodies": "#ff7f0e", "damping": "#8c564b", "wind": "#2a7f62",
-                  "mouse": "#e377c2", "contact": "#7f7f7f", "sliders": "#bcbd22", "left over": "#000000"}
+                  "mouse": "#e377c2", "contact": "#7f7f7f", "plastic flow": "#c49c94", "fracture": "#f7b6d2",
+                  "sliders": "#bcbd22", "left over": "#000000"}
 LEDGER_LABELS = {"bodies": "rigid bodies", "damping": "work: damping",
                  "wind": "work: wind", "mouse": "work: mouse", "contact": "work: contact (+ error)",
+                 "plastic flow": "lost: plastic flow", "fracture": "lost: broken springs",
                  "sliders": "work: sliders", "left over": "left over (error)"}
 
 
@@ -261,14 +263,14 @@ class Viewer:
     def _draw(self, everything: bool) -> None:
         live = self.live
         surface, state = live.surface, live.state
-        strains = live.strains()
-        present = [s[p] for s, p in zip(strains, surface.spring_present) if p.any()]
+        strains, springs_present = live.strains(), live.springs_present()
+        present = [s[p] for s, p in zip(strains, springs_present) if p.any()]
         typical = float(np.percentile(np.abs(np.concatenate(present)), STRAIN_PERCENTILE)) if present else 0.0
         wanted = max(typical, STRAIN_RANGE)
         if np.isfinite(wanted) and not 0.2 * self._strain_range <= wanted <= self._strain_range:
             self._strain_range = _round_up(wanted)         # 1, 2 or 5 times a power of ten
             self._show_strain_range()
-        springs = _spring_bands(surface, state.x, strains, self._strain_edges(),
+        springs = _spring_bands(surface, springs_present, state.x, strains, self._strain_edges(),
                                 shear=surface.present.sum() <= MOST_SHEAR_DRAWN)
         free = state.x[surface.free] if surface.present.sum() <= MOST_POINTS_DRAWN else np.zeros((0, surface.dim))
         pins = state.x[surface.fixed & surface.present]
@@ -541,15 +543,17 @@ class _LogSlider:
         self.slider.valtext.set_text("off" if value == 0 else f"{value:.3g}{self.unit}")
 
 
-def _spring_bands(surface, x: np.ndarray, strains: list[np.ndarray], edges: np.ndarray, shear: bool = True):
-    """For the structural springs, then the shear springs (none without ``shear``): one
-    polyline a band of strain (``edges``: the bands' bounds, the first and last open), its
-    springs (start, end) apart by a row of NaN, each (3 n, dim)."""
+def _spring_bands(surface, springs_present, x: np.ndarray, strains: list[np.ndarray], edges: np.ndarray,
+                  shear: bool = True):
+    """For the structural springs, then the shear springs (none without ``shear``), of those
+    present now (``springs_present``: each family's, bool): one polyline a band of strain
+    (``edges``: the bands' bounds, the first and last open), its springs (start, end) apart by a
+    row of NaN, each (3 n, dim)."""
     flat = np.ascontiguousarray(x).reshape(-1, surface.dim)
     out = []
     for diagonal in (False, True):
         ends, values = [], []
-        for family, present, strain in zip(surface.families, surface.spring_present, strains):
+        for family, present, strain in zip(surface.families, springs_present, strains):
             if family.is_diagonal == diagonal and present.any() and (shear or not diagonal):
                 ends.append(np.stack([flat[family.start][present], flat[family.end][present]], axis=1))
                 values.append(strain[present])

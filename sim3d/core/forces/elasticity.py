@@ -31,8 +31,11 @@ class Elasticity:
     def __init__(self, surface: Surface, km: float):
         self.surface = surface
         self.km = float(km)
-        #: per spring of each family: km, and 0 where the family's shift is not a spring
+        #: per spring of each family: km, and 0 where the family's shift is not a spring (or
+        #: the spring has broken, :mod:`sim3d.core.inelastic`)
         self.stiffness = [km * mask for mask in surface.spring_present]
+        #: each family's rest lengths: the surface's, or a run's where springs yield
+        self.rest = surface.spring_rest_length
 
     def workspace(self):
         rests = self.surface.spring_rest_length
@@ -41,8 +44,7 @@ class Elasticity:
     def add_force(self, F, x, v, t, springs, work):
         F = planes(F)
         for family, rest, k, length, unit, tension, pull in zip(
-            self.surface.families, self.surface.spring_rest_length, self.stiffness,
-            springs.length, springs.unit, *work,
+            self.surface.families, self.rest, self.stiffness, springs.length, springs.unit, *work,
         ):
             np.subtract(length, rest, out=tension)
             tension *= k
@@ -54,7 +56,7 @@ class Elasticity:
         """Elastic energy [J]."""
         return sum(
             0.5 * float(np.sum(k * (length - rest) ** 2))
-            for rest, k, length in zip(self.surface.spring_rest_length, self.stiffness, springs.length)
+            for rest, k, length in zip(self.rest, self.stiffness, springs.length)
         )
 
     def add_derivative(self, out, dx, dv, x, v, t, springs):
@@ -62,7 +64,7 @@ class Elasticity:
         target = out if is_vector_field(out) else vector_field(s.rows, s.cols, s.dim)
         total, dx = planes(target), planes(as_vector_field(dx))
         for family, rest, k, unit, inverse in zip(
-            s.families, s.spring_rest_length, self.stiffness, springs.unit, springs.inv_length,
+            s.families, self.rest, self.stiffness, springs.unit, springs.inv_length,
         ):
             e = dx[:, family.end] - dx[:, family.start]
             slack = rest * inverse                             # L0 / l
