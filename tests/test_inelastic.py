@@ -73,7 +73,9 @@ def test_a_bar_pulled_past_yield_keeps_the_set_perfect_plasticity_predicts(integ
         assert np.all(found[longest:, 1] == found[longest, 1])      # swinging back, it does not flow again
         errors.append(abs(found[-1, 1] - predicted) / predicted)
         assert state.springs.plastic > 0
-    assert errors[-1] < 2e-3
+    # measured at dt = 1e-5 s: 2e-8 (semi-implicit Euler, falling 4-fold a halving of dt), 1e-4
+    # (velocity Verlet, 2-fold: the flow acts between its half kicks)
+    assert errors[-1] < 2e-4
     assert errors[0] / errors[-1] > 3.0                             # converges as dt shrinks (order 1 at least)
 
 
@@ -237,3 +239,12 @@ def test_a_saved_run_keeps_its_springs_and_its_pictures_draw_the_broken_ones_gon
     plt.close(fig)
     intact = again.springs["intact"]
     assert drawn == [int(intact[0].sum()), int(intact[-1].sum())] and drawn[1] < drawn[0]
+
+
+def test_describe_says_what_the_springs_do_past_their_elastic_range():
+    from sim3d.core.describe import describe
+    text = describe(sim3d.load_scene("tear"))
+    assert "yield at a strain of 0.25 and keep the set" in text and "break past a strain of 0.5" in text
+    assert "thrown" in describe(sim2d.load_scene(sim2d.SCENE_DIR / "yield-strip.toml"))
+    plain = describe(sim2d.load_scene("paper-5x5"))
+    assert "yield" not in plain and "thrown" not in plain

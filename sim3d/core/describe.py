@@ -63,6 +63,7 @@ def describe(scene: Scene) -> str:
         + f", spacing r = {scene.spacing:g} m, {mass} ({masses.sum():g} kg in all)",
         f"  springs:     {surface.spring_count} Hooke springs ({kinds['structural']} along rows and "
         f"columns, {kinds['shear']} diagonal), rest lengths from the initial grid",
+        *([f"               {_inelastic(scene)}"] if model.inelastic is not None else []),
         f"  angular:     {surface.angle_count} curvature and torsion springs (rest angle 180 deg)"
         if "curvature" in active else "  angular:     none (kc = 0: no curvature and torsion springs are built)",
         "  forces:",
@@ -77,6 +78,8 @@ def describe(scene: Scene) -> str:
         f"    obstacles    {', '.join(obstacles) or 'none (no contact pass)'}",
         *([f"    itself       {scene.layer_thickness:g} m between layers, friction {scene.self_friction:g} "
            "(self-collision)"] if scene.self_collision else []),
+        *([f"  start:       thrown: the free points' speeds up to {_fastest(model):g} m/s (velocity)"]
+          if model.initial_velocity is not None else []),
         f"  time:        dt = {scene.dt:g} s, {scene.step_count} steps ({scene.step_count * scene.dt:g} s), "
         f"a sample every {scene.sample_stride * scene.dt:g} s",
         f"  integrator:  {scene.integrator}: {INTEGRATORS[scene.integrator].summary}",
@@ -89,3 +92,17 @@ def describe(scene: Scene) -> str:
         lines.append(f"  m g / (km r) = {group:.3g}: one point's weight stretches one spring by "
                      f"{group:.3g} grid spacings")
     return "\n".join(lines)
+
+
+def _inelastic(scene) -> str:
+    """What the scene's springs do past their elastic range."""
+    parts = []
+    if scene.yield_strain:
+        parts.append(f"yield at a strain of {scene.yield_strain:g} and keep the set (perfect plasticity)")
+    if scene.break_strain:
+        parts.append(f"break past a strain of {scene.break_strain:g} from their first length")
+    return "they " + ", and ".join(parts)
+
+
+def _fastest(model) -> float:
+    return float(np.linalg.norm(model.initial_velocity, axis=-1).max())
