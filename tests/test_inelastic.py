@@ -248,3 +248,25 @@ def test_describe_says_what_the_springs_do_past_their_elastic_range():
     assert "thrown" in describe(sim2d.load_scene(sim2d.SCENE_DIR / "yield-strip.toml"))
     plain = describe(sim2d.load_scene("paper-5x5"))
     assert "yield" not in plain and "thrown" not in plain
+
+
+def test_a_piece_torn_off_flies_on_without_the_guard_calling_it_a_blow_up():
+    """The guard's stretch leaves broken springs out: a point freed at 20 m/s goes 120 m in 6 s,
+    1,200 times the spring's first length, and the run goes on."""
+    run = simulate(_bar(20.0, 1e-3, break_strain=0.2, duration=6.0, sample_every=1.0))
+    assert np.linalg.norm(run.x[-1, 1, 0] - run.x[-1, 0, 0]) > 1000 * L0
+    assert not run.springs["intact"][-1].any()
+
+
+def test_what_the_springs_took_is_drawn_and_counted_where_it_should_be():
+    from sim3d.core.errors import SimulationError
+    from sim3d.core.render import energy_figure
+    from sim3d.core.simulate import memory_needed
+    from sim3d.core.static import solve_static
+    scene = _torn_cloth(dim=2, yield_strain=0.05)
+    labels = [t.get_text() for t in energy_figure(simulate(scene)).legends[0].get_texts()]
+    assert {"taken by plastic flow", "taken by broken springs", "total + taken by the springs"} <= set(labels)
+    plain = scene.replace(yield_strain=0.0, break_strain=0.0)
+    assert memory_needed(scene)[0] - memory_needed(plain)[0] >= (scene.step_count // scene.sample_stride + 2) * 4 * 48 * 9
+    with pytest.raises(SimulationError, match="--static finds an elastic rest"):
+        solve_static(scene.replace(velocity=[0.0, 0.0], fixed=[[0, 0]]))

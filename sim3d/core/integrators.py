@@ -137,7 +137,7 @@ class VelocityVerlet(_Buffered):
         update.kick(state.v, a, 0.5 * dt)        # v1 = v(t + dt/2) + a(x1, v1) dt/2
         self.finish(state, dt)
         self._at.forget()
-        if self.model.contacts is None and self.model.inelastic is None:
+        if self.model.contacts is None and not self.dynamics.springs_changed:
             self._at.take(state, dt)
 
 

@@ -276,7 +276,8 @@ class LiveRun:
         names = [term.name for term in self.model.terms if not term.energy_name]
         lines = [w for w in WORKS if w in ("damping", "mouse", "sliders") or w in names
                  or (w == "contact" and (self.state.world is not None or self.state.contact is not None))
-                 or (w in ("plastic flow", "fracture") and self.state.springs is not None)]
+                 or (w == "plastic flow" and self.scene.yield_strain > 0)
+                 or (w == "fracture" and self.scene.break_strain > 0)]
         return lines + [name for name in names if name not in WORKS]
 
     def strains(self) -> list[np.ndarray]:

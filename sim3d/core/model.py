@@ -203,12 +203,17 @@ class Model:
             term.add_diagonal(stiffness, damping)
         return stiffness.reshape(s.rows, s.cols), damping.reshape(s.rows, s.cols)
 
-    def max_stretch(self, x: np.ndarray, geometry: SpringGeometry | None = None) -> float:
+    def max_stretch(self, x: np.ndarray, geometry: SpringGeometry | None = None,
+                    springs: SpringState | None = None) -> float:
         """Largest ratio of a spring's length to its rest length (1 at rest); ``geometry`` as in
-        :meth:`energies`."""
-        springs = (geometry or SpringGeometry(self.surface)).measure(as_vector_field(x))
-        return max([1.0] + [float(np.max(length * inverse)) for length, inverse in
-                            zip(springs.length, self._inverse_rest_length) if length.size])
+        :meth:`energies`; ``springs``: a run's own (:mod:`.inelastic`), whose rest lengths count
+        and whose broken springs do not (a piece torn off goes where it will)."""
+        measured = (geometry or SpringGeometry(self.surface)).measure(as_vector_field(x))
+        if springs is None:
+            return max([1.0] + [float(np.max(length * inverse)) for length, inverse in
+                                zip(measured.length, self._inverse_rest_length) if length.size])
+        return max([1.0] + [float(np.max(length[intact] / rest[intact])) for length, rest, intact in
+                            zip(measured.length, springs.rest, springs.intact) if intact.any()])
 
     def starting_inside(self) -> list[tuple[str, int]]:
         """(obstacle name, how many free points) for each obstacle that points start inside."""
@@ -226,6 +231,8 @@ class Dynamics:
     def __init__(self, model: Model, timers: Timers | None = None):
         self.model, self.timers = model, timers
         self.springs = SpringGeometry(model.surface)
+        #: whether the last step's end changed a spring (it yielded or broke)
+        self.springs_changed = False
         #: what each step did, for an energy ledger (see :meth:`keep_books`), or None
         self.books: StepBooks | None = None
         self._unstored = [n for n, term in enumerate(model.terms) if not term.energy_name]
@@ -351,7 +358,8 @@ class Dynamics:
         the run's (``state.springs``), and the books' energy after the step is without it."""
         springs = state.springs
         taken = springs.plastic + springs.fracture
-        if self.model.inelastic.update(springs, self.springs.measure(state.x)) and books is not None:
+        self.springs_changed = self.model.inelastic.update(springs, self.springs.measure(state.x))
+        if self.springs_changed and books is not None:
             books.energy -= springs.plastic + springs.fracture - taken
 
     def derivative(self, x: np.ndarray, v: np.ndarray, t: float, analytic: bool = False):

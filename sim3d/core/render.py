@@ -28,7 +28,8 @@ __all__ = ["Animation", "Picture", "compare", "default_times", "energy_figure", 
 #: How each energy of a run is drawn over time: its label and colour.
 ENERGY_LINES = {"kinetic": ("kinetic", "#d62728"), "gravitational": ("gravitational", "#2ca02c"),
                 "elastic": ("elastic (springs)", "#1f77b4"), "curvature": ("curvature (angular springs)", "#9467bd"),
-                "bodies": ("rigid bodies", "#ff7f0e"), "total": ("total", "#000000")}
+                "bodies": ("rigid bodies", "#ff7f0e"), "total": ("total", "#000000"),
+                "plastic": ("taken by plastic flow", "#c49c94"), "fracture": ("taken by broken springs", "#f7b6d2")}
 
 
 def surface_points(trajectory: Trajectory) -> np.ndarray:
@@ -127,6 +128,10 @@ def energy_figure(trajectory: Trajectory, *, size=6.0, dpi=100) -> Figure:
         values = trajectory.energy.get(kind)
         if values is not None and (kind == "total" or np.any(values)):
             ax.plot(trajectory.t, values, color=colour, lw=2.0 if kind == "total" else 1.2, label=label)
+    if "plastic" in trajectory.energy:             # what the springs took, back on the total: it balances
+        taken = trajectory.energy["plastic"] + trajectory.energy["fracture"]
+        ax.plot(trajectory.t, trajectory.energy["total"] + taken, color="#000000", lw=1.2, ls="--",
+                label="total + taken by the springs")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("energy [J]")
     ax.set_title(f"{one_line(trajectory.scene.name)}: energy ({trajectory.scene.integrator})", parse_math=False)

@@ -84,7 +84,9 @@ def memory_needed(scene: Scene) -> tuple[int, int]:
     field = scene.rows * scene.cols * scene.dim * 8
     samples = scene.step_count // scene.sample_stride + 2
     arrays = ARRAYS_A_RUN_HOLDS + (COMPILED_ARRAYS if scene.backend == "numba" else 0)
-    return samples * (2 * field + 8 * 8), arrays * field
+    # springs that yield or break: each sample's rest length (8 bytes) and intact flag (1) of 4 families
+    springs = 4 * scene.rows * scene.cols * 9 if scene.yield_strain or scene.break_strain else 0
+    return samples * (2 * field + springs + 8 * 8), arrays * field
 
 
 def simulate(scene: Scene, model: Model | None = None, timers: Timers | None = None,
@@ -169,7 +171,7 @@ class Guard:
         if not (np.isfinite(state.x).all() and np.isfinite(state.v).all()):
             problem = "positions or velocities are no longer finite"
         else:
-            stretch = self.model.max_stretch(state.x, self.geometry)
+            stretch = self.model.max_stretch(state.x, self.geometry, state.springs)
             energies = energies or self.model.energies_of(state, self.geometry)
             gained = sum(energies.values()) - self.start if unexplained is None else unexplained
             growth = 0.0 if self.energy_can_grow else gained / self.scale

@@ -84,6 +84,11 @@ def solve_static(scene: Scene, model: Model | None = None, *, tolerance=None, ma
     model = model or build_model(scene)
     if scene.obstacles:
         raise SimulationError(f"{scene.name}: --static handles fixed points and forces, not obstacles")
+    if model.inelastic is not None:
+        raise SimulationError(f"{scene.name}: --static finds an elastic rest: it has no yield_strain or break_strain "
+                              "(they depend on the path to it); run the scene instead")
+    if model.initial_velocity is not None:
+        raise SimulationError(f"{scene.name}: --static finds a rest: a 'velocity' to start with has no meaning there")
     if any(term.feeds_energy for term in model.terms):
         raise SimulationError(f"{scene.name}: --static has no equilibrium with wind: it is a steady flow, not a rest")
     if any(scene.gravity) and not model.surface.fixed.any():
