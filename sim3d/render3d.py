@@ -68,6 +68,7 @@ class Frame:
         obstacles = scene.solids()
         present, self.fixed = scene.point_masks()
         self.cells = present[:-1, :-1] & present[1:, :-1] & present[:-1, 1:] & present[1:, 1:]
+        self._families = spring_families(scene.rows, scene.cols)       # to split saved springs by family
         # solids and cloth in one collection, so that matplotlib sorts all their faces by depth
         # together (collections are only sorted as wholes, which paints solids over the cloth)
         self.solid_faces = [_plot(face) for obstacle in obstacles
@@ -107,9 +108,8 @@ class Frame:
     def _whole(self, k: int) -> np.ndarray:
         """bool (rows - 1, cols - 1): the cells of sample k whose four edges have not broken."""
         rows, cols = self.cells.shape[0] + 1, self.cells.shape[1] + 1
-        families = spring_families(rows, cols)
-        intact = dict(zip((f.offset for f in families),
-                          spring_arrays(self.trajectory.springs["intact"][k], families)))
+        intact = dict(zip((f.offset for f in self._families),
+                          spring_arrays(self.trajectory.springs["intact"][k], self._families)))
         along = np.append(intact[(0, 1)], np.ones(1, bool)).reshape(rows, cols)     # (i, j)-(i, j+1)
         down = np.append(intact[(1, 0)], np.ones(cols, bool)).reshape(rows, cols)   # (i, j)-(i+1, j)
         return along[:-1, :-1] & along[1:, :-1] & down[:-1, :-1] & down[:-1, 1:]
