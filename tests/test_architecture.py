@@ -19,9 +19,9 @@ import sim3d
 CORE = Path(sim3d.__file__).parent / "core"
 
 #: The core's modules, each allowed to import only those listed before it.
-CORE_ORDER = ["errors", "keys", "atomic", "profile", "frontend", "scene", "grid", "surface", "springs", "trajectory",
+CORE_ORDER = ["errors", "keys", "point_sets", "atomic", "profile", "frontend", "scene", "grid", "surface", "springs", "trajectory",
               "forces", "kernels", "collision_kernels", "compiled", "updates", "obstacles", "compiled_contact", "self_collision", "constraints", "inelastic", "model", "hessian", "nonlinear_solve",
-              "integrators", "stability", "simulate", "live", "static", "bench", "describe", "render", "viewer", "cli"]
+              "integrators", "stability", "simulate", "live", "static", "bench", "describe", "render", "viewer", "modeller", "cli"]
 
 
 #: The one import against that order, inside a function: a run's rich display in a notebook
@@ -69,7 +69,7 @@ def test_core_modules_import_only_the_core_modules_below_them_and_no_front_end(p
             assert allowed, f"{path.name} imports {used}"
 
 
-def test_pymunk_is_imported_only_where_2d_obstacles_are_adapted_and_matplotlib_only_where_pictures_or_windows_are_drawn():
+def test_pymunk_is_imported_only_where_2d_obstacles_are_adapted_and_matplotlib_only_where_pictures_or_windows_are_drawn_or_read():
     root = CORE.parents[1]
     for path in sorted(root.glob("sim*/**/*.py")):
         imports = {m.split(".")[0] for m in _imports(path)}
@@ -78,8 +78,11 @@ def test_pymunk_is_imported_only_where_2d_obstacles_are_adapted_and_matplotlib_o
             assert name in ("sim2d/rigid.py", "sim2d/rigid_scene.py", "sim2d/__init__.py"), name
         if "numba" in imports:
             assert name in ("sim3d/core/kernels.py", "sim3d/core/compiled.py", "sim3d/core/collision_kernels.py"), name
-        if {"matplotlib", "mpl_toolkits", "imageio"} & imports:
-            assert name in ("sim3d/core/render.py", "sim3d/core/viewer.py", "sim2d/render2d.py", "sim3d/render3d.py"), name
+        if {"matplotlib", "mpl_toolkits"} & imports:
+            assert name in ("sim3d/core/render.py", "sim3d/core/viewer.py", "sim3d/core/modeller.py",
+                            "sim2d/render2d.py", "sim3d/render3d.py"), name
+        if "imageio" in imports:        # pictures out, and a mask_image in
+            assert name in ("sim3d/core/render.py", "sim3d/core/viewer.py", "sim3d/core/point_sets.py"), name
 
 
 @pytest.mark.parametrize("run", [

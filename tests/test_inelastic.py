@@ -176,6 +176,10 @@ def test_runs_of_one_model_share_no_springs():
     ({"break_strain": 0.2, "km": 0.0}, "'break_strain' needs Hooke springs to act on: km is 0"),
     ({"velocity": [[0.0, 1.0]]}, "'velocity' must be a list of 2 numbers or a 3 x 4 x 2 array of numbers"),
     ({"velocity": [1.0, 2.0, 3.0]}, "'velocity' must be a list of 2 numbers (dim = 2), got [1.0, 2.0, 3.0]"),
+    ({"velocity": [0.0, -1e200]},
+     "'velocity' gives a point 1e+200 m/s: a surface moves slower than light, 2.998e+08 m/s"),
+    ({"velocity": [[[0.0, 0.0]] * 4, [[0.0, 0.0]] * 4, [[3e8, 0.0]] + [[0.0, 0.0]] * 3]},
+     "'velocity' gives a point 3e+08 m/s: a surface moves slower than light, 2.998e+08 m/s"),
 ])
 def test_bad_values_are_named_in_one_line(values, message):
     with pytest.raises(SceneError) as error:

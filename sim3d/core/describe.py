@@ -59,7 +59,7 @@ def describe(scene: Scene) -> str:
         f"{scene.name}: {scene.description}" if scene.description else scene.name,
         f"  file:        {scene.source}",
         f"  surface:     {scene.rows} x {scene.cols} points in {scene.dim}D"
-        + (f" ({absent} absent)" if absent else "")
+        + (f" ({absent} absent{_shape(scene)})" if absent else "")
         + f", spacing r = {scene.spacing:g} m, {mass} ({masses.sum():g} kg in all)",
         f"  springs:     {surface.spring_count} Hooke springs ({kinds['structural']} along rows and "
         f"columns, {kinds['shear']} diagonal), rest lengths from the initial grid",
@@ -92,6 +92,13 @@ def describe(scene: Scene) -> str:
         lines.append(f"  m g / (km r) = {group:.3g}: one point's weight stretches one spring by "
                      f"{group:.3g} grid spacings")
     return "\n".join(lines)
+
+
+def _shape(scene) -> str:
+    """Where the surface's shape comes from, if a mask gives it."""
+    if scene.mask_image is not None:
+        return f": the shape of the picture {scene.mask_image}"
+    return ": the shape of its mask" if scene.mask is not None else ""
 
 
 def _inelastic(scene) -> str:

@@ -32,9 +32,10 @@ class Key:
         "text", "boolean", "integer", "number" (any finite), "nonnegative", "positive", "vector",
         "velocity" (a vector a body's own check bounds), "positive vector", "direction"
         (non-zero, normalised where used), "unit vector",
-        "points" ([[i, j], ...]), "mass" (a number or a rows x cols array), "point velocities" (a
-        vector or a rows x cols x dim array), "choice" (one of
-        ``choices``), "tables", or a front end's own (e.g. "vertices");
+        "points" ([[i, j], ...], an index an integer or a slice: "a:b", "a:b:s", "*"),
+        "mask" (a text of '#' and '.'), "picture" (a picture file's name), "mass" (a number or a
+        rows x cols array), "point velocities" (a vector or a rows x cols x dim array), "choice"
+        (one of ``choices``), "tables", or a front end's own (e.g. "vertices");
     default: the value, a ``{dim: value}`` table, :data:`REQUIRED` or :data:`OPTIONAL`;
     shown: how the README shows the default, where the value alone would not say it;
     dims: the dimensions whose scenes may set it.
@@ -70,8 +71,10 @@ SCENE_KEYS = {key.name: key for key in (
     Key("name", "text", "", None, "short name of the scene", shown="file name"),
     Key("description", "text", "", "", "one or two sentences: what the scene shows"),
     Key("dim", "choice", "", 2, "2 or 3: dimension of the space", choices=(2, 3)),
-    Key("rows", "integer", "", REQUIRED, "points per column of `M[i, j]` (`i = 0 … rows−1`), at least 2", minimum=2),
-    Key("cols", "integer", "", REQUIRED, "points per row of `M[i, j]` (`j = 0 … cols−1`), at least 2", minimum=2),
+    Key("rows", "integer", "", REQUIRED, "points per column of `M[i, j]` (`i = 0 … rows−1`), at least 2", minimum=2,
+        shown="required (or from `mask`)"),
+    Key("cols", "integer", "", REQUIRED, "points per row of `M[i, j]` (`j = 0 … cols−1`), at least 2", minimum=2,
+        shown="required (or from `mask`)"),
     Key("spacing", "positive", "m", 1.0, "grid spacing `r` between neighbouring points"),
     Key("mass", "mass", "kg", 1.0, "mass of each point: a number, or a `rows × cols` array"),
     Key("km", "nonnegative", "N/m", 1.0, "stiffness of every Hooke spring (8 neighbours)"),
@@ -86,8 +89,13 @@ SCENE_KEYS = {key.name: key for key in (
     Key("break_strain", "nonnegative", "", 0.0,
         "fracture: a Hooke spring stretched past it, `(l − L0) / L0` from its first rest length, breaks for good, "
         "with the angular springs on it; 0 = off"),
-    Key("fixed", "points", "", [], "points that never move, as `[[i, j], …]`"),
-    Key("absent", "points", "", [], "points that do not exist (non-rectangular surfaces), as `[[i, j], …]`"),
+    Key("fixed", "points", "", [], "points that never move, as `[[i, j], …]`; an index may be a slice `\"a:b\"`, "
+        "`\"a:b:s\"` or `\"*\"` (all): `[[0, \"*\"]]` is the top row"),
+    Key("absent", "points", "", [], "points that do not exist (non-rectangular surfaces), as `fixed` writes them"),
+    Key("mask", "mask", "", OPTIONAL, "the surface's shape: a multi-line string, a line a row, `#` a point and "
+        "`.` none; gives `rows` and `cols`", shown="none"),
+    Key("mask_image", "picture", "", OPTIONAL, "the surface's shape as a picture file (relative to the scene), "
+        "a pixel a point, dark pixels are points; gives `rows` and `cols`", shown="none"),
     Key("dt", "positive", "s", 0.01, "time step"),
     Key("duration", "positive", "s", 10.0, "simulated time (rounded to a whole number of steps)"),
     Key("integrator", "choice", "", "semi-implicit-euler",

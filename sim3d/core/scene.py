@@ -25,12 +25,15 @@ import tomli_w
 from .errors import SceneError, shown
 from .frontend import FrontEnd
 from .keys import DEFAULT_THICKNESS, FRICTION, OPTIONAL, REQUIRED, SCENE_KEYS, Key
+from .point_sets import compact_points, expand_entry, mask_of_picture, mask_of_text, text_of_mask
 
 __all__ = ["MAX_LENGTH", "Reader", "Scene", "did_you_mean", "load_scene", "parse_scene", "parse_value",
            "scene_names", "table_of"]
 
 #: Limits that keep a typo from asking for a run of hours or gigabytes, or from overflowing.
 MAX_STEPS, MAX_POINTS, MAX_SAVED_BYTES, MAX_LENGTH = 10**8, 10**6, 4 * 2**30, 1e9
+#: The speed no point may start at [m/s] (a typo's 1e200 would overflow the first step).
+LIGHT_SPEED = 299_792_458.0
 #: Levels of lists that a scene value may have (a rows x cols x dim array has 3); the largest
 #: scene file read (a scene of 1000 x 1000 masses written out is about 10 MiB).
 MAX_NESTING, MAX_FILE_BYTES = 3, 64 * 2**20
@@ -40,6 +43,8 @@ MAX_NESTING, MAX_FILE_BYTES = 3, 64 * 2**20
 class Scene:
     """A validated scene. Build one with a front end's ``load_scene`` or ``parse_scene``.
 
+    absent: every point that does not exist, the mask's and the ``absent`` key's (sorted);
+    mask: the surface's shape as a mask's text (from ``mask`` or the picture ``mask_image``), or None;
     obstacles: the typed objects of its ``[[obstacles]]`` tables, in order: solids that never
     move (obstacles themselves) and descriptions of the front end's moving bodies;
     front_end: the :class:`~sim3d.core.frontend.FrontEnd` that parsed it.
@@ -60,6 +65,8 @@ class Scene:
     break_strain: float
     fixed: tuple[tuple[int, int], ...]
     absent: tuple[tuple[int, int], ...]
+    mask: str | None
+    mask_image: str | None
     dt: float
     duration: float
     integrator: str
@@ -113,24 +120,50 @@ class Scene:
         return present, fixed
 
     def to_dict(self) -> dict:
-        """The scene as plain TOML-able values (what a scene file would say)."""
+        """The scene as plain TOML-able values (what a scene file would say): a picture's mask
+        as its text, points as few ``[i, j]`` entries as say them."""
         data = {key: _plain(getattr(self, key)) for key, spec in SCENE_KEYS.items()
-                if self.dim in spec.dims and key != "obstacles" and getattr(self, key) is not None}
+                if self.dim in spec.dims and key not in ("obstacles", "mask_image") and getattr(self, key) is not None}
+        outside = set(map(tuple, np.argwhere(~mask_of_text(self.mask)).tolist())) if self.mask else set()
+        data["fixed"] = compact_points(self.fixed, self.rows, self.cols)
+        data["absent"] = compact_points(set(self.absent) - outside, self.rows, self.cols)
         data["obstacles"] = [table_of(o) for o in self.obstacles]
         return data
 
     def to_toml(self) -> str:
-        """The scene as a TOML document that :func:`parse_scene` reads back to the same scene."""
+        """The scene as a TOML document that :func:`parse_scene` reads back to the same scene,
+        laid out as a person writes one: a key a line, short arrays on it, an array's rows a line each."""
         data = self.to_dict()
-        if not data["obstacles"]:
-            del data["obstacles"]
-        return tomli_w.dumps(data)
+        obstacles = data.pop("obstacles")
+        lines = [f"{key} = {_toml_value(value)}" for key, value in data.items()]
+        for table in obstacles:
+            lines += ["", "[[obstacles]]", *(f"{key} = {_toml_value(value)}" for key, value in table.items())]
+        return "\n".join(lines) + "\n"
 
     def replace(self, **changes) -> "Scene":
-        """A copy with some values changed, validated like a scene file (errors say what changed)."""
+        """A copy with some values changed, validated like a scene file (errors say what changed).
+        A new ``mask`` or ``mask_image`` gives the grid its size, unless ``rows`` and ``cols`` change too."""
         source = f"{self.source} (changed: {', '.join(changes)})" if changes else self.source
-        scene = parse_scene({**self.to_dict(), **changes}, source, self.front_end)
-        return dataclasses.replace(scene, source=self.source)
+        data = {**self.to_dict(), **changes}
+        if "mask" in changes or "mask_image" in changes:
+            for key in ("rows", "cols", "mask"):
+                if key not in changes:
+                    data.pop(key, None)
+        folder = Path(self.source).parent if Path(self.source).is_file() else None
+        scene = parse_scene(data, source, self.front_end, folder=folder)
+        same_shape = scene.mask == self.mask and "mask_image" not in changes
+        return dataclasses.replace(scene, source=self.source,
+                                   mask_image=self.mask_image if same_shape else scene.mask_image)
+
+
+def _toml_value(value) -> str:
+    """A plain value in TOML: scalars and strings as tomli-w writes them (a text of several lines
+    as a multi-line string), a list on one line, a list of lists a row a line."""
+    if isinstance(value, list):
+        if any(isinstance(v, list) for v in value):
+            return "[\n" + "".join(f"    {_toml_value(v)},\n" for v in value) + "]"
+        return "[" + ", ".join(map(_toml_value, value)) + "]"
+    return tomli_w.dumps({"v": value}, multiline_strings=True).removeprefix("v = ").rstrip("\n")
 
 
 def _plain(value):
@@ -190,13 +223,15 @@ class Reader:
     """Reads and checks one key at a time, naming the source and key in every error.
 
     where: what the key belongs to ("obstacle 2: "); bounded: sizes are capped at
-    :data:`MAX_LENGTH` (obstacle tables); rows, cols: the grid, for keys of points and masses.
+    :data:`MAX_LENGTH` (obstacle tables); rows, cols: the grid, for keys of points and masses;
+    folder: where the files a scene names are (its own folder; the working one for a table of values).
     """
 
     def __init__(self, data: dict, source: str, front_end: FrontEnd, dim: int, where: str = "", *,
-                 bounded: bool = False, rows: int = 0, cols: int = 0):
+                 bounded: bool = False, rows: int = 0, cols: int = 0, folder: Path | None = None):
         self.data, self.source, self.front_end, self.dim, self.where = data, source, front_end, dim, where
         self.bounded, self.rows, self.cols = bounded, rows, cols
+        self.folder = Path.cwd() if folder is None else Path(folder)
 
     def fail(self, key: str, problem: str):
         raise SceneError(f"{self.source}: {self.where}'{key}' {problem}")
@@ -300,20 +335,29 @@ class Reader:
         return vector
 
     def _points(self, key: Key, value) -> tuple[tuple[int, int], ...]:
-        rows, cols = self.rows, self.cols
         if not isinstance(value, list):
             self.fail(key.name, f"must be a list of [i, j] pairs, got {shown(value)}")
-        points = []
-        for p in value:
-            if (not isinstance(p, list) or len(p) != 2
-                    or any(isinstance(k, bool) or not isinstance(k, int) for k in p)):
-                self.fail(key.name, f"must be a list of [i, j] integer pairs, got {shown(p)}")
-            i, j = p
-            if not (0 <= i < rows and 0 <= j < cols):
-                self.fail(key.name, f"point {p} is outside the {rows} x {cols} grid "
-                                    f"(i in 0..{rows - 1}, j in 0..{cols - 1})")
-            points.append((i, j))
-        return tuple(points)
+        points = set()
+        for entry in value:
+            try:
+                points.update(expand_entry(entry, self.rows, self.cols))
+            except ValueError as error:
+                self.fail(key.name, str(error))
+        return tuple(sorted(points))
+
+    def _mask(self, key: Key, value) -> str:
+        try:
+            return text_of_mask(mask_of_text(self._text(key, value)))
+        except ValueError as error:
+            self.fail(key.name, str(error))
+
+    def _picture(self, key: Key, value) -> str:
+        path = Path(self._text(key, value))
+        path = path if path.is_absolute() else self.folder / path
+        try:
+            return text_of_mask(mask_of_picture(path, MAX_POINTS))
+        except ValueError as error:
+            self.fail(key.name, str(error))
 
     def _mass(self, key: Key, value) -> float | np.ndarray:
         rows, cols = self.rows, self.cols
@@ -328,16 +372,25 @@ class Reader:
     def _point_velocities(self, key: Key, value) -> tuple[float, ...] | np.ndarray:
         rows, cols, dim = self.rows, self.cols, self.dim
         if not isinstance(value, list) or not value or not isinstance(value[0], list):
-            return self._vector(key, value, bounded=False)
-        if (len(value) != rows or any(not isinstance(r, list) or len(r) != cols for r in value)
-                or any(not isinstance(p, list) or len(p) != dim for r in value for p in r)):
-            self.fail(key.name, f"must be a list of {dim} numbers or a {rows} x {cols} x {dim} array of numbers")
-        return np.array([[[self.check_number(key.name, c, sign=None, what=f"[{i}][{j}] ") for c in p]
-                          for j, p in enumerate(row)] for i, row in enumerate(value)])
+            velocities = self._vector(key, value, bounded=False)
+        else:
+            if (len(value) != rows or any(not isinstance(r, list) or len(r) != cols for r in value)
+                    or any(not isinstance(p, list) or len(p) != dim for r in value for p in r)):
+                self.fail(key.name, f"must be a list of {dim} numbers or a {rows} x {cols} x {dim} array of numbers")
+            velocities = np.array([[[self.check_number(key.name, c, sign=None, what=f"[{i}][{j}] ") for c in p]
+                                    for j, p in enumerate(row)] for i, row in enumerate(value)])
+        flat = np.reshape(velocities, (-1, dim))
+        largest = float(np.max(np.abs(flat)))               # scaled: a norm of 1e200 would overflow
+        fastest = largest * float(np.max(np.linalg.norm(flat / largest, axis=1))) if largest else 0.0
+        if fastest >= LIGHT_SPEED:
+            self.fail(key.name, f"gives a point {fastest:.3g} m/s: a surface moves slower than light, "
+                                f"{LIGHT_SPEED:.4g} m/s")
+        return velocities
 
 
-def parse_scene(data: dict, source: str, front_end: FrontEnd) -> Scene:
-    """Validate a scene's values (as read from TOML) into a :class:`Scene` of ``front_end``."""
+def parse_scene(data: dict, source: str, front_end: FrontEnd, folder: Path | None = None) -> Scene:
+    """Validate a scene's values (as read from TOML) into a :class:`Scene` of ``front_end``;
+    ``folder``: where a ``mask_image`` is looked for (default: the scene file's, else the working one)."""
     if not isinstance(data, dict):
         raise SceneError(f"{source}: a scene must be a table of keys")
     for key, value in data.items():
@@ -346,28 +399,66 @@ def parse_scene(data: dict, source: str, front_end: FrontEnd) -> Scene:
         limit = MAX_NESTING + (2 if key == "obstacles" else 0)      # a list of tables of values
         if _nesting(value, limit) > limit:
             raise SceneError(f"{source}: '{key}' is nested more than {limit} levels deep")
+    if folder is None and Path(source).is_file():
+        folder = Path(source).parent
     dim = Reader(data, source, front_end, 2).read(SCENE_KEYS["dim"])
-    r = Reader(data, source, front_end, dim)
-    rows, cols = r.read(SCENE_KEYS["rows"]), r.read(SCENE_KEYS["cols"])
+    r = Reader(data, source, front_end, dim, folder=folder)
+    scene = {"mask": _shape(r)}
+    mask = mask_of_text(scene["mask"]) if scene["mask"] else None
+    rows, cols = _grid_size(r, mask)
     r.rows, r.cols = rows, cols
-    scene = {}
     for name, key in SCENE_KEYS.items():
-        if name == "obstacles":
+        if name in ("obstacles", "mask", "mask_image", "rows", "cols"):
             continue
         scene[name] = r.read(key)
         if dim not in key.dims and name in data and _plain(scene[name]) != key.default_for(dim):
             r.fail(name, key.why)
     if dim != front_end.dim:
         r.fail("dim", f"is {dim}: this is a {dim}D scene, run it with {front_end.other()}")
+    scene.update(rows=rows, cols=cols, mask_image=data.get("mask_image"))
     scene["name"] = scene["name"] if scene["name"] is not None else Path(source).stem
     scene["obstacles"] = _obstacles(r, data.get("obstacles", []))
-    _check(r, scene)
+    _check(r, scene, mask)
     return Scene(**scene, front_end=front_end, source=source)
 
 
-def _check(r: Reader, scene: dict) -> None:
+def _shape(r: Reader) -> str | None:
+    """The text of the surface's mask, from ``mask`` or ``mask_image`` (not both), or None."""
+    given = [name for name in ("mask", "mask_image") if name in r.data]
+    if len(given) == 2:
+        r.fail("mask_image", "and 'mask' both give the surface's shape: keep one")
+    return r.read(SCENE_KEYS[given[0]]) if given else None
+
+
+def _grid_size(r: Reader, mask: np.ndarray | None) -> tuple[int, int]:
+    """rows and cols: as given, or from the mask (which they must then agree with)."""
+    if mask is None:
+        return r.read(SCENE_KEYS["rows"]), r.read(SCENE_KEYS["cols"])
+    source = "mask" if "mask" in r.data else "mask_image"
+    drawn = ("lines", "characters a line") if source == "mask" else ("rows of pixels", "columns of pixels")
+    size = []
+    for name, n, what in zip(("rows", "cols"), mask.shape, drawn):
+        if name in r.data and r.read(SCENE_KEYS[name]) != n:
+            r.fail(name, f"is {r.data[name]} but the {source} has {n} {what}: leave {name} out, the {source} gives it")
+        size.append(n)
+    return size[0], size[1]
+
+
+def _check(r: Reader, scene: dict, mask: np.ndarray | None) -> None:
     """What no single key can say: keys that must agree (and the front end's own checks), and
-    the size of the run."""
+    the size of the run; the mask's points join the absent ones."""
+    outside = set(map(tuple, np.argwhere(~mask).tolist())) if mask is not None else set()
+    fixed_outside = sorted(set(scene["fixed"]) & outside)
+    if fixed_outside:
+        r.fail("fixed", f"point {list(fixed_outside[0])} is not a point of the surface: the mask has "
+                        f"'.' there")
+    both = set(scene["fixed"]) & set(scene["absent"])
+    if both:
+        r.fail("absent", f"point {list(min(both))} is also fixed: a point cannot be both")
+    scene["absent"] = tuple(sorted(set(scene["absent"]) | outside))
+    if len(scene["absent"]) == scene["rows"] * scene["cols"]:
+        shaped = mask is not None and not mask.any()
+        r.fail(("mask" if "mask" in r.data else "mask_image") if shaped else "absent", "leaves no point of the surface")
     r.front_end.check(r, scene)
     for name in ("yield_strain", "break_strain"):
         if scene[name] and not scene["km"]:
@@ -383,11 +474,6 @@ def _check(r: Reader, scene: dict) -> None:
         for name in ("thickness", "self_friction"):
             if scene[name]:
                 r.fail(name, "needs self_collision = true")
-    both = set(scene["fixed"]) & set(scene["absent"])
-    if both:
-        r.fail("absent", f"point {list(min(both))} is also fixed: a point cannot be both")
-    if len(set(scene["absent"])) == scene["rows"] * scene["cols"]:
-        r.fail("absent", "leaves no point of the surface")
 
 
 def _check_size(r: Reader, scene: dict) -> None:
