@@ -1,4 +1,8 @@
 import os
+import shutil
+import socket
+import subprocess
+import time
 from pathlib import Path
 
 import pytest
@@ -28,3 +32,36 @@ def pytest_sessionstart(session):
 def dim(request):
     """Run a test in 2D and in 3D: the core is written once for any dimension."""
     return request.param
+
+
+def _free_display() -> int:
+    for number in range(90, 200):
+        if not os.path.exists(f"/tmp/.X11-unix/X{number}") and not os.path.exists(f"/tmp/.X{number}-lock"):
+            return number
+    raise RuntimeError("no free X display number")
+
+
+@pytest.fixture
+def xvfb():
+    """A virtual X server for the test's window: its DISPLAY. CI installs Xvfb (.ci/run); a
+    machine without it skips, unless it is CI."""
+    if shutil.which("Xvfb") is None:
+        if os.environ.get("CI"):
+            pytest.fail("Xvfb is missing: .ci/run installs it")
+        pytest.skip("Xvfb is not installed")
+    number = _free_display()
+    server = subprocess.Popen(["Xvfb", f":{number}", "-screen", "0", "1600x1000x24", "-nolisten", "tcp"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    socket_path = f"/tmp/.X11-unix/X{number}"
+    for _ in range(100):
+        if os.path.exists(socket_path):
+            break
+        time.sleep(0.05)
+    try:
+        probe = socket.socket(socket.AF_UNIX)
+        probe.connect(socket_path)
+        probe.close()
+        yield f":{number}"
+    finally:
+        server.terminate()
+        server.wait(timeout=10)

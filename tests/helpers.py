@@ -1,4 +1,8 @@
-"""Shared helpers: small surfaces in any dimension, and finite-difference gradients."""
+"""Shared helpers: small surfaces in any dimension, finite-difference gradients, the command line in a process."""
+
+import os
+import subprocess
+import sys
 
 import numpy as np
 
@@ -98,3 +102,14 @@ def period_along_x(live, point=(0, 1), periods=4) -> float:
             crossings.append(live.state.t)
         last = v
     return float(np.mean(np.diff(crossings)))
+
+
+def sim2d_command(*args, env=None, timeout=120, cwd=None):
+    """Run the sim2d command line in a new process (-P: the installed package, not the source tree)."""
+    return subprocess.run([sys.executable, "-P", "-m", "sim2d", *args], capture_output=True, text=True,
+                          env=env, timeout=timeout, cwd=cwd)
+
+
+def no_display_env() -> dict:
+    """The environment without a display (nor a backend chosen for one)."""
+    return {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "MPLBACKEND")}

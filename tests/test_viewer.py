@@ -2,13 +2,7 @@
 presses, drags and releases on the canvas, slider and button clicks, key presses. Then one
 real window under a virtual X server (Xvfb), as a user would open it."""
 
-import os
 import re
-import shutil
-import socket
-import subprocess
-import sys
-import time
 
 import imageio.v3 as iio
 import numpy as np
@@ -22,7 +16,7 @@ import sim3d
 from sim3d.core.live import LiveRun
 from sim3d.core.viewer import Viewer
 
-from helpers import one_spring_scene, period_along_x, stretch_and_let_go
+from helpers import no_display_env, one_spring_scene, period_along_x, sim2d_command, stretch_and_let_go
 
 SUMMARY = re.compile(r"^(\d+) frames in ([\d.]+) s \(([\d.]+) fps\), simulated ([\d.e+-]+) s \(([\d.]+)× real time\)$")
 
@@ -339,18 +333,8 @@ def test_after_its_frames_it_writes_the_screenshot_and_says_what_it_did(tmp_path
 
 # -- the command line ------------------------------------------------------------------------------
 
-def _sim2d(*args, env=None, timeout=120):
-    return subprocess.run([sys.executable, "-P", "-m", "sim2d", *args], capture_output=True, text=True,
-                          env=env, timeout=timeout)
-
-
-def _no_display_env():
-    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "MPLBACKEND")}
-    return env
-
-
 def test_view_without_a_display_says_so_in_one_line_and_suggests_a_gif():
-    result = _sim2d("view", "paper-5x5", env=_no_display_env())
+    result = sim2d_command("view", "paper-5x5", env=no_display_env())
     assert result.returncode == 2
     assert result.stdout == ""
     lines = result.stderr.splitlines()
@@ -364,54 +348,21 @@ def test_view_without_a_display_says_so_in_one_line_and_suggests_a_gif():
     (["--set", "km=-1"], "'km'"),
 ])
 def test_view_refuses_bad_options_in_one_line(args, problem):
-    result = _sim2d("view", "paper-5x5", *args, env=_no_display_env())
+    result = sim2d_command("view", "paper-5x5", *args, env=no_display_env())
     assert result.returncode == 2 and problem in result.stderr and len(result.stderr.splitlines()) == 1
 
 
 def test_view_is_in_the_help():
-    result = _sim2d("view", "--help")
+    result = sim2d_command("view", "--help")
     assert result.returncode == 0 and "--frames" in result.stdout and "--screenshot" in result.stdout
 
 
 # -- a real window -------------------------------------------------------------------------------------
 
-def _free_display() -> int:
-    for number in range(90, 200):
-        if not os.path.exists(f"/tmp/.X11-unix/X{number}") and not os.path.exists(f"/tmp/.X{number}-lock"):
-            return number
-    raise RuntimeError("no free X display number")
-
-
-@pytest.fixture
-def xvfb():
-    """A virtual X server for the test's window: its DISPLAY. CI installs Xvfb (.ci/run); a
-    machine without it skips, unless it is CI."""
-    if shutil.which("Xvfb") is None:
-        if os.environ.get("CI"):
-            pytest.fail("Xvfb is missing: .ci/run installs it")
-        pytest.skip("Xvfb is not installed")
-    number = _free_display()
-    server = subprocess.Popen(["Xvfb", f":{number}", "-screen", "0", "1600x1000x24", "-nolisten", "tcp"],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    socket_path = f"/tmp/.X11-unix/X{number}"
-    for _ in range(100):
-        if os.path.exists(socket_path):
-            break
-        time.sleep(0.05)
-    try:
-        probe = socket.socket(socket.AF_UNIX)
-        probe.connect(socket_path)
-        probe.close()
-        yield f":{number}"
-    finally:
-        server.terminate()
-        server.wait(timeout=10)
-
-
 def test_a_real_window_opens_plays_and_shows_itself(xvfb, tmp_path):
     shot = tmp_path / "window.png"
-    env = {**_no_display_env(), "DISPLAY": xvfb, "MPLBACKEND": "TkAgg"}
-    result = _sim2d("view", "paper-5x5", "--frames", "60", "--screenshot", str(shot), env=env)
+    env = {**no_display_env(), "DISPLAY": xvfb, "MPLBACKEND": "TkAgg"}
+    result = sim2d_command("view", "paper-5x5", "--frames", "60", "--screenshot", str(shot), env=env)
     assert result.returncode == 0, result.stderr
     match = SUMMARY.match(result.stdout.strip())
     assert match, result.stdout

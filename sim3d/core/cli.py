@@ -75,6 +75,20 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
                     "and an energy ledger. The mouse: drag a point to pull it (3D: elsewhere, turn the view); "
                     "right-click a point to pin or unpin it. The keys: space plays or pauses, the right arrow "
                     "takes one step, r resets, + and - change the speed, q closes.")
+    model = commands.add_parser(
+        "model", help="draw a surface's shape in M[i, j] with the mouse, and save it as a scene file",
+        description="The modeller: a window on the matrix M[i, j], row 0 on top. A click adds or removes a "
+                    "point, shift-click fixes or frees it, and dragging paints; the springs that will exist "
+                    "are drawn, all at rest at the start. The keys: s saves OUT.toml, v runs the design in "
+                    "the live window, f fills every point in, q closes. It starts from a new grid (--rows, "
+                    "--cols), from a scene (--from: its material, time and obstacles are kept), or from "
+                    "OUT.toml if it exists.")
+    model.add_argument("out", metavar="OUT.toml", help="the scene file to save to")
+    model.add_argument("--rows", type=int, metavar="R", help="a new grid of R rows (with --cols)")
+    model.add_argument("--cols", type=int, metavar="C", help="a new grid of C columns (with --rows)")
+    model.add_argument("--from", dest="from_scene", metavar="SCENE",
+                       help=f"start from a scene: a shipped scene's name (see '{prog} list') or a .toml file")
+    model.add_argument("--screenshot", metavar="FILE.png", help="on closing, write the window as last drawn")
     render = commands.add_parser("render", help="draw a saved run (run --save) without simulating it again")
     render.add_argument("run_file", metavar="RUN.npz", help="a run saved by 'run --save'")
     for cmd in (describe_cmd, run, bench, view):
@@ -171,20 +185,21 @@ def _output(flag: str, path: Path, suffix: str) -> Path:
         raise SimulationError(f"--{flag} {shown(str(path))}: directory '{path.parent}' does not exist")
     if path.is_dir():
         raise SimulationError(f"--{flag} {shown(str(path))}: is a directory")
-    _check_writable(flag, path)
+    _check_writable(f"--{flag} {shown(str(path))}", path)
     return path
 
 
-def _check_writable(option: str, path: Path) -> None:
-    """Fail now, not after the run, if a file cannot be made beside ``path``."""
+def _check_writable(what: str, path: Path) -> None:
+    """Fail now, not after the run, if a file cannot be made beside ``path`` (``what``: the
+    option and value the message names)."""
     try:
         fd, probe = tempfile.mkstemp(prefix=f".{path.stem[:40]}-probe-", dir=path.parent)
     except OSError as error:
-        raise os_problem(f"--{option} {shown(str(path))}: cannot write in '{path.parent}'", error) from None
+        raise os_problem(f"{what}: cannot write in '{path.parent}'", error) from None
     os.close(fd)
     os.unlink(probe)
     if len(path.name.encode()) > _longest_name(path.parent):
-        raise SimulationError(f"--{option} {shown(str(path))}: the file name is longer than "
+        raise SimulationError(f"{what}: the file name is longer than "
                               f"{_longest_name(path.parent)} bytes, the most this folder's file system allows")
 
 
@@ -398,18 +413,71 @@ def _render():
     return render
 
 
+def _screenshot(args) -> Path | None:
+    """The window's ``--screenshot`` file, checked before the window opens."""
+    if args.screenshot is None:
+        return None
+    screenshot = Path(args.screenshot)
+    if screenshot.suffix.lower() != ".png":
+        raise SimulationError(f"--screenshot {args.screenshot}: the file name must end in .png")
+    if not screenshot.parent.is_dir():
+        raise SimulationError(f"--screenshot {args.screenshot}: directory '{screenshot.parent}' does not exist")
+    _check_writable(f"--screenshot {shown(args.screenshot)}", screenshot)
+    return screenshot
+
+
+def _model(args, front_end: FrontEnd, prog: str) -> None:
+    """The modeller's window on a new grid, a scene, or the scene file it saves to; on closing,
+    one line: what was saved."""
+    out = Path(args.out)
+    if out.suffix.lower() != ".toml":
+        raise SimulationError(f"model {shown(args.out)}: the scene file's name must end in .toml")
+    if not out.parent.is_dir():
+        raise SimulationError(f"model {shown(args.out)}: directory '{out.parent}' does not exist")
+    if out.is_dir():
+        raise SimulationError(f"model {shown(args.out)}: is a directory")
+    _check_writable(f"model {shown(args.out)}", out)
+    design = _design(args, out, front_end)
+    screenshot = _screenshot(args)
+    from .modeller import open_modeller
+    from .viewer import NoDisplayError  # matplotlib's window loads only here
+    try:
+        modeller = open_modeller(design, out, screenshot=screenshot)
+    except NoDisplayError as error:
+        raise SimulationError(f"model: {error}; write the surface's shape as a mask in a scene file instead "
+                              f"(the README's 'mask' key)") from None
+    print(modeller.summary())
+
+
+def _design(args, out: Path, front_end: FrontEnd):
+    """What the modeller starts from: --rows and --cols, --from SCENE, or OUT.toml itself."""
+    from .modeller import MOST_POINTS, Design
+    grid = (args.rows, args.cols)
+    if args.from_scene is not None and grid != (None, None):
+        raise SimulationError("model: give either --rows and --cols (a new grid) or --from SCENE, not both")
+    if args.from_scene is not None:
+        return Design(load_scene(args.from_scene, front_end), name=out.stem)
+    if grid == (None, None):
+        if not out.is_file():
+            raise SimulationError(f"model {shown(args.out)}: no such scene file yet: give --rows R --cols C "
+                                  f"for a new grid, or --from SCENE to start from a scene")
+        return Design(load_scene(out, front_end))
+    if None in grid:
+        raise SimulationError("model: --rows and --cols go together: give both")
+    rows, cols = grid
+    if rows < 2 or cols < 2:
+        raise SimulationError(f"model: --rows {rows} --cols {cols}: a surface needs at least 2 rows and 2 columns")
+    if rows * cols > MOST_POINTS:
+        raise SimulationError(f"model: --rows {rows} --cols {cols} is {rows * cols} points: the modeller draws at "
+                              f"most {MOST_POINTS}; draw a larger shape as a picture (the 'mask_image' key)")
+    return Design.empty_grid(front_end, rows, cols, out.stem)
+
+
 def _view(args, scene: Scene, prog: str) -> None:
     """The live window; on closing, one line: frames, wall time, fps, simulated time, speed."""
     if args.frames is not None and args.frames < 1:
         raise SimulationError(f"--frames {args.frames}: must be at least 1")
-    screenshot = None
-    if args.screenshot is not None:
-        screenshot = Path(args.screenshot)
-        if screenshot.suffix.lower() != ".png":
-            raise SimulationError(f"--screenshot {args.screenshot}: the file name must end in .png")
-        if not screenshot.parent.is_dir():
-            raise SimulationError(f"--screenshot {args.screenshot}: directory '{screenshot.parent}' does not exist")
-        _check_writable("screenshot", screenshot)
+    screenshot = _screenshot(args)
     from .live import LiveRun
     from .viewer import NoDisplayError, open_window  # matplotlib's window loads only here
     try:
@@ -497,6 +565,9 @@ def _main(args, prog: str, front_end: FrontEnd) -> int:
             return 0
         if args.command == "render":
             return _render_saved(args, front_end)
+        if args.command == "model":
+            _model(args, front_end, prog)
+            return 0
         scene = _scene(args, front_end)
         if args.command == "describe":
             print(describe(scene))

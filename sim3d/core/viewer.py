@@ -33,7 +33,7 @@ from .live import LiveRun
 from .simulate import with_world
 from .trajectory import ENERGY_KINDS, Trajectory
 
-__all__ = ["FRAME_SECONDS", "NoDisplayError", "Viewer", "open_window"]
+__all__ = ["FRAME_SECONDS", "NoDisplayError", "Viewer", "new_window", "open_window", "save_screenshot"]
 
 #: The time between frames that the window asks for [s] (60 frames a second).
 FRAME_SECONDS = 1 / 60
@@ -83,6 +83,7 @@ class Viewer:
     def __init__(self, live: LiveRun, figure, *, frames: int | None = None, screenshot=None,
                  clock=time.perf_counter):
         self.live, self.figure, self.max_frames, self.screenshot = live, figure, frames, screenshot
+        self._canvas = figure.canvas
         self.clock = clock
         #: called when the window is done (after ``frames``): the caller closes its window
         self.on_close = None
@@ -117,6 +118,9 @@ class Viewer:
 
     def frame(self) -> None:
         """One frame: apply the sliders' changes, simulate the time since the last frame, draw."""
+        if self.figure.canvas is not self._canvas:      # its window was closed (the program goes on)
+            self._closed(None)
+            return
         now = self.clock()
         if self.started is None:
             self.started = now
@@ -187,14 +191,8 @@ class Viewer:
 
     def save_screenshot(self, path) -> None:
         """The window's pixels as last drawn, as a PNG (written atomically)."""
-        import imageio.v3 as iio
-        canvas = self.figure.canvas
         self.draw(everything=True)              # the words and the ledger as of now
-        canvas.draw()
-        pixels = np.asarray(canvas.buffer_rgba())[..., :3]
-        png = iio.imwrite("<bytes>", pixels, extension=".png")
-        with atomic_path(path) as tmp:
-            tmp.write_bytes(png)
+        save_screenshot(self.figure, path)
 
     # -- drawing ----------------------------------------------------------------------------------
 
@@ -416,8 +414,16 @@ class Viewer:
         canvas.mpl_connect("button_release_event", self._release)
         canvas.mpl_connect("key_press_event", self._key)
         canvas.mpl_connect("draw_event", self._on_draw)
+        canvas.mpl_connect("close_event", self._closed)
         self.timer = canvas.new_timer(interval=int(1000 * FRAME_SECONDS))
         self.timer.add_callback(self.frame)
+
+    def _closed(self, _event) -> None:
+        """The window was closed by its own button or key: no frame comes after (the program
+        may go on, with other windows: the modeller's). matplotlib says so with a close event
+        for the button; for its key q, the figure is given a canvas without a window."""
+        self.timer.stop()
+        self.closed = True
 
     def toggle_play(self) -> None:
         if self.live.blow_up is not None:
@@ -585,9 +591,8 @@ class NoDisplayError(SimulationError):
     """No window can be opened here (no display, or a backend that draws only to files)."""
 
 
-def open_window(live: LiveRun, *, frames: int | None = None, screenshot=None, block: bool = True) -> Viewer:
-    """Open the live window on ``live`` with pyplot's interactive backend and run it until it is
-    closed (or, with ``frames``, after that many frames). Raises :class:`NoDisplayError`."""
+def new_window(figsize):
+    """A figure in a window of pyplot's interactive backend. Raises :class:`NoDisplayError`."""
     import matplotlib.pyplot as plt
     from matplotlib.backends import BackendFilter, backend_registry
 
@@ -597,9 +602,28 @@ def open_window(live: LiveRun, *, frames: int | None = None, screenshot=None, bl
             else f"matplotlib's backend is {backend}, which draws only to files"
         raise NoDisplayError(f"no display to open a window on ({reason})")
     try:
-        figure = plt.figure(figsize=(13, 7.5))
+        return plt.figure(figsize=figsize)
     except Exception as error:      # a toolkit that cannot reach its display raises its own kind
         raise NoDisplayError(f"cannot open a window: {str(error).splitlines()[0] if str(error) else error!r}") from None
+
+
+def save_screenshot(figure, path) -> None:
+    """A window's pixels as drawn now, as a PNG (written atomically)."""
+    import imageio.v3 as iio
+    canvas = figure.canvas
+    canvas.draw()
+    pixels = np.asarray(canvas.buffer_rgba())[..., :3]
+    png = iio.imwrite("<bytes>", pixels, extension=".png")
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(png)
+
+
+def open_window(live: LiveRun, *, frames: int | None = None, screenshot=None, block: bool = True) -> Viewer:
+    """Open the live window on ``live`` with pyplot's interactive backend and run it until it is
+    closed (or, with ``frames``, after that many frames). Raises :class:`NoDisplayError`."""
+    import matplotlib.pyplot as plt
+
+    figure = new_window(figsize=(13, 7.5))
     figure.canvas.manager.set_window_title(f"{one_line(live.scene.name)} — live")
     viewer = Viewer(live, figure, frames=frames, screenshot=screenshot)
     viewer.on_close = lambda: plt.close(figure)
