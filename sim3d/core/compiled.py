@@ -38,8 +38,11 @@ class CompiledForces:
         s, n = surface, surface.rows * surface.cols
         self.surface = s
         by_kind = {}       # the first term of each compiled class (not a subclass: it may compute another force)
+        # a closed surface's springs are listed one by one, which the kernels' shifts do not say: numpy's
+        kinds = COMPILED_TERMS if s.explicit is None else tuple(k for k in COMPILED_TERMS
+                                                                 if k not in (Elasticity, Curvature))
         for index, term in enumerate(terms):
-            if type(term) in COMPILED_TERMS and type(term) not in by_kind:
+            if type(term) in kinds and type(term) not in by_kind:
                 by_kind[type(term)] = (index, term)
         self.terms = sorted(by_kind.values(), key=lambda pair: pair[0])
         self.indices = frozenset(index for index, _ in self.terms)
@@ -49,7 +52,8 @@ class CompiledForces:
         self.uses_angles = Curvature in by_kind
         self.spring_k, self.angle_k = np.zeros((4, n)), np.zeros((4, n))
         self.rest, self.min_length = np.ones((4, n)), np.ones((4, n))
-        for family, rest, minimum, springs, angles in zip(s.families, s.spring_rest_length, s.spring_min_length,
+        for family, rest, minimum, springs, angles in zip(s.families if s.explicit is None else (),
+                                                         s.spring_rest_length, s.spring_min_length,
                                                          s.spring_present, s.angle_present):
             f, shift = self.family_row(family), family.shift
             self.spring_k[f, :n - shift] = km * springs

@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SPRING_OFFSETS", "SpringFamily", "as_vector_field", "field_of", "is_vector_field", "planes",
-           "spring_families", "vector_field"]
+__all__ = ["SPRING_OFFSETS", "ExplicitFamily", "SpringFamily", "as_vector_field", "field_of", "is_vector_field",
+           "planes", "scatter_add", "spring_families", "vector_field"]
 
 #: (di, dj) of the four spring families: along a row, along a column, the two diagonals.
 SPRING_OFFSETS = ((0, 1), (1, 0), (1, 1), (1, -1))
@@ -73,6 +73,72 @@ class SpringFamily:
     @property
     def arm_next(self) -> slice:
         return slice(self.shift, None)
+
+    #: its springs are shifts of the grid (not listed one by one, as :class:`ExplicitFamily`'s)
+    explicit = False
+
+    def starts_of(self, k: np.ndarray) -> np.ndarray:
+        """The points springs ``k`` start at (a spring is numbered by its start)."""
+        return k
+
+    def ends_of(self, k: np.ndarray) -> np.ndarray:
+        """The points springs ``k`` end at."""
+        return k + self.shift
+
+
+@dataclass(frozen=True, eq=False)
+class ExplicitFamily:
+    """Springs and angular springs listed one by one, in flat point indices: a closed
+    surface's (:mod:`sim3d.core.closed`), whose seams no shift of the grid describes.
+
+    diagonal: whether its springs are a face's diagonals (pictures draw them thin);
+    start, end: spring k joins start[k] and end[k];
+    angle_prev, angle_center, angle_next: the angle at angle_center[k] between its two
+    neighbours. A point is in many of a family's springs, so forces are added with
+    :func:`scatter_add`; an angle measures its own arms (it has no arm springs).
+    """
+
+    diagonal: bool
+    start: np.ndarray
+    end: np.ndarray
+    angle_prev: np.ndarray
+    angle_center: np.ndarray
+    angle_next: np.ndarray
+    explicit = True
+    offset = None
+
+    @property
+    def is_diagonal(self) -> bool:
+        return self.diagonal
+
+    @property
+    def inside(self) -> np.ndarray:
+        return np.ones(self.start.size, bool)
+
+    def starts_of(self, k: np.ndarray) -> np.ndarray:
+        return self.start[k]
+
+    def ends_of(self, k: np.ndarray) -> np.ndarray:
+        return self.end[k]
+
+
+def scatter_add(target: np.ndarray, index, values: np.ndarray, subtract: bool = False) -> None:
+    """``target[..., index] += values`` (``-=`` with ``subtract``): at once where ``index`` is
+    a grid family's slice, summed point by point where it is an explicit family's indices,
+    which repeat. ``target``: (n,) or (dim, n)."""
+    if isinstance(index, slice):
+        if subtract:
+            target[..., index] -= values
+        else:
+            target[..., index] += values
+        return
+    sign = -1.0 if subtract else 1.0
+    if target.ndim == 1:
+        target += sign * np.bincount(index, values, minlength=target.size)
+        return
+    dim, n = target.shape                   # one bincount for every coordinate: index + d n
+    summed = np.bincount((np.arange(dim)[:, None] * n + index).reshape(-1), np.ravel(values), minlength=dim * n)
+    target += sign * summed.reshape(dim, n)
 
 
 def spring_families(rows: int, cols: int) -> list[SpringFamily]:

@@ -47,8 +47,8 @@ class SpringHessian:
         starts, ends = [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)]     # (no family on 1 x 1)
         for family, present in zip(s.families, s.spring_present):
             k = np.flatnonzero(present)
-            starts.append(k)
-            ends.append(k + family.shift)
+            starts.append(family.starts_of(k))
+            ends.append(family.ends_of(k))
         self._start, self._end = np.concatenate(starts), np.concatenate(ends)
         self._rest = np.concatenate([np.zeros(0)] + [rest[present] for rest, present in
                                                      zip(s.spring_rest_length, s.spring_present)])

@@ -61,17 +61,17 @@ def _loose_points(model: Model) -> int:
     stiff = any(isinstance(term, Elasticity) for term in model.terms)
     for family, present in zip(s.families, s.spring_present):
         for k in np.flatnonzero(present) if stiff else ():
-            parent[root(k)] = root(k + family.shift)
+            parent[root(int(family.starts_of(k)))] = root(int(family.ends_of(k)))
     anchored = {root(i) for i in np.flatnonzero(s.fixed.reshape(-1))}
     free = np.flatnonzero(~s.held.reshape(-1))
     return sum(root(i) not in anchored for i in free)
 
 
 def _potential(model: Model, x, geometry=None) -> float:
-    """Gravity's, the springs' and the angles' energy at x [J] (``geometry``: buffers to measure
-    the springs into, as :meth:`~sim3d.core.model.Model.energies` takes them)."""
+    """Gravity's, the springs', the angles' and a box's gas's energy at x [J] (``geometry``:
+    buffers to measure the springs into, as :meth:`~sim3d.core.model.Model.energies` takes them)."""
     e = model.energies(x, np.zeros_like(x), geometry)
-    return e["gravitational"] + e["elastic"] + e["curvature"]
+    return e["gravitational"] + e["elastic"] + e["curvature"] + e["gas"]
 
 
 def solve_static(scene: Scene, model: Model | None = None, *, tolerance=None, max_iterations=3000) -> Equilibrium:

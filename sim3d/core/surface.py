@@ -11,9 +11,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .grid import SpringFamily, planes, spring_families, vector_field
+from .grid import ExplicitFamily, SpringFamily, planes, spring_families, vector_field
 
-__all__ = ["Surface", "grid_positions"]
+__all__ = ["Surface", "bends", "grid_positions"]
 
 #: Arms of angular springs shorter than this fraction of their rest length have their lever
 #: capped, so that a spring squeezed to (almost) zero length gives a bounded bending force
@@ -29,6 +29,16 @@ def grid_positions(rows: int, cols: int, spacing: float, origin, row_dir, col_di
     return origin + spacing * (i * row_dir + j * col_dir)
 
 
+def bends(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The bend ``phi = pi - theta`` [rad] between arms ``a`` (into the centre) and ``b`` (out
+    of it), (dim, n) each: 0 for a straight pair, accurate near it (atan2 of sine and cosine)."""
+    length = np.maximum(np.linalg.norm(a, axis=0), 1e-300) * np.maximum(np.linalg.norm(b, axis=0), 1e-300)
+    cos = np.sum(a * b, axis=0) / length
+    sin = np.linalg.norm(b * np.sum(a * a, axis=0) - a * np.sum(a * b, axis=0), axis=0) / (
+        np.maximum(np.linalg.norm(a, axis=0), 1e-300) * length)
+    return np.arctan2(sin, cos)
+
+
 @dataclass(eq=False)
 class Surface:
     """A ``rows x cols`` surface in ``dim`` dimensions, at rest in ``positions``.
@@ -37,17 +47,26 @@ class Surface:
     mass: mass of each point [kg], shape (rows, cols) or a scalar
     fixed: bool (rows, cols), points that never move
     present: bool (rows, cols), points that exist (default: all)
+    explicit: the springs and angular springs listed one by one
+        (:class:`~sim3d.core.grid.ExplicitFamily`, a closed surface's), instead of the grid's
+    angle_rest_bend: per family, each angular spring's bend at rest [rad] (an explicit
+        family's, the initial shape's: a tube's or a box's angles are bent at rest), or None
+        (the paper's: straight, 180 degrees)
+    angle_arm_rest: per explicit family, the rest lengths of each angle's two arms (2, n), or None
     """
 
     positions: np.ndarray
     mass: np.ndarray | float = 1.0
     fixed: np.ndarray | None = None
     present: np.ndarray | None = None
-    families: list[SpringFamily] = field(init=False)
+    explicit: list[ExplicitFamily] | None = None
+    families: list[SpringFamily | ExplicitFamily] = field(init=False)
     spring_rest_length: list[np.ndarray] = field(init=False)
     spring_min_length: list[np.ndarray] = field(init=False)
     spring_present: list[np.ndarray] = field(init=False)
     angle_present: list[np.ndarray] = field(init=False)
+    angle_rest_bend: list[np.ndarray | None] = field(init=False)
+    angle_arm_rest: list[np.ndarray | None] = field(init=False)
 
     def __post_init__(self):
         rows, cols, dim = np.shape(self.positions)
@@ -58,9 +77,10 @@ class Surface:
         self.fixed = np.zeros((rows, cols), bool) if self.fixed is None else np.asarray(self.fixed, bool)
         self.present = np.ones((rows, cols), bool) if self.present is None else np.asarray(self.present, bool)
         self.mass[~self.present] = 0.0
-        self.families = spring_families(rows, cols)
+        self.families = list(self.explicit) if self.explicit is not None else spring_families(rows, cols)
         self.spring_rest_length, self.spring_min_length = [], []
         self.spring_present, self.angle_present = [], []
+        self.angle_rest_bend, self.angle_arm_rest = [], []
         flat, present = planes(x), self.present.reshape(-1)
         for family in self.families:
             springs = family.inside & present[family.start] & present[family.end]
@@ -69,7 +89,17 @@ class Surface:
             self.spring_rest_length.append(rest)
             self.spring_min_length.append(MIN_LENGTH_FRACTION * rest)
             self.spring_present.append(springs)
-            self.angle_present.append(springs[family.arm_prev] & springs[family.arm_next])
+            if family.explicit:
+                prev, centre, after = family.angle_prev, family.angle_center, family.angle_next
+                self.angle_present.append(present[prev] & present[centre] & present[after])
+                a, b = flat[:, centre] - flat[:, prev], flat[:, after] - flat[:, centre]
+                arms = np.stack([np.linalg.norm(a, axis=0), np.linalg.norm(b, axis=0)])
+                self.angle_arm_rest.append(np.where(arms > 0, arms, 1.0))
+                self.angle_rest_bend.append(bends(a, b))
+            else:
+                self.angle_present.append(springs[family.arm_prev] & springs[family.arm_next])
+                self.angle_arm_rest.append(None)
+                self.angle_rest_bend.append(None)
 
     @property
     def rows(self) -> int:

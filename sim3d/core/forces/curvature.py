@@ -23,9 +23,9 @@ gives a bounded force (``|F_A| <= kc * pi / |P - A|``), and a squeezed arm's lev
 
 import numpy as np
 
-from ..grid import planes
+from ..grid import as_vector_field, planes, scatter_add
 from ..springs import dot, norm
-from ..surface import Surface
+from ..surface import MIN_LENGTH_FRACTION, Surface, bends
 
 __all__ = ["Curvature"]
 
@@ -55,9 +55,12 @@ class Curvature:
 
     def add_force(self, F, x, v, t, springs, work):
         F = planes(F)
-        for family, k, unit, inv, ((cos, sin, scale, lever), (pull_a, pull_b)) in zip(
+        for f, (family, k, unit, inv, ((cos, sin, scale, lever), (pull_a, pull_b))) in enumerate(zip(
             self.surface.families, self.stiffness, springs.unit, springs.inv_length, work,
-        ):
+        )):
+            if family.explicit:
+                self._add_explicit(F, planes(x), f, k)
+                continue
             if cos.size == 0:
                 continue
             a, b = unit[:, family.arm_prev], unit[:, family.arm_next]
@@ -78,19 +81,47 @@ class Curvature:
             pull_a -= pull_b                                 # F_P = -(F_A + F_B)
             F[:, family.angle_center] += pull_a
 
-    def bend(self, springs) -> list[np.ndarray]:
-        """The bend ``phi = pi - theta`` [rad] of every angular spring, one array per family."""
-        bends = []
-        for family, unit in zip(self.surface.families, springs.unit):
+    def _arms(self, X: np.ndarray, family) -> tuple[np.ndarray, np.ndarray]:
+        """An explicit family's arms into and out of each angle's centre, (dim, n) each."""
+        centre = X[:, family.angle_center]
+        return centre - X[:, family.angle_prev], X[:, family.angle_next] - centre
+
+    def _add_explicit(self, F: np.ndarray, X: np.ndarray, f: int, k: np.ndarray) -> None:
+        """The angles of explicit family ``f``, bent at rest by ``phi0``: ``E = kc / 2 (phi - phi0)^2``,
+        the same forces as the grid's with ``s = (phi - phi0) / sin(phi)``."""
+        family, phi0 = self.surface.families[f], self.surface.angle_rest_bend[f]
+        a, b = self._arms(X, family)
+        lengths = [np.maximum(np.linalg.norm(arm, axis=0), 1e-300) for arm in (a, b)]
+        levers = [1.0 / np.maximum(length, MIN_LENGTH_FRACTION * rest)
+                  for length, rest in zip(lengths, self.surface.angle_arm_rest[f])]
+        a, b = a / lengths[0], b / lengths[1]
+        cos = np.sum(a * b, axis=0)
+        pull_a, pull_b = b - cos * a, a - cos * b
+        sin = np.linalg.norm(pull_a, axis=0)
+        scale = k * (np.arctan2(sin, cos) - phi0) / np.maximum(sin, _TINY_SINE)
+        pull_a *= scale * levers[0]                           # -F_A
+        pull_b *= scale * levers[1]                           # +F_B
+        scatter_add(F, family.angle_prev, pull_a, subtract=True)
+        scatter_add(F, family.angle_next, pull_b)
+        scatter_add(F, family.angle_center, pull_a - pull_b)
+
+    def bend(self, springs, x: np.ndarray | None = None) -> list[np.ndarray]:
+        """The bend ``phi = pi - theta`` [rad] of every angular spring, one array per family
+        (an explicit family's from the positions ``x``, less its bend at rest)."""
+        bent = []
+        for f, (family, unit) in enumerate(zip(self.surface.families, springs.unit)):
+            if family.explicit:
+                bent.append(bends(*self._arms(planes(as_vector_field(x)), family)) - self.surface.angle_rest_bend[f])
+                continue
             a, b = unit[:, family.arm_prev], unit[:, family.arm_next]
             cos = np.sum(a * b, axis=0)
             sin = np.linalg.norm(b - cos * a, axis=0)
-            bends.append(np.arctan2(sin, cos))
-        return bends
+            bent.append(np.arctan2(sin, cos))
+        return bent
 
     def energy(self, x, v, springs) -> float:
-        """Curvature energy ``sum kc / 2 * phi^2`` [J]."""
-        return sum(0.5 * float(np.sum(k * phi**2)) for k, phi in zip(self.stiffness, self.bend(springs)))
+        """Curvature energy ``sum kc / 2 * (phi - phi0)^2`` [J] (``phi0 = 0`` but on closed surfaces)."""
+        return sum(0.5 * float(np.sum(k * phi**2)) for k, phi in zip(self.stiffness, self.bend(springs, x)))
 
     def add_derivative(self, out, dx, dv, x, v, t, springs):
         raise NotImplementedError("curvature's derivative is taken by differences (analytic_derivative is False)")
@@ -98,11 +129,12 @@ class Curvature:
     def add_diagonal(self, stiffness, damping):
         """``kc / r^2`` at each end of an angular spring and four times that at its centre,
         with ``r`` the rest length of its first arm."""
-        for family, k, rest in zip(self.surface.families, self.stiffness, self.surface.spring_rest_length):
-            lever = 1.0 / rest[family.arm_prev] ** 2
-            stiffness[family.angle_prev] += k * lever
-            stiffness[family.angle_next] += k * lever
-            stiffness[family.angle_center] += 4 * k * lever
+        s = self.surface
+        for family, k, rest, arms in zip(s.families, self.stiffness, s.spring_rest_length, s.angle_arm_rest):
+            lever = 1.0 / (rest[family.arm_prev] if arms is None else arms[0]) ** 2
+            scatter_add(stiffness, family.angle_prev, k * lever)
+            scatter_add(stiffness, family.angle_next, k * lever)
+            scatter_add(stiffness, family.angle_center, 4 * k * lever)
 
     def energy_scale(self, size: float) -> float:
         return 0.0

@@ -12,7 +12,7 @@ the stretch along the spring and the turn of a spring under tension across it.
 
 import numpy as np
 
-from ..grid import as_vector_field, is_vector_field, planes, vector_field
+from ..grid import as_vector_field, is_vector_field, planes, scatter_add, vector_field
 from ..surface import Surface
 
 __all__ = ["Elasticity"]
@@ -49,8 +49,8 @@ class Elasticity:
             np.subtract(length, rest, out=tension)
             tension *= k
             np.multiply(unit, tension, out=pull)
-            F[:, family.start] += pull
-            F[:, family.end] -= pull
+            scatter_add(F, family.start, pull)
+            scatter_add(F, family.end, pull, subtract=True)
 
     def energy(self, x, v, springs) -> float:
         """Elastic energy [J]."""
@@ -70,15 +70,15 @@ class Elasticity:
             slack = rest * inverse                             # L0 / l
             change = (k * (1.0 - slack)) * e                   # = dF_a, regrouped:
             change += (k * slack * np.sum(unit * e, axis=0)) * unit
-            total[:, family.start] += change
-            total[:, family.end] -= change
+            scatter_add(total, family.start, change)
+            scatter_add(total, family.end, change, subtract=True)
         if target is not out:
             out += target
 
     def add_diagonal(self, stiffness, damping):
         for family, k in zip(self.surface.families, self.stiffness):
-            stiffness[family.start] += k
-            stiffness[family.end] += k
+            scatter_add(stiffness, family.start, k)
+            scatter_add(stiffness, family.end, k)
 
     def energy_scale(self, size: float) -> float:
         """The energy of every spring stretched by a hundredth of its rest length [J]."""
