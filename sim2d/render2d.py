@@ -159,12 +159,12 @@ class Live:
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
 
-    def show(self, springs, free: np.ndarray, pins: np.ndarray, held, poses, grow: bool = True) -> bool:
+    def show(self, springs, free: np.ndarray, pins: np.ndarray, held, poses, hold: np.ndarray | None = None) -> bool:
         """springs: for the structural springs, then the shear springs, one polyline (n, 2) a
         band of strain (springs apart by rows of NaN); free, pins: (n, 2) positions; held: where
-        the point the hand holds is (or None); poses: the bodies' now. Returns whether the axes'
-        limits grew to hold the points (the whole window is then redrawn); with ``grow`` False
-        (while the mouse drags a point: a pixel must keep its meaning) they stay."""
+        the point the hand holds is (or None); poses: the bodies' now; hold: the points (n, 2) the
+        axes' limits must hold, or None (while the mouse drags a point: a pixel must keep its
+        meaning). Returns whether the limits grew (the whole window is then redrawn)."""
         for lines, bands in zip(self.springs, springs):
             for line, polyline in zip(lines, bands):
                 line.set_data(polyline[:, 0], polyline[:, 1])
@@ -173,7 +173,7 @@ class Live:
         self.held.set_data(*([[held[0]], [held[1]]] if held is not None else [[], []]))
         for body, pose in zip(self.bodies, poses if poses is not None else []):
             body(pose)
-        grown = grown_limits(self.limits, np.concatenate([free, pins]), self.scene.spacing) if grow else None
+        grown = grown_limits(self.limits, hold, self.scene.spacing) if hold is not None else None
         if grown is not None:
             self.fit(grown)
         return grown is not None

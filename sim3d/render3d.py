@@ -14,6 +14,7 @@ from matplotlib.ticker import MaxNLocator
 from mpl_toolkits.mplot3d import proj3d
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+from .core.closed import cells_of
 from .core.grid import spring_families
 from .core.obstacles import HalfPlane
 from .core.render import grown_limits, padded, surface_points
@@ -68,6 +69,7 @@ class Frame:
         obstacles = scene.solids()
         present, self.fixed = scene.point_masks()
         self.cells = present[:-1, :-1] & present[1:, :-1] & present[:-1, 1:] & present[1:, 1:]
+        self.quads = cells_of(scene)      # (n, 4) corners: a sheet's cells above, a tube's or a box's
         self._families = spring_families(scene.rows, scene.cols)       # to split saved springs by family
         # solids and cloth in one collection, so that matplotlib sorts all their faces by depth
         # together (collections are only sorted as wholes, which paints solids over the cloth)
@@ -90,8 +92,8 @@ class Frame:
 
     def show(self, k: int) -> None:
         x = self.trajectory.x[k]
-        cells = self.cells if self.trajectory.springs is None else self.cells & self._whole(k)
-        corners = np.stack([x[:-1, :-1], x[:-1, 1:], x[1:, 1:], x[1:, :-1]], axis=2)[cells]   # (cells, 4, 3)
+        quads = self.quads if self.trajectory.springs is None else self.quads[self._whole(k)[self.cells]]
+        corners = x.reshape(-1, 3)[quads]                                                       # (cells, 4, 3)
         normal = np.cross(corners[:, 2] - corners[:, 0], corners[:, 3] - corners[:, 1])
         normal /= np.maximum(np.linalg.norm(normal, axis=1, keepdims=True), 1e-300)
         shade = 0.35 + 0.65 * np.abs(normal @ LIGHT)
@@ -146,18 +148,18 @@ class Live:
         ax.view_init(elev=scene.view[0], azim=scene.view[1])
         self.fit(limits)
 
-    def show(self, springs, free: np.ndarray, pins: np.ndarray, held, poses, grow: bool = True) -> bool:
+    def show(self, springs, free: np.ndarray, pins: np.ndarray, held, poses, hold: np.ndarray | None = None) -> bool:
         """springs: for the structural springs, then the shear springs, one polyline (n, 3) a
         band of strain (springs apart by rows of NaN); free, pins: (n, 3) positions; held: where
-        the point the hand holds is (or None); poses: unused. Returns whether the axes' limits
-        grew to hold the points (the whole window is then redrawn)."""
+        the point the hand holds is (or None); poses: unused; hold: the points (n, 3) the axes'
+        limits must hold, or None. Returns whether the limits grew (the whole window is then redrawn)."""
         lines = [line for band in self.springs for line in band] + [self.points, self.pins, self.held]
         polylines = [polyline for bands in springs for polyline in bands] + [
             free, pins, np.reshape(held, (-1, 3)) if held is not None else np.zeros((0, 3))]
         for line, points in zip(lines, polylines):
             points = _plot(points)
             line.set_data_3d(points[:, 0], points[:, 1], points[:, 2])
-        grown = grown_limits(self.limits, np.concatenate([free, pins]), self.scene.spacing) if grow else None
+        grown = grown_limits(self.limits, hold, self.scene.spacing) if hold is not None else None
         if grown is not None:
             self.fit(grown)
         return grown is not None

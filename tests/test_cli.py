@@ -54,7 +54,7 @@ def test_run_writes_npz_png_and_gif(tmp_path, capsys):
     assert run.t.shape == (41,) and run.t[0] == 0.0 and run.t[-1] == pytest.approx(4.0)
     assert run.x.shape == run.v.shape == (41, 5, 5, 2)
     assert run.scene.km == 2.0 and run.scene.duration == 4.0
-    assert set(run.energy) == {"kinetic", "gravitational", "elastic", "curvature", "bodies", "total"}
+    assert set(run.energy) == {"kinetic", "gravitational", "elastic", "curvature", "gas", "bodies", "total"}
     with np.load(npz) as data:
         assert "scene" in data.files and 'name = "paper-5x5"' in str(data["scene"])
     picture = iio.imread(png)

@@ -175,6 +175,14 @@ def test_v_runs_the_design_as_drawn_and_f_fills_it_again(tmp_path):
     assert set(modeller.buttons) == {"save", "run live", "fill"}
 
 
+def test_the_modeller_refuses_a_box_in_one_line(tmp_path):
+    result = subprocess.run([sys.executable, "-P", "-m", "sim3d", "model", "p.toml", "--from", "pillow"],
+                            capture_output=True, text=True, env=no_display_env(), cwd=tmp_path, timeout=120)
+    assert result.returncode == 2 and result.stderr.strip() == (
+        "sim3d: error: model: pillow is a box: the modeller draws a sheet's shape (a tube's and a box's points "
+        "are all there)")
+
+
 @pytest.mark.parametrize("args, problem", [
     (["out.txt", "--rows", "3", "--cols", "3"], "the scene file's name must end in .toml"),
     (["new.toml"], "no such scene file yet: give --rows R --cols C"),

@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 import sim2d
 import sim3d
 from sim3d.core.live import LiveRun
-from sim3d.core.viewer import Viewer
+from sim3d.core.viewer import MOST_POINTS_DRAWN, Viewer
 
 from helpers import no_display_env, one_spring_scene, period_along_x, sim2d_command, stretch_and_let_go
 
@@ -407,3 +407,15 @@ def test_a_right_click_while_dragging_neither_pins_nor_lets_go_and_reset_gives_t
     key(viewer, "r")                                     # reset in the middle of a drag
     mouse(viewer, "button_release_event", start)
     assert viewer.live.hand.point is None and viewer.ax._rotate_btn == [1]
+
+
+def test_the_view_follows_a_large_surface_that_falls_out_of_it():
+    """A grid of more points than the window draws (MOST_POINTS_DRAWN): the view still holds them all."""
+    scene = sim2d.load_scene("hanging-cloth").replace(fixed=[])
+    viewer, clock = open_viewer(scene)
+    assert viewer.live.surface.present.sum() > MOST_POINTS_DRAWN
+    frames(viewer, clock, 60)
+    low, high = viewer.drawing.limits
+    x = viewer.live.state.x[viewer.live.surface.present]
+    assert x[:, 1].min() < viewer._opening_limits[0][1]          # it fell out of the opening view...
+    assert (x >= low).all() and (x <= high).all()                 # ... and the view followed it

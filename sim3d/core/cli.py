@@ -438,6 +438,9 @@ def _model(args, front_end: FrontEnd, prog: str) -> None:
         raise SimulationError(f"model {shown(args.out)}: is a directory")
     _check_writable(f"model {shown(args.out)}", out)
     design = _design(args, out, front_end)
+    if design.base.surface != "sheet":
+        raise SimulationError(f"model: {design.base.name} is a {design.base.surface}: the modeller draws a sheet's "
+                              "shape (a tube's and a box's points are all there)")
     screenshot = _screenshot(args)
     from .modeller import open_modeller
     from .viewer import NoDisplayError  # matplotlib's window loads only here
@@ -558,7 +561,8 @@ def _main(args, prog: str, front_end: FrontEnd) -> int:
         if args.command == "list":
             for name in scene_names(front_end.scene_dir):
                 scene = load_scene(name, front_end)
-                print(f"{name:<16} {f'{scene.rows}x{scene.cols}':>5}  {scene.description}")
+                size = f"{scene.rows}x{scene.cols}" + (f"x{scene.layers}" if scene.surface == "box" else "")
+                print(f"{name:<16} {size:>5}  {scene.description}")
             return 0
         if args.command == "keys":
             print(markdown_table())

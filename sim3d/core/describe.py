@@ -58,13 +58,15 @@ def describe(scene: Scene) -> str:
     lines = [
         f"{scene.name}: {scene.description}" if scene.description else scene.name,
         f"  file:        {scene.source}",
-        f"  surface:     {scene.rows} x {scene.cols} points in {scene.dim}D"
-        + (f" ({absent} absent{_shape(scene)})" if absent else "")
+        f"  surface:     {_surface(scene, absent)}"
         + f", spacing r = {scene.spacing:g} m, {mass} ({masses.sum():g} kg in all)",
         f"  springs:     {surface.spring_count} Hooke springs ({kinds['structural']} along rows and "
-        f"columns, {kinds['shear']} diagonal), rest lengths from the initial grid",
+        f"columns, {kinds['shear']} diagonal), rest lengths from the initial "
+        + ("grid" if scene.surface == "sheet" else "shape, across the seams as inside a face"),
         *([f"               {_inelastic(scene)}"] if model.inelastic is not None else []),
-        f"  angular:     {surface.angle_count} curvature and torsion springs (rest angle 180 deg)"
+        f"  angular:     {surface.angle_count} curvature and torsion springs "
+        + ("(rest angle 180 deg)" if scene.surface == "sheet" else "(at rest in the initial shape: bent round "
+           + ("the tube)" if scene.surface == "tube" else "the box's edges, none at its corners)"))
         if "curvature" in active else "  angular:     none (kc = 0: no curvature and torsion springs are built)",
         "  forces:",
         f"    gravity      {state('gravity', 'm g, ' + scene_value(scene, 'gravity', 'g'))}",
@@ -72,6 +74,7 @@ def describe(scene: Scene) -> str:
         f"    curvature    {state('curvature', scene_value(scene, 'kc'))}",
         f"    damping      {state('damping', '-c v, ' + scene_value(scene, 'damping', 'c'))}",
         *(f"    {name:<12} {state(name, text)}" for name, text in scene.front_end.describe_forces(scene)),
+        *([f"    pressure     {_gas(model)}"] if scene.pressure else []),
         "  constraints:",
         f"    fixed points {len(scene.fixed)}" + (f": {', '.join(f'[{i}, {j}]' for i, j in scene.fixed)}"
                                                   if 0 < len(scene.fixed) <= 8 else ""),
@@ -92,6 +95,26 @@ def describe(scene: Scene) -> str:
         lines.append(f"  m g / (km r) = {group:.3g}: one point's weight stretches one spring by "
                      f"{group:.3g} grid spacings")
     return "\n".join(lines)
+
+
+def _surface(scene, absent: int) -> str:
+    """The surface: a sheet's grid (and what it leaves out), a tube, a box."""
+    if scene.surface == "tube":
+        return (f"a tube of {scene.rows} x {scene.cols} points in 3D, its columns wrapping round "
+                f"(circumference {scene.cols * scene.spacing:g} m)")
+    if scene.surface == "box":
+        return (f"a closed box of {scene.rows} x {scene.cols} x {scene.layers} points, "
+                f"{scene.rows * scene.cols * scene.layers - absent} on its six faces "
+                f"(M is {scene.layers * scene.rows} x {scene.cols})")
+    cut = f" ({absent} absent{_shape(scene)})" if absent else ""
+    return f"{scene.rows} x {scene.cols} points in {scene.dim}D{cut}"
+
+
+def _gas(model) -> str:
+    """The gas inside a box."""
+    gas = next(term for term in model.terms if term.name == "pressure")
+    return (f"P A n on each point's patch, isothermal P V = p0 V0: p0 = {gas.p0:g} Pa, "
+            f"V0 = {gas.v0:.4g} m³")
 
 
 def _shape(scene) -> str:

@@ -12,7 +12,7 @@ This module depends on nothing: reading a scene file loads no integrator, force 
 from dataclasses import dataclass, field
 
 __all__ = ["BACKEND_NAMES", "DEFAULT_THICKNESS", "FRICTION", "INTEGRATOR_NAMES", "OPTIONAL", "REQUIRED",
-           "SCENE_KEYS", "Key", "markdown_table", "shown_default"]
+           "SCENE_KEYS", "SURFACE_KINDS", "Key", "markdown_table", "shown_default"]
 
 #: The time integrators, by the name a scene gives (:mod:`sim3d.core.integrators` has their code).
 INTEGRATOR_NAMES = ("explicit-euler", "semi-implicit-euler", "velocity-verlet", "rk4", "implicit-euler", "bdf2")
@@ -62,6 +62,9 @@ _RIGHT = {2: [1.0, 0.0], 3: [1.0, 0.0, 0.0]}
 _ZEROS = {2: [0.0, 0.0], 3: [0.0, 0.0, 0.0]}
 _NO_NORMAL = "needs dim = 3: a 2D surface has no normal for the wind to push on"
 _FLAT = "needs dim = 3: a 2D net lies in its own plane, with no layers to fold onto each other"
+_SOLID = "needs dim = 3: a tube or a box is a 3D object"
+#: The kinds of surface (:mod:`sim3d.core.closed` makes the tube and the box).
+SURFACE_KINDS = ("sheet", "tube", "box")
 #: Self-collision's thickness when a scene does not give one, as a fraction of the spacing:
 #: thick enough for the spatial hash's cells to stay small, thin enough that a point is never
 #: in contact with the triangles next to it (0.7 spacings away at rest).
@@ -113,6 +116,16 @@ SCENE_KEYS = {key.name: key for key in (
     Key("row_dir", "unit vector", "", _DOWN, "unit vector from `M[i, j]` to `M[i+1, j]`: row 0 on top"),
     Key("col_dir", "unit vector", "", _RIGHT,
         "unit vector from `M[i, j]` to `M[i, j+1]`; not parallel to `row_dir`"),
+    Key("surface", "choice", "", "sheet",
+        "`sheet` (the paper's), `tube` (the columns wrap round: `M[i, cols−1]` beside `M[i, 0]`, on circles of "
+        "circumference `cols·spacing` about `row_dir`) or `box` (closed: six faces stitched at their edges, "
+        "`rows × cols × layers` points along them, `origin` a corner, held in `M` as `layers·rows × cols`)",
+        dims=(3,), choices=SURFACE_KINDS, why=_SOLID),
+    Key("layers", "integer", "", OPTIONAL, "a box's points along `row_dir × col_dir`, at least 2",
+        dims=(3,), minimum=2, shown="none (a box needs it)", why=_SOLID),
+    Key("pressure", "nonnegative", "Pa", 0.0,
+        "overpressure of the gas inside a box at the start, isothermal (`P·V` constant), pushing each point's "
+        "patch out with `P·A·n`; 0 = off", dims=(3,), why=_SOLID),
     Key("wind", "vector", "m/s", _ZEROS, "wind velocity `w` (a 2D surface has no normal to catch it)",
         dims=(3,), shown="zeros (off)", why=_NO_NORMAL),
     Key("wind_gust", "nonnegative", "", 0.0, "gusts, 0 to 1: `w(t) = wind·(1 + wind_gust·sin(2πt/wind_period))`",

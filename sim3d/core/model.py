@@ -160,10 +160,10 @@ class Model:
         x, v = as_vector_field(x), as_vector_field(v)
         springs = (geometry or SpringGeometry(self.surface)).measure(x)
         energies = {"kinetic": 0.5 * float(np.sum(self.surface.mass[..., None] * v * v)),
-                    "gravitational": 0.0, "elastic": 0.0, "curvature": 0.0, "bodies": 0.0}
+                    "gravitational": 0.0, "elastic": 0.0, "curvature": 0.0, "gas": 0.0, "bodies": 0.0}
         for term in self.terms:
             if term.energy_name:
-                energies[term.energy_name] = term.energy(x, v, springs)
+                energies[term.energy_name] += term.energy(x, v, springs)
         return energies
 
     def begin(self, state: State) -> None:

@@ -18,7 +18,7 @@ import numpy as np
 
 from .errors import shown
 
-__all__ = ["POINT", "NO_POINT", "compact_points", "expand_entry", "mask_of_picture", "mask_of_text",
+__all__ = ["POINT", "NO_POINT", "box_points", "compact_points", "expand_entry", "mask_of_picture", "mask_of_text",
            "text_of_mask"]
 
 #: The characters of a mask: a point, and no point.
@@ -185,3 +185,11 @@ def mask_of_picture(path: Path, most_points: int) -> np.ndarray:
         alpha = values[..., -1]
         lightness = alpha * lightness + (1 - alpha)
     return lightness < DARK
+
+
+def box_points(rows: int, cols: int, layers: int) -> np.ndarray:
+    """The points of ``M`` (layers * rows, cols) a box has: lattice node ``(a, b, c)`` is
+    ``M[c * rows + a, b]``, and those inside the box are not points."""
+    c, a, b = np.meshgrid(np.arange(layers), np.arange(rows), np.arange(cols), indexing="ij")
+    on = (a == 0) | (a == rows - 1) | (b == 0) | (b == cols - 1) | (c == 0) | (c == layers - 1)
+    return on.reshape(layers * rows, cols)

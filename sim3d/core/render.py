@@ -28,6 +28,7 @@ __all__ = ["Animation", "Picture", "compare", "default_times", "energy_figure", 
 #: How each energy of a run is drawn over time: its label and colour.
 ENERGY_LINES = {"kinetic": ("kinetic", "#d62728"), "gravitational": ("gravitational", "#2ca02c"),
                 "elastic": ("elastic (springs)", "#1f77b4"), "curvature": ("curvature (angular springs)", "#9467bd"),
+                "gas": ("gas (inside a box)", "#17becf"),
                 "bodies": ("rigid bodies", "#ff7f0e"), "total": ("total", "#000000"),
                 "plastic": ("taken by plastic flow", "#c49c94"), "fracture": ("taken by broken springs", "#f7b6d2")}
 

@@ -25,7 +25,7 @@ import tomli_w
 from .errors import SceneError, shown
 from .frontend import FrontEnd
 from .keys import DEFAULT_THICKNESS, FRICTION, OPTIONAL, REQUIRED, SCENE_KEYS, Key
-from .point_sets import compact_points, expand_entry, mask_of_picture, mask_of_text, text_of_mask
+from .point_sets import box_points, compact_points, expand_entry, mask_of_picture, mask_of_text, text_of_mask
 
 __all__ = ["MAX_LENGTH", "Reader", "Scene", "did_you_mean", "load_scene", "parse_scene", "parse_value",
            "scene_names", "table_of"]
@@ -76,6 +76,9 @@ class Scene:
     velocity: tuple[float, ...] | np.ndarray
     row_dir: tuple[float, ...]
     col_dir: tuple[float, ...]
+    surface: str
+    layers: int | None
+    pressure: float
     wind: tuple[float, ...]
     wind_gust: float
     wind_period: float
@@ -87,6 +90,11 @@ class Scene:
     obstacles: tuple
     front_end: FrontEnd = field(repr=False)
     source: str = "<scene>"
+
+    @property
+    def grid_shape(self) -> tuple[int, int]:
+        """The shape of ``M``: (rows, cols), but a box's (layers * rows, cols)."""
+        return (self.layers * self.rows, self.cols) if self.surface == "box" else (self.rows, self.cols)
 
     @property
     def step_count(self) -> int:
@@ -113,8 +121,8 @@ class Scene:
 
     def point_masks(self) -> tuple[np.ndarray, np.ndarray]:
         """(present, fixed): boolean (rows, cols) arrays of the points that exist and are fixed."""
-        present = np.ones((self.rows, self.cols), bool)
-        fixed = np.zeros((self.rows, self.cols), bool)
+        present = np.ones(self.grid_shape, bool)
+        fixed = np.zeros(self.grid_shape, bool)
         present[tuple(np.array(self.absent, int).reshape(-1, 2).T)] = False
         fixed[tuple(np.array(self.fixed, int).reshape(-1, 2).T)] = True
         return present, fixed
@@ -124,9 +132,9 @@ class Scene:
         as its text, points as few ``[i, j]`` entries as say them."""
         data = {key: _plain(getattr(self, key)) for key, spec in SCENE_KEYS.items()
                 if self.dim in spec.dims and key not in ("obstacles", "mask_image") and getattr(self, key) is not None}
-        outside = set(map(tuple, np.argwhere(~mask_of_text(self.mask)).tolist())) if self.mask else set()
-        data["fixed"] = compact_points(self.fixed, self.rows, self.cols)
-        data["absent"] = compact_points(set(self.absent) - outside, self.rows, self.cols)
+        data["fixed"] = compact_points(self.fixed, *self.grid_shape)
+        data["absent"] = compact_points(set(self.absent) - _shaped_out(self.mask, self.surface, self.rows, self.cols,
+                                                                      self.layers), *self.grid_shape)
         data["obstacles"] = [table_of(o) for o in self.obstacles]
         return data
 
@@ -154,6 +162,13 @@ class Scene:
         same_shape = scene.mask == self.mask and "mask_image" not in changes
         return dataclasses.replace(scene, source=self.source,
                                    mask_image=self.mask_image if same_shape else scene.mask_image)
+
+
+def _shaped_out(mask: str | None, surface: str, rows: int, cols: int, layers: int | None) -> set:
+    """The points of M that the shape leaves out: a mask's '.', a box's inside."""
+    if surface == "box":
+        return set(map(tuple, np.argwhere(~box_points(rows, cols, layers)).tolist()))
+    return set(map(tuple, np.argwhere(~mask_of_text(mask)).tolist())) if mask else set()
 
 
 def _toml_value(value) -> str:
@@ -406,16 +421,21 @@ def parse_scene(data: dict, source: str, front_end: FrontEnd, folder: Path | Non
     scene = {"mask": _shape(r)}
     mask = mask_of_text(scene["mask"]) if scene["mask"] else None
     rows, cols = _grid_size(r, mask)
-    r.rows, r.cols = rows, cols
+    scene.update(surface=r.read(SCENE_KEYS["surface"]), layers=r.read(SCENE_KEYS["layers"]))
+    layers = scene["layers"] if scene["layers"] is not OPTIONAL else None
+    r.rows, r.cols = (layers * rows if scene["surface"] == "box" and layers else rows), cols   # M's shape
     for name, key in SCENE_KEYS.items():
-        if name in ("obstacles", "mask", "mask_image", "rows", "cols"):
+        if name in ("obstacles", "mask", "mask_image", "rows", "cols", "surface", "layers"):
             continue
         scene[name] = r.read(key)
         if dim not in key.dims and name in data and _plain(scene[name]) != key.default_for(dim):
             r.fail(name, key.why)
     if dim != front_end.dim:
         r.fail("dim", f"is {dim}: this is a {dim}D scene, run it with {front_end.other()}")
-    scene.update(rows=rows, cols=cols, mask_image=data.get("mask_image"))
+    scene.update(rows=rows, cols=cols, mask_image=data.get("mask_image"), layers=layers)
+    for name in ("surface", "layers"):
+        if dim not in SCENE_KEYS[name].dims and name in data and data[name] != SCENE_KEYS[name].default_for(dim):
+            r.fail(name, SCENE_KEYS[name].why)
     scene["name"] = scene["name"] if scene["name"] is not None else Path(source).stem
     scene["obstacles"] = _obstacles(r, data.get("obstacles", []))
     _check(r, scene, mask)
@@ -446,7 +466,8 @@ def _grid_size(r: Reader, mask: np.ndarray | None) -> tuple[int, int]:
 
 def _check(r: Reader, scene: dict, mask: np.ndarray | None) -> None:
     """What no single key can say: keys that must agree (and the front end's own checks), and
-    the size of the run; the mask's points join the absent ones."""
+    the size of the run; the mask's points join the absent ones (and a box's inside)."""
+    _check_closed(r, scene, mask)
     outside = set(map(tuple, np.argwhere(~mask).tolist())) if mask is not None else set()
     fixed_outside = sorted(set(scene["fixed"]) & outside)
     if fixed_outside:
@@ -456,7 +477,7 @@ def _check(r: Reader, scene: dict, mask: np.ndarray | None) -> None:
     if both:
         r.fail("absent", f"point {list(min(both))} is also fixed: a point cannot be both")
     scene["absent"] = tuple(sorted(set(scene["absent"]) | outside))
-    if len(scene["absent"]) == scene["rows"] * scene["cols"]:
+    if len(scene["absent"]) == scene["rows"] * scene["cols"] and scene["surface"] == "sheet":
         shaped = mask is not None and not mask.any()
         r.fail(("mask" if "mask" in r.data else "mask_image") if shaped else "absent", "leaves no point of the surface")
     r.front_end.check(r, scene)
@@ -476,12 +497,42 @@ def _check(r: Reader, scene: dict, mask: np.ndarray | None) -> None:
                 r.fail(name, "needs self_collision = true")
 
 
+def _check_closed(r: Reader, scene: dict, mask: np.ndarray | None) -> None:
+    """A tube's and a box's keys; a box's inside joins the absent points."""
+    kind = scene["surface"]
+    if scene["layers"] is not None and kind != "box":
+        r.fail("layers", f"needs surface = \"box\" (this surface is a {kind})")
+    if scene["pressure"] and kind != "box":
+        r.fail("pressure", f"needs a closed surface, surface = \"box\": a {kind} holds no gas"
+                           + (" (a tube is open at its ends)" if kind == "tube" else ""))
+    if kind == "sheet":
+        return
+    if kind == "box" and scene["layers"] is None:
+        r.fail("layers", "is required for a box: its points along row_dir x col_dir, at least 2")
+    if kind == "tube" and scene["cols"] < 3:
+        r.fail("cols", f"must be at least 3 for a tube (the points round it), got {scene['cols']}")
+    given = "mask" if mask is not None else "absent" if scene["absent"] else None
+    if given is not None:
+        r.fail(given, f"cannot cut a {kind}: its points are all there (a sheet's can be left out)")
+    for name, unsupported in (("yield_strain", "springs that yield"), ("break_strain", "springs that break"),
+                              ("self_collision", "self-collision"), ("wind", "the wind")):
+        if scene[name] and (name != "wind" or any(scene[name])):
+            r.fail(name, f"is not supported on a {kind} yet: {unsupported} need a sheet's grid of springs")
+    if kind == "box":
+        inside = _shaped_out(None, "box", scene["rows"], scene["cols"], scene["layers"])
+        held = sorted(set(scene["fixed"]) & inside)
+        if held:
+            r.fail("fixed", f"point {list(held[0])} is inside the box, not on its surface "
+                            f"(M[c * rows + a, b] is node (a, b, c) of its lattice)")
+        scene["absent"] = tuple(sorted(inside))
+
+
 def _check_size(r: Reader, scene: dict) -> None:
     ratio = scene["duration"] / scene["dt"]                  # inf for a subnormal dt
     if not ratio <= MAX_STEPS:
         r.fail("dt", f"gives {ratio:.3g} steps for the duration {scene['duration']:g} s: more than {MAX_STEPS:.0e}")
     steps = round(ratio)
-    points = scene["rows"] * scene["cols"]
+    points = scene["rows"] * scene["cols"] * (scene["layers"] if scene["surface"] == "box" else 1)
     if points > MAX_POINTS:
         r.fail("rows", f"x cols = {points} points: more than {MAX_POINTS:.0e}")
     samples = steps // max(1, round(min(scene["sample_every"], scene["duration"]) / scene["dt"])) + 2

@@ -11,14 +11,16 @@ from collections.abc import Callable
 
 import numpy as np
 
+from .closed import cells_of, surface_of
 from .errors import BlowUpError, SceneError
+from .forces.pressure import Pressure
 from .integrators import make_integrator
 from .model import Model, State
 from .profile import Timers
 from .scene import Scene, table_of
 from .springs import SpringGeometry
 from .stability import gershgorin, stability
-from .surface import Surface, grid_positions
+from .surface import Surface
 from .trajectory import ENERGY_KINDS, LOSSES, Trajectory
 
 __all__ = ["MAX_STRETCH", "Guard", "build_model", "memory_needed", "simulate", "with_world"]
@@ -43,11 +45,13 @@ def build_model(scene: Scene, world=None, forces=()) -> Model:
     world: that recipe, if made already (default: the scene's front end makes it); forces:
     functions of the surface that make more force terms (a live window's hand).
     """
-    x0 = grid_positions(scene.rows, scene.cols, scene.spacing, scene.origin, scene.row_dir, scene.col_dir)
+    x0, explicit = surface_of(scene)
     present, fixed = scene.point_masks()
-    surface = Surface(x0, scene.mass, fixed, present)
+    surface = Surface(x0, scene.mass, fixed, present, explicit=explicit)
     front_end = scene.front_end
     terms = tuple(front_end.forces(scene, surface)) + tuple(make(surface) for make in forces)
+    if scene.pressure:
+        terms += (Pressure(surface, cells_of(scene), scene.pressure),)
     model = Model(surface, km=scene.km, kc=scene.kc, damping=scene.damping, gravity=scene.gravity, forces=terms,
                   obstacles=scene.solids(), world=world if world is not None else front_end.world(scene),
                   self_collision=(scene.layer_thickness, scene.self_friction) if scene.self_collision else None,
@@ -81,7 +85,7 @@ def _check_representable(model: Model, scene: Scene) -> None:
 def memory_needed(scene: Scene) -> tuple[int, int]:
     """(bytes the saved samples take, bytes the rest of a run takes), estimated before it starts:
     positions and velocities of every sample, and :data:`ARRAYS_A_RUN_HOLDS` arrays of the grid."""
-    field = scene.rows * scene.cols * scene.dim * 8
+    field = int(np.prod(scene.grid_shape)) * scene.dim * 8
     samples = scene.step_count // scene.sample_stride + 2
     arrays = ARRAYS_A_RUN_HOLDS + (COMPILED_ARRAYS if scene.backend == "numba" else 0)
     # springs that yield or break: each sample's rest length (8 bytes) and intact flag (1) of 4 families

@@ -1,7 +1,7 @@
 """A simulated run: sampled times, positions, velocities and energies, and its scene.
 
 Saved as ``.npz`` (atomically) with the arrays ``t`` (T,), ``x`` and ``v`` (T, rows, cols, dim),
-``energy_<kind>`` (T,) for kinetic, gravitational, elastic, curvature, bodies and total,
+``energy_<kind>`` (T,) for kinetic, gravitational, elastic, curvature, gas, bodies and total,
 ``poses`` (T, obstacles, k) if rigid bodies move (each one's pose, as its front end defines
 it: x, y and angle in 2D), where springs yield or break ``energy_plastic`` and
 ``energy_fracture`` (T,), the energy they have taken so far, and ``springs_rest`` and
@@ -23,9 +23,10 @@ from .scene import Scene, parse_scene
 
 __all__ = ["ENERGY_KINDS", "LOSSES", "Trajectory", "load_trajectory", "spring_arrays"]
 
-#: The surface's kinetic, gravitational, elastic and curvature energy, and the rigid bodies'
-#: (kinetic and gravitational, of dynamic ones; 0 without).
-ENERGY_KINDS = ("kinetic", "gravitational", "elastic", "curvature", "bodies")
+#: The surface's kinetic, gravitational, elastic and curvature energy, the gas's inside a box
+#: (:mod:`sim3d.core.forces.pressure`), and the rigid bodies' (kinetic and gravitational, of
+#: dynamic ones; 0 without).
+ENERGY_KINDS = ("kinetic", "gravitational", "elastic", "curvature", "gas", "bodies")
 #: What springs that yield and break have taken so far [J]: plastic flow's heat, and the
 #: energy of the springs that broke. The stored energies' total plus these is what the
 #: forces' work makes it.
@@ -88,6 +89,8 @@ def load_trajectory(path, front_end: FrontEnd) -> Trajectory:
                 raise SimulationError(f"{path}: not a saved run (it has no {', '.join(sorted(missing))})")
             scene = parse_scene(tomllib.loads(str(data["scene"])), str(path), front_end)
             energy = {k.removeprefix("energy_"): data[k] for k in data.files if k.startswith("energy_")}
+            if energy:           # a run saved before the gas had its energy
+                energy.setdefault("gas", np.zeros_like(data["t"]))
             poses = data["poses"] if "poses" in data.files else None
             springs = ({k.removeprefix("springs_"): data[k] for k in data.files if k.startswith("springs_")}
                        or None)

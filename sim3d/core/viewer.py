@@ -64,10 +64,11 @@ STRAIN_BANDS = 11
 #: Colours of the ledger's bars; and the lines' labels (a step in which the contact pass acts
 #: is charged to it whole, the integrator's mismatch in that step too: see sim3d.core.live).
 LEDGER_COLOURS = {"kinetic": "#d62728", "gravitational": "#2ca02c", "elastic": "#1f77b4",
-                  "curvature": "#9467bd", "bodies": "#ff7f0e", "damping": "#8c564b", "wind": "#2a7f62",
+                  "curvature": "#9467bd", "gas": "#17becf", "bodies": "#ff7f0e", "damping": "#8c564b",
+                  "wind": "#2a7f62",
                   "mouse": "#e377c2", "contact": "#7f7f7f", "plastic flow": "#c49c94", "fracture": "#f7b6d2",
                   "sliders": "#bcbd22", "left over": "#000000"}
-LEDGER_LABELS = {"bodies": "rigid bodies", "damping": "work: damping",
+LEDGER_LABELS = {"bodies": "rigid bodies", "gas": "gas (inside)", "damping": "work: damping",
                  "wind": "work: wind", "mouse": "work: mouse", "contact": "work: contact (+ error)",
                  "plastic flow": "lost: plastic flow", "fracture": "lost: broken springs",
                  "sliders": "work: sliders", "left over": "left over (error)"}
@@ -227,7 +228,8 @@ class Viewer:
     def _ledger_layout(self) -> None:
         ax = self.ledger_ax
         live = self.live
-        stored = [k for k in ENERGY_KINDS if k != "bodies" or live.state.world is not None]
+        stored = [k for k in ENERGY_KINDS if (k != "bodies" or live.state.world is not None)
+                  and (k != "gas" or live.scene.pressure)]
         self.ledger_names = stored + live.works_shown() + ["left over"]
         n = len(self.ledger_names)
         self.bars = ax.barh(range(n), np.zeros(n), color=[LEDGER_COLOURS.get(k, "#17becf") for k in self.ledger_names])
@@ -275,7 +277,9 @@ class Viewer:
         held = state.x[live.hand.point] if live.hand.point is not None else None
         poses = state.world.poses() if state.world is not None else None
         grow = live.hand.point is None and live.blow_up is None    # a pixel keeps its meaning under the hand
-        regrown = self.drawing.show(springs, free, pins, held, poses, grow=grow)
+        # the view holds every point, drawn or not (a large grid's points are not drawn)
+        regrown = self.drawing.show(springs, free, pins, held, poses,
+                                    hold=state.x[surface.present] if grow else None)
         canvas = self.figure.canvas
         full = regrown or self._background is None
         due = [name for name, (_, _, every, offset) in self._parts.items()

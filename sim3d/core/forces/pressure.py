@@ -1,0 +1,99 @@
+"""The gas inside a closed surface (the paper's section 7, "objetos tri-dimensionais compostos por faces").
+
+A box (:mod:`sim3d.core.closed`) holds a gas at an overpressure ``p0`` [Pa] at the start, in
+a volume ``V0``; the gas is isothermal, so its pressure is ``P = p0 V0 / V`` (Boyle's law)
+whatever the box's volume ``V`` becomes (the air outside is left out: the box is a balloon in
+a vacuum, or ``p0`` the overpressure over an outside that pushes the same on every face). Its
+energy, the work it can do as it expands, is ``E = -p0 V0 ln(V / V0)``, and the force on the
+points is minus its gradient, ``P dV/dx``: on each point, ``P`` times the area vector of its
+patch, ``P A n`` with ``A n = dV/dx`` the outward normal weighted by the area the point stands for.
+
+The volume is the divergence theorem's sum over the surface's quadrilaterals, each split into
+four triangles about its centroid (no diagonal is preferred, so a box keeps its symmetries):
+``V = sum m . S / 6`` with ``m`` a quadrilateral's centroid and ``S = sum x_k x x_k+1``.
+"""
+
+import numpy as np
+
+from ..grid import planes, scatter_add
+
+__all__ = ["Pressure", "enclosed_volume"]
+
+#: The smallest volume the gas is given, as a fraction of its first: a box turned inside out
+#: or crushed flat pushes with a large but finite pressure.
+MIN_VOLUME_FRACTION = 1e-3
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross products of (3, n) vectors (numpy's cross moves axes about: four times slower here)."""
+    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def _corners(x: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """The corners of each quadrilateral, (4, 3, n), from a vector field x."""
+    flat = planes(x)
+    return np.stack([flat[:, cells[:, k]] for k in range(4)])
+
+
+def enclosed_volume(x: np.ndarray, cells: np.ndarray) -> float:
+    """The volume [m^3] the quadrilaterals ``cells`` (n, 4) enclose at positions ``x``
+    (positive when their corners turn counter-clockwise seen from outside)."""
+    c = _corners(x, cells)
+    m = c.mean(axis=0)
+    s = sum(_cross(c[k], c[(k + 1) % 4]) for k in range(4))
+    return float(np.sum(m * s)) / 6.0
+
+
+class Pressure:
+    """The overpressure ``p0`` [Pa] of the gas inside the closed surface of ``cells`` (n, 4)."""
+
+    name = "pressure"
+    energy_name = "gas"
+    uses_velocity = False
+    uses_springs = False
+    feeds_energy = False
+    analytic_derivative = False     # its derivative is taken by differences of its force
+
+    def __init__(self, surface, cells: np.ndarray, p0: float):
+        self.surface, self.cells, self.p0 = surface, np.asarray(cells, dtype=np.int64), float(p0)
+        self._corners = self.cells.T.reshape(-1)          # corner 0 of every cell, then corner 1, ...
+        self.v0 = enclosed_volume(surface.positions, self.cells)
+        if self.v0 <= 0:
+            raise ValueError(f"the closed surface encloses no volume ({self.v0:g} m^3): its faces turn inward")
+
+    def volume(self, x) -> float:
+        return enclosed_volume(x, self.cells)
+
+    def pressure(self, x) -> float:
+        """The gas's pressure [Pa] at positions x: ``p0 V0 / V``."""
+        return self.p0 * self.v0 / max(self.volume(x), MIN_VOLUME_FRACTION * self.v0)
+
+    def workspace(self):
+        return None
+
+    def add_force(self, F, x, v, t, springs, work):
+        c = _corners(x, self.cells)
+        m = c.mean(axis=0)
+        s = sum(_cross(c[k], c[(k + 1) % 4]) for k in range(4))
+        volume = float(np.sum(m * s)) / 6.0
+        pressure = self.p0 * self.v0 / max(volume, MIN_VOLUME_FRACTION * self.v0)
+        # dV/dx_k: the two triangles at corner k, and the centroid's share of every triangle
+        grad = np.concatenate([_cross(m, c[k - 1]) + _cross(c[(k + 1) % 4], m) + s / 4.0
+                               for k in range(4)], axis=1)
+        scatter_add(planes(F), self._corners, grad * (pressure / 6.0))
+
+    def energy(self, x, v, springs) -> float:
+        """The gas's energy ``-p0 V0 ln(V / V0)`` [J]: what it would give as it expands."""
+        volume = max(self.volume(x), MIN_VOLUME_FRACTION * self.v0)
+        return -self.p0 * self.v0 * float(np.log(volume / self.v0))
+
+    def add_derivative(self, out, dx, dv, x, v, t, springs):
+        raise NotImplementedError("the gas's derivative is taken by differences (analytic_derivative is False)")
+
+    def add_diagonal(self, stiffness, damping):
+        """The gas stiffens the box against squeezing, but a point alone moves no volume to
+        speak of: nothing to add to the springs' diagonal."""
+
+    def energy_scale(self, size: float) -> float:
+        """The work the gas does as it doubles its volume [J]."""
+        return self.p0 * self.v0 * np.log(2.0)
