@@ -184,7 +184,7 @@ def test_the_modeller_refuses_a_box_in_one_line(tmp_path):
 
 
 @pytest.mark.parametrize("args, problem", [
-    (["out.txt", "--rows", "3", "--cols", "3"], "the scene file's name must end in .toml"),
+    (["out.txt", "--rows", "3", "--cols", "3"], "the file name must end in .toml"),
     (["new.toml"], "no such scene file yet: give --rows R --cols C"),
     (["out.toml", "--rows", "3"], "--rows and --cols go together"),
     (["out.toml", "--rows", "1", "--cols", "5"], "at least 2 rows and 2 columns"),

@@ -177,15 +177,20 @@ def _outputs(args) -> dict[str, Path]:
 
 
 def _output(flag: str, path: Path, suffix: str) -> Path:
-    """``path``, checked as the output of ``--flag``: its suffix, its folder, and that a file
-    can be made there now (not after the run)."""
+    """``path``, checked as the output of ``--flag`` (see :func:`_checked_output`)."""
+    return _checked_output(f"--{flag} {shown(str(path))}", path, suffix)
+
+
+def _checked_output(what: str, path: Path, suffix: str) -> Path:
+    """``path``, checked as an output file (``what``: the option and value the message names):
+    its suffix, its folder, and that a file can be made there now (not after the run)."""
     if path.suffix.lower() != suffix:
-        raise SimulationError(f"--{flag} {shown(str(path))}: the file name must end in {suffix}")
+        raise SimulationError(f"{what}: the file name must end in {suffix}")
     if not path.parent.is_dir():
-        raise SimulationError(f"--{flag} {shown(str(path))}: directory '{path.parent}' does not exist")
+        raise SimulationError(f"{what}: directory '{path.parent}' does not exist")
     if path.is_dir():
-        raise SimulationError(f"--{flag} {shown(str(path))}: is a directory")
-    _check_writable(f"--{flag} {shown(str(path))}", path)
+        raise SimulationError(f"{what}: is a directory")
+    _check_writable(what, path)
     return path
 
 
@@ -417,26 +422,13 @@ def _screenshot(args) -> Path | None:
     """The window's ``--screenshot`` file, checked before the window opens."""
     if args.screenshot is None:
         return None
-    screenshot = Path(args.screenshot)
-    if screenshot.suffix.lower() != ".png":
-        raise SimulationError(f"--screenshot {args.screenshot}: the file name must end in .png")
-    if not screenshot.parent.is_dir():
-        raise SimulationError(f"--screenshot {args.screenshot}: directory '{screenshot.parent}' does not exist")
-    _check_writable(f"--screenshot {shown(args.screenshot)}", screenshot)
-    return screenshot
+    return _output("screenshot", Path(args.screenshot), ".png")
 
 
 def _model(args, front_end: FrontEnd, prog: str) -> None:
     """The modeller's window on a new grid, a scene, or the scene file it saves to; on closing,
     one line: what was saved."""
-    out = Path(args.out)
-    if out.suffix.lower() != ".toml":
-        raise SimulationError(f"model {shown(args.out)}: the scene file's name must end in .toml")
-    if not out.parent.is_dir():
-        raise SimulationError(f"model {shown(args.out)}: directory '{out.parent}' does not exist")
-    if out.is_dir():
-        raise SimulationError(f"model {shown(args.out)}: is a directory")
-    _check_writable(f"model {shown(args.out)}", out)
+    out = _checked_output(f"model {shown(args.out)}", Path(args.out), ".toml")
     design = _design(args, out, front_end)
     if design.base.surface != "sheet":
         raise SimulationError(f"model: {design.base.name} is a {design.base.surface}: the modeller draws a sheet's "

@@ -15,13 +15,14 @@ can open the design in the live viewer (:mod:`sim3d.core.viewer`) as it is now, 
 import numpy as np
 from matplotlib.collections import LineCollection
 from matplotlib.ticker import FuncFormatter, MaxNLocator
-from matplotlib.widgets import Button
 
 from .atomic import atomic_path
 from .errors import SceneError, one_line
+from .live import LiveRun
 from .point_sets import compact_points, text_of_mask
 from .scene import Scene, parse_scene
 from .surface import Surface, grid_positions
+from .viewer import button_row, new_window, open_window, save_screenshot
 
 __all__ = ["MOST_POINTS", "Design", "Modeller", "open_modeller"]
 
@@ -140,12 +141,8 @@ class Modeller:
         self.message = fig.text(0.06, 0.02, "", fontsize="small", parse_math=False)
         fig.text(0.06, 0.925, "click: add or remove a point · shift-click: fix or free it · drag: paint · "
                  "s: save · v: run it live · f: fill · q: close", fontsize="small")
-        self.buttons = {}
-        for n, (name, action) in enumerate((("save", self.save), ("run live", self.open_live),
-                                            ("fill", self.fill))):
-            button = Button(fig.add_axes((0.62 + n * 0.115, 0.03, 0.1, 0.05)), name)
-            button.on_clicked(lambda _event, action=action: action())
-            self.buttons[name] = button
+        self.buttons = button_row(fig, {"save": self.save, "run live": self.open_live, "fill": self.fill},
+                                  (0.62, 0.03), (0.1, 0.05), 0.115)
 
     def draw(self) -> None:
         """Show the design as it is now: its points, its springs, its counts."""
@@ -302,9 +299,6 @@ def open_modeller(design: Design, path, *, screenshot=None, block: bool = True) 
     a PNG that gets the window as it was when it closed. Raises
     :class:`~sim3d.core.viewer.NoDisplayError`."""
     import matplotlib.pyplot as plt
-
-    from .live import LiveRun
-    from .viewer import new_window, open_window, save_screenshot
     rows, cols = design.shape
     width = float(np.clip(0.32 * cols + 1.5, 8.0, 13.0))
     figure = new_window(figsize=(width, float(np.clip(width * rows / cols * 0.85 + 1.6, 5.0, 9.0))))

@@ -33,7 +33,7 @@ from .live import LiveRun
 from .simulate import with_world
 from .trajectory import ENERGY_KINDS, Trajectory
 
-__all__ = ["FRAME_SECONDS", "NoDisplayError", "Viewer", "new_window", "open_window", "save_screenshot"]
+__all__ = ["FRAME_SECONDS", "NoDisplayError", "Viewer", "button_row", "new_window", "open_window", "save_screenshot"]
 
 #: The time between frames that the window asks for [s] (60 frames a second).
 FRAME_SECONDS = 1 / 60
@@ -370,12 +370,8 @@ class Viewer:
 
     def _widgets(self) -> None:
         fig, scene = self.figure, self.live.scene
-        self.buttons = {}
-        for n, (name, action) in enumerate((("pause", self.toggle_play), ("step", self.step_once),
-                                            ("reset", self.reset))):
-            button = Button(fig.add_axes((0.05 + n * 0.085, 0.235, 0.075, 0.045)), name)
-            button.on_clicked(lambda _event, action=action: action())
-            self.buttons[name] = button
+        self.buttons = button_row(fig, {"pause": self.toggle_play, "step": self.step_once, "reset": self.reset},
+                                  (0.05, 0.235), (0.075, 0.045), 0.085)
         self.speed_slider = _LogSlider(fig.add_axes((0.36, 0.245, 0.2, 0.03)), "speed", 1 / 16, 4.0, 1.0,
                                        self._set_speed, unit="×")
         g0 = np.asarray(scene.gravity, float)
@@ -520,6 +516,17 @@ class Viewer:
                    "-": lambda: self.speed_slider.set(self.speed / 2)}
         if event.key in actions:
             actions[event.key]()
+
+
+def button_row(fig, actions: dict, corner: tuple[float, float], size: tuple[float, float], step: float) -> dict:
+    """A row of buttons, one per ``actions`` item (its label: what it calls), from ``corner``
+    (figure fractions), each ``size``, ``step`` apart; returns them by label."""
+    buttons = {}
+    for n, (name, action) in enumerate(actions.items()):
+        button = Button(fig.add_axes((corner[0] + n * step, corner[1], *size)), name)
+        button.on_clicked(lambda _event, action=action: action())
+        buttons[name] = button
+    return buttons
 
 
 class _LogSlider:
