@@ -17,7 +17,7 @@ import sim3d
 from sim3d.core.closed import box_cells, cells_of, tube_cells
 from sim3d.core.errors import SceneError
 from sim3d.core.forces.pressure import Pressure, enclosed_volume
-from sim3d.core.grid import as_vector_field
+from sim3d.core.grid import as_vector_field, vector_field
 from sim3d.core.simulate import build_model
 from sim3d.core.static import solve_static
 
@@ -78,6 +78,42 @@ def test_a_box_has_the_springs_of_its_six_faces_once_and_encloses_its_volume():
     assert len(tube_cells(5, 8)) == 4 * 8
 
 
+def test_the_enclosed_volume_is_a_sphere_s_for_a_box_blown_round_and_follows_any_linear_map():
+    """The volume, checked against geometry: a box's points moved onto a sphere enclose a little
+    less than the sphere (an inscribed polyhedron), less and less so the finer the box; and a
+    linear map A scales it by det A."""
+    errors = []
+    for n in (7, 13):
+        s = scene(surface="box", rows=n, cols=n, layers=n, spacing=1.0 / (n - 1), origin=[-0.5, -0.5, -0.5],
+                  row_dir=[1.0, 0.0, 0.0], col_dir=[0.0, 1.0, 0.0])
+        x = build_model(s).surface.positions.copy()
+        on = s.point_masks()[0]
+        x[on] /= np.linalg.norm(x[on], axis=1, keepdims=True)              # onto the unit sphere
+        volume = enclosed_volume(as_vector_field(x), cells_of(s))
+        errors.append(4 / 3 * np.pi - volume)
+    assert 0 < errors[1] < errors[0] / 3 and errors[1] < 0.01 * 4 / 3 * np.pi
+    A = np.array([[1.3, 0.2, -0.1], [0.0, 0.8, 0.4], [0.3, 0.0, 1.1]])
+    mapped = enclosed_volume(as_vector_field(x @ A.T), cells_of(s))
+    assert mapped == pytest.approx(np.linalg.det(A) * volume, rel=1e-12)
+
+
+def test_below_its_smallest_volume_the_gas_still_pushes_as_minus_its_energy_s_gradient():
+    s = scene(surface="box", rows=3, cols=3, layers=3, pressure=100.0)
+    model = build_model(s)
+    gas = next(term for term in model.terms if isinstance(term, Pressure))
+    centre = model.surface.positions[s.point_masks()[0]].mean(axis=0)
+    x = as_vector_field(centre + 0.05 * (model.surface.positions - centre))     # V / V0 = 1.25e-4
+    assert gas.volume(x) < 1e-3 * gas.v0
+    force = _gas_force(model, gas, x)
+    point, h = tuple(np.argwhere(s.point_masks()[0])[0]), 1e-7
+    for d in range(3):
+        plus, minus = x.copy(), x.copy()
+        plus[point][d] += h
+        minus[point][d] -= h
+        gradient = (gas.energy(as_vector_field(plus), None, None) - gas.energy(as_vector_field(minus), None, None)) / (2 * h)
+        assert force[point][d] == pytest.approx(-gradient, rel=1e-5, abs=1e-9)
+
+
 @pytest.mark.parametrize("shape", [TUBE, {**BOX, "pressure": 200.0}], ids=["tube", "box with gas"])
 def test_the_forces_are_minus_the_gradient_of_the_energy(shape):
     model = build_model(scene(**shape, gravity=[0.0, -9.81, 0.0]))
@@ -125,8 +161,8 @@ def test_at_rest_the_springs_hold_the_gas_at_boyle_s_pressure_for_the_volume_enc
 
 
 def _gas_force(model, gas, x):
-    force = np.zeros_like(x)
-    gas.add_force(as_vector_field(force), x, None, 0.0, None, None)
+    force = vector_field(*x.shape)
+    gas.add_force(force, x, None, 0.0, None, None)
     return force
 
 
@@ -233,6 +269,8 @@ def test_numba_and_numpy_give_the_same_closed_run():
     ({**TUBE, "self_collision": True}, "'self_collision' is not supported on a tube yet"),
     ({**BOX, "pressure": -1.0}, "'pressure' must not be negative"),
     ({"surface": "bag", "rows": 4, "cols": 4}, "'surface' must be one of sheet, tube, box"),
+    ({**BOX, "col_dir": [0.6, 0.8, 0.0], "row_dir": [1.0, 0.0, 0.0]}, "'col_dir' must be perpendicular to row_dir"),
+    ({"surface": "box", "rows": 400, "cols": 400, "layers": 400}, "'rows' x cols x layers = 64000000 points: more"),
 ])
 def test_bad_closed_surfaces_are_named_in_one_line(values, message):
     with pytest.raises(SceneError) as error:

@@ -144,3 +144,26 @@ def test_describe_says_how_many_points_the_shape_leaves():
     scene = sim2d.parse_scene({"mask": L_TEXT})
     assert "20 x 20 points in 2D (100 absent: the shape of its mask)" in describe(scene)
     assert "(221 absent: the shape of the picture ring-on-sphere.png)" in describe(sim3d.load_scene("ring-on-sphere"))
+
+
+def test_a_change_that_resizes_the_grid_keeps_the_points_named():
+    """Written back for a change, a whole row is "0:cols", not "*": the same points on the new grid."""
+    scene = sim2d.parse_scene({"rows": 3, "cols": 3, "fixed": [[0, 0], [0, 1], [0, 2]]})
+    assert scene.replace(cols=5).fixed == ((0, 0), (0, 1), (0, 2))
+    assert 'fixed = [\n    [0, "*"],\n]' in scene.to_toml()          # a file is read at its own size
+
+
+def test_a_picture_of_one_row_and_a_mask_that_is_no_text_are_said_in_one_line(tmp_path):
+    iio.imwrite(tmp_path / "one.png", np.zeros((1, 5), np.uint8))
+    with pytest.raises(sim2d.SceneError, match=r"'mask_image' picture '.*one.png' is 5 x 1 pixels: a surface needs"):
+        sim2d.load_scene(_scene_file(tmp_path, "mask_image = 'one.png'"))
+    with pytest.raises(sim2d.SceneError) as error:
+        sim2d.parse_scene({"mask": 3})
+    assert str(error.value) == "<scene>: 'mask' must be a string, got 3"
+
+
+def test_a_mask_too_large_is_refused_before_it_is_read():
+    with pytest.raises(sim2d.SceneError, match="'mask' has 9003000 characters: more than the 1e"):
+        sim2d.parse_scene({"mask": ("#" * 3000 + "\n") * 3000})
+    with pytest.raises(sim2d.SceneError, match=r"'mask' is 1100 x 1000 points: more than 1e\+06"):
+        sim2d.parse_scene({"mask": ("#" * 1000 + "\n") * 1100})

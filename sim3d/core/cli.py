@@ -240,7 +240,8 @@ def _check_memory(scene: Scene) -> None:
     gib, count = 2**30, scene.step_count // scene.sample_stride + 2
     raise EnvironmentFault(
         f"{scene.name}: this run needs about {(samples + rest) / gib:.2g} GiB ({count} samples of "
-        f"{scene.rows * scene.cols:,} points: {samples / gib:.2g} GiB; the step's arrays: {rest / gib:.2g} GiB) but "
+        f"{int(np.prod(scene.grid_shape)):,} points: {samples / gib:.2g} GiB; "
+        f"the step's arrays: {rest / gib:.2g} GiB) but "
         f"{free / gib:.2g} GiB is free: sample less often (sample_every), run for less (duration) "
         "or on a smaller grid (rows, cols)")
 
@@ -429,12 +430,16 @@ def _model(args, front_end: FrontEnd, prog: str) -> None:
     """The modeller's window on a new grid, a scene, or the scene file it saves to; on closing,
     one line: what was saved."""
     out = _checked_output(f"model {shown(args.out)}", Path(args.out), ".toml")
+    from .modeller import MOST_POINTS, open_modeller
     design = _design(args, out, front_end)
+    if design.present.size > MOST_POINTS:
+        raise SimulationError(f"model: {design.base.name} is {design.shape[0]} x {design.shape[1]} points: the "
+                              f"modeller draws at most {MOST_POINTS}; draw a larger shape as a picture "
+                              "(the 'mask_image' key)")
     if design.base.surface != "sheet":
         raise SimulationError(f"model: {design.base.name} is a {design.base.surface}: the modeller draws a sheet's "
                               "shape (a tube's and a box's points are all there)")
     screenshot = _screenshot(args)
-    from .modeller import open_modeller
     from .viewer import NoDisplayError  # matplotlib's window loads only here
     try:
         modeller = open_modeller(design, out, screenshot=screenshot)

@@ -124,8 +124,8 @@ SCENE_KEYS = {key.name: key for key in (
     Key("layers", "integer", "", OPTIONAL, "a box's points along `row_dir × col_dir`, at least 2",
         dims=(3,), minimum=2, shown="none (a box needs it)", why=_SOLID),
     Key("pressure", "nonnegative", "Pa", 0.0,
-        "overpressure of the gas inside a box at the start, isothermal (`P·V` constant), pushing each point's "
-        "patch out with `P·A·n`; 0 = off", dims=(3,), why=_SOLID),
+        "pressure of the gas inside a box at the start, over the outside's, isothermal (`P·V` constant, nothing "
+        "pushing from outside), pushing each point's patch out with `P·A·n`; 0 = off", dims=(3,), why=_SOLID),
     Key("wind", "vector", "m/s", _ZEROS, "wind velocity `w` (a 2D surface has no normal to catch it)",
         dims=(3,), shown="zeros (off)", why=_NO_NORMAL),
     Key("wind_gust", "nonnegative", "", 0.0, "gusts, 0 to 1: `w(t) = wind·(1 + wind_gust·sin(2πt/wind_period))`",

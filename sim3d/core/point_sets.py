@@ -98,17 +98,18 @@ def _runs(indices: list[int]) -> list[tuple[int, int]]:
     return runs
 
 
-def _written(run: tuple[int, int], n: int):
-    """A run of indices as a scene writes it: an integer, ``"a:b"`` or ``"*"``."""
+def _written(run: tuple[int, int], n: int, star: bool):
+    """A run of indices as a scene writes it: an integer, ``"a:b"``, or ``"*"`` for all ``n`` (with ``star``)."""
     start, stop = run
     if stop - start == 1:
         return start
-    return "*" if (start, stop) == (0, n) else f"{start}:{stop}"
+    return "*" if star and (start, stop) == (0, n) else f"{start}:{stop}"
 
 
-def compact_points(points, rows: int, cols: int) -> list[list]:
+def compact_points(points, rows: int, cols: int, *, star: bool = True) -> list[list]:
     """``[i, j]`` entries that name exactly ``points``, in as few entries as rows of
-    consecutive points allow: a whole row is ``[i, "*"]``, a block ``["a:b", "c:d"]``."""
+    consecutive points allow: a whole row is ``[i, "*"]``, a block ``["a:b", "c:d"]``.
+    Without ``star`` a whole row is ``[i, "0:cols"]``: the same points on a grid of another size."""
     by_row: dict[int, list[int]] = {}
     for i, j in sorted(set(points)):
         by_row.setdefault(i, []).append(j)
@@ -120,12 +121,15 @@ def compact_points(points, rows: int, cols: int) -> list[list]:
     for run, run_rows in rows_of_run.items():
         for row_run in _runs(run_rows):
             entries.append((row_run, run))
-    return [[_written(row_run, rows), _written(run, cols)] for row_run, run in sorted(entries)]
+    return [[_written(row_run, rows, star), _written(run, cols, star)] for row_run, run in sorted(entries)]
 
 
-def mask_of_text(text: str) -> np.ndarray:
+def mask_of_text(text: str, most_points: int | None = None) -> np.ndarray:
     """The boolean (rows, cols) mask a text draws: one line a row, ``#`` a point, ``.`` none.
-    Blank lines before and after and the spaces around each line are left out."""
+    Blank lines before and after and the spaces around each line are left out; more than
+    ``most_points`` characters are refused before they are read."""
+    if most_points is not None and len(text) > 8 * most_points:     # room for lines' ends and indents
+        raise ValueError(f"has {len(text)} characters: more than the {most_points:.0e} points a surface may have")
     lines = [line.strip() for line in text.splitlines()]
     while lines and not lines[0]:
         lines.pop(0)
@@ -143,9 +147,11 @@ def mask_of_text(text: str) -> np.ndarray:
         if len(line) != len(lines[0]):
             raise ValueError(f"line {n + 1} has {len(line)} characters and line 1 has {len(lines[0])}: "
                              "every line must be as long")
+    if most_points is not None and len(lines) * len(lines[0]) > most_points:
+        raise ValueError(f"is {len(lines)} x {len(lines[0])} points: more than {most_points:.0e}")
     if len(lines[0]) < 2:
         raise ValueError(f"lines must have at least 2 characters (columns of points), got {len(lines[0])}")
-    return np.array([[c == POINT for c in line] for line in lines])
+    return np.frombuffer("".join(lines).encode("ascii"), dtype=np.uint8).reshape(len(lines), -1) == ord(POINT)
 
 
 def text_of_mask(mask: np.ndarray) -> str:
@@ -184,6 +190,9 @@ def mask_of_picture(path: Path, most_points: int) -> np.ndarray:
     if values.shape[2] in (2, 4):                     # over white where transparent
         alpha = values[..., -1]
         lightness = alpha * lightness + (1 - alpha)
+    if lightness.shape[0] < 2 or lightness.shape[1] < 2:
+        raise ValueError(f"picture '{path}' is {lightness.shape[1]} x {lightness.shape[0]} pixels: a surface needs "
+                         "at least 2 rows and 2 columns of points")
     return lightness < DARK
 
 

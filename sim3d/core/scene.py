@@ -127,23 +127,24 @@ class Scene:
         fixed[tuple(np.array(self.fixed, int).reshape(-1, 2).T)] = True
         return present, fixed
 
-    def to_dict(self) -> dict:
+    def to_dict(self, *, star: bool = False) -> dict:
         """The scene as plain TOML-able values (what a scene file would say): a picture's mask
-        as its text, points as few ``[i, j]`` entries as say them."""
+        as its text, points as few ``[i, j]`` entries as say them (a whole row ``"0:cols"``, the
+        same points when a change resizes the grid; ``"*"`` with ``star``)."""
         data = {key: _plain(getattr(self, key)) for key, spec in SCENE_KEYS.items()
                 if self.dim in spec.dims and key not in ("obstacles", "mask_image") and getattr(self, key) is not None}
-        data["fixed"] = compact_points(self.fixed, *self.grid_shape)
+        data["fixed"] = compact_points(self.fixed, *self.grid_shape, star=star)
         data["absent"] = compact_points(set(self.absent) - _shaped_out(self.mask, self.surface, self.rows, self.cols,
-                                                                      self.layers), *self.grid_shape)
+                                                                      self.layers), *self.grid_shape, star=star)
         data["obstacles"] = [table_of(o) for o in self.obstacles]
         return data
 
     def to_toml(self) -> str:
         """The scene as a TOML document that :func:`parse_scene` reads back to the same scene,
         laid out as a person writes one: a key a line, short arrays on it, an array's rows a line each."""
-        data = self.to_dict()
+        data = self.to_dict(star=True)
         obstacles = data.pop("obstacles")
-        lines = [f"{key} = {_toml_value(value)}" for key, value in data.items()]
+        lines = [f"{key} = {_toml_value(value, multiline=key == 'mask')}" for key, value in data.items()]
         for table in obstacles:
             lines += ["", "[[obstacles]]", *(f"{key} = {_toml_value(value)}" for key, value in table.items())]
         return "\n".join(lines) + "\n"
@@ -171,14 +172,15 @@ def _shaped_out(mask: str | None, surface: str, rows: int, cols: int, layers: in
     return set(map(tuple, np.argwhere(~mask_of_text(mask)).tolist())) if mask else set()
 
 
-def _toml_value(value) -> str:
-    """A plain value in TOML: scalars and strings as tomli-w writes them (a text of several lines
-    as a multi-line string), a list on one line, a list of lists a row a line."""
+def _toml_value(value, multiline: bool = False) -> str:
+    """A plain value in TOML: scalars and strings as tomli-w writes them (with ``multiline``, a
+    text of several lines as a multi-line string: a mask), a list on one line, a list of lists
+    a row a line."""
     if isinstance(value, list):
         if any(isinstance(v, list) for v in value):
             return "[\n" + "".join(f"    {_toml_value(v)},\n" for v in value) + "]"
         return "[" + ", ".join(map(_toml_value, value)) + "]"
-    return tomli_w.dumps({"v": value}, multiline_strings=True).removeprefix("v = ").rstrip("\n")
+    return tomli_w.dumps({"v": value}, multiline_strings=multiline).removeprefix("v = ").rstrip("\n")
 
 
 def _plain(value):
@@ -361,8 +363,9 @@ class Reader:
         return tuple(sorted(points))
 
     def _mask(self, key: Key, value) -> str:
+        text = self._text(key, value)
         try:
-            return text_of_mask(mask_of_text(self._text(key, value)))
+            return text_of_mask(mask_of_text(text, MAX_POINTS))
         except ValueError as error:
             self.fail(key.name, str(error))
 
@@ -423,6 +426,10 @@ def parse_scene(data: dict, source: str, front_end: FrontEnd, folder: Path | Non
     rows, cols = _grid_size(r, mask)
     scene.update(surface=r.read(SCENE_KEYS["surface"]), layers=r.read(SCENE_KEYS["layers"]))
     layers = scene["layers"] if scene["layers"] is not OPTIONAL else None
+    points = rows * cols * (layers if scene["surface"] == "box" and layers else 1)
+    if points > MAX_POINTS:                   # before any array of them is made
+        r.fail("rows", f"x cols{' x layers' if scene['surface'] == 'box' else ''} = {points} points: "
+                       f"more than {MAX_POINTS:.0e}")
     r.rows, r.cols = (layers * rows if scene["surface"] == "box" and layers else rows), cols   # M's shape
     for name, key in SCENE_KEYS.items():
         if name in ("obstacles", "mask", "mask_image", "rows", "cols", "surface", "layers"):
@@ -509,9 +516,13 @@ def _check_closed(r: Reader, scene: dict, mask: np.ndarray | None) -> None:
         return
     if kind == "box" and scene["layers"] is None:
         r.fail("layers", "is required for a box: its points along row_dir x col_dir, at least 2")
+    if abs(np.dot(scene["row_dir"], scene["col_dir"])) > 1e-9:
+        r.fail("col_dir", f"must be perpendicular to row_dir for a {kind} (its faces are square), "
+                          f"got {list(scene['col_dir'])} with row_dir {list(scene['row_dir'])}")
     if kind == "tube" and scene["cols"] < 3:
         r.fail("cols", f"must be at least 3 for a tube (the points round it), got {scene['cols']}")
-    given = "mask" if mask is not None else "absent" if scene["absent"] else None
+    shaped = "mask" if "mask" in r.data else "mask_image"
+    given = shaped if mask is not None else "absent" if scene["absent"] else None
     if given is not None:
         r.fail(given, f"cannot cut a {kind}: its points are all there (a sheet's can be left out)")
     for name, unsupported in (("yield_strain", "springs that yield"), ("break_strain", "springs that break"),
@@ -533,8 +544,6 @@ def _check_size(r: Reader, scene: dict) -> None:
         r.fail("dt", f"gives {ratio:.3g} steps for the duration {scene['duration']:g} s: more than {MAX_STEPS:.0e}")
     steps = round(ratio)
     points = scene["rows"] * scene["cols"] * (scene["layers"] if scene["surface"] == "box" else 1)
-    if points > MAX_POINTS:
-        r.fail("rows", f"x cols = {points} points: more than {MAX_POINTS:.0e}")
     samples = steps // max(1, round(min(scene["sample_every"], scene["duration"]) / scene["dt"])) + 2
     saved = samples * points * scene["dim"] * 2 * 8
     if saved > MAX_SAVED_BYTES:

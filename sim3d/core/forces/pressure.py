@@ -1,12 +1,14 @@
 """The gas inside a closed surface (the paper's section 7, "objetos tri-dimensionais compostos por faces").
 
-A box (:mod:`sim3d.core.closed`) holds a gas at an overpressure ``p0`` [Pa] at the start, in
-a volume ``V0``; the gas is isothermal, so its pressure is ``P = p0 V0 / V`` (Boyle's law)
-whatever the box's volume ``V`` becomes (the air outside is left out: the box is a balloon in
-a vacuum, or ``p0`` the overpressure over an outside that pushes the same on every face). Its
-energy, the work it can do as it expands, is ``E = -p0 V0 ln(V / V0)``, and the force on the
-points is minus its gradient, ``P dV/dx``: on each point, ``P`` times the area vector of its
-patch, ``P A n`` with ``A n = dV/dx`` the outward normal weighted by the area the point stands for.
+A box (:mod:`sim3d.core.closed`) holds a gas at a pressure ``p0`` [Pa] over the outside's at
+the start, in a volume ``V0``; the gas is isothermal and ``P V`` is constant, so the pressure
+is ``P = p0 V0 / V`` whatever the box's volume ``V`` becomes (Boyle's law). Ours, where the
+paper is silent: nothing pushes from outside, so this is a gas in a vacuum. With air at ``pa``
+outside, the push would be ``(pa + p0) V0 / V - pa``, and a box would resist squeezing about
+``(pa + p0) / p0`` times more (300 times, at 300 Pa in air). The gas's energy, the work it can
+do as it expands, is ``E = -p0 V0 ln(V / V0)``. The force on the points is minus its gradient,
+``P dV/dx``: on each point, ``P`` times the area vector of its patch, ``P A n``, with
+``A n = dV/dx`` the outward normal weighted by the area the point stands for.
 
 The volume is the divergence theorem's sum over the surface's quadrilaterals, each split into
 four triangles about its centroid (no diagonal is preferred, so a box keeps its symmetries):
@@ -65,8 +67,16 @@ class Pressure:
         return enclosed_volume(x, self.cells)
 
     def pressure(self, x) -> float:
-        """The gas's pressure [Pa] at positions x: ``p0 V0 / V``."""
+        """The gas's pressure [Pa] at positions x: ``p0 V0 / V`` (capped below the smallest volume)."""
         return self.p0 * self.v0 / max(self.volume(x), MIN_VOLUME_FRACTION * self.v0)
+
+    def _energy_of(self, volume: float) -> float:
+        """``-p0 V0 ln(V / V0)``, continued below the smallest volume as a straight line of
+        slope ``-P_max`` (so that the capped force is still minus its gradient)."""
+        least = MIN_VOLUME_FRACTION * self.v0
+        if volume >= least:
+            return -self.p0 * self.v0 * float(np.log(volume / self.v0))
+        return -self.p0 * self.v0 * float(np.log(least / self.v0)) - self.p0 * self.v0 / least * (volume - least)
 
     def workspace(self):
         return None
@@ -84,8 +94,7 @@ class Pressure:
 
     def energy(self, x, v, springs) -> float:
         """The gas's energy ``-p0 V0 ln(V / V0)`` [J]: what it would give as it expands."""
-        volume = max(self.volume(x), MIN_VOLUME_FRACTION * self.v0)
-        return -self.p0 * self.v0 * float(np.log(volume / self.v0))
+        return self._energy_of(self.volume(x))
 
     def add_derivative(self, out, dx, dv, x, v, t, springs):
         raise NotImplementedError("the gas's derivative is taken by differences (analytic_derivative is False)")
