@@ -292,3 +292,15 @@ def test_a_box_run_is_saved_read_back_and_drawn(tmp_path):
     assert np.array_equal(again.energy["gas"], run.energy["gas"])
     sim3d.save_png(again, tmp_path / "box.png", [0.0, 0.05])
     assert (tmp_path / "box.png").stat().st_size > 5_000
+
+
+def test_the_live_window_s_ledger_counts_the_gas_and_balances():
+    """In the live run, the gas's energy is a stored line of the ledger: with nothing doing work
+    from outside, what the ledger cannot explain is the integrator's own error, a small share
+    of what the gas gave."""
+    from sim3d.core.live import LiveRun
+    live = LiveRun(scene(**BOX, pressure=200.0, integrator="velocity-verlet", duration=1.0))
+    live.step(300)
+    stored = live.energies()
+    assert stored["gas"] < -0.05                                      # the gas gave energy as it expanded
+    assert abs(live.residual()) < 1e-3 * abs(stored["gas"])
