@@ -249,8 +249,10 @@ def test_the_pillow_keeps_its_volume_when_it_lands_and_without_gas_or_bending_it
     assert flat[-1] < 0.5 * flat[0]
 
 
-def test_numba_and_numpy_give_the_same_closed_run():
-    s = scene(**BOX, pressure=200.0, gravity=[0.0, -9.81, 0.0], duration=0.1)
+@pytest.mark.parametrize("shape", [TUBE, {**BOX, "pressure": 200.0}], ids=["tube", "box with gas"])
+def test_numba_and_numpy_give_the_same_closed_run(shape):
+    """The compiled kernels of listed springs, angles and the gas against the numpy terms."""
+    s = scene(**shape, gravity=[0.0, -9.81, 0.0], damping=0.01, duration=0.1)
     a, b = sim3d.simulate(s.replace(backend="numpy")), sim3d.simulate(s.replace(backend="numba"))
     assert np.abs(a.x - b.x).max() < 1e-12
 

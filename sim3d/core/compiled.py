@@ -1,12 +1,14 @@
 """The numba backend's glue: a model's standard forces and the integrators' updates, compiled.
 
 :class:`CompiledForces` evaluates, in the kernels of :mod:`sim3d.core.kernels`, the force terms
-of :mod:`sim3d.core.forces` that a model uses (gravity, elasticity, curvature, damping: the
-first of each class) as one resultant; any other term (wind, a hand's pull, a second damping)
-is added by its own numpy code after it. The numpy terms stay the model's terms: energies, the
-stability bound, the analytic derivatives and the energy ledger's books use them on either
-backend; the gradients of the implicit steps and the static solve take the resultant, and so
-the compiled one. :data:`UPDATES` are the integrators' vector updates.
+of :mod:`sim3d.core.forces` that a model uses (gravity, elasticity, curvature, damping, a box's
+gas: the first of each class) as one resultant; any other term (wind, a hand's pull, a second
+damping) is added by its own numpy code after it. A closed surface's springs and angular
+springs, listed one by one, have kernels of their own, which one thread runs. The numpy terms
+stay the model's terms: energies, the stability bound, the analytic derivatives and the energy
+ledger's books use them on either backend; the gradients of the implicit steps and the static
+solve take the resultant, and so the compiled one. :data:`UPDATES` are the integrators' vector
+updates.
 
 Only this module and :mod:`sim3d.core.kernels` import numba, and a model imports them only when
 its scene asks for ``backend = "numba"``: the numpy backend never pays numba's import.
@@ -16,13 +18,14 @@ import numpy as np
 
 from . import kernels
 from .forces import Curvature, Damping, Elasticity, Gravity
+from .forces.pressure import MIN_VOLUME_FRACTION, Pressure
 from .grid import SPRING_OFFSETS, planes
-from .surface import Surface
+from .surface import MIN_LENGTH_FRACTION, Surface
 
 __all__ = ["UPDATES", "CompiledForces"]
 
 #: The terms the kernels compute, by class.
-COMPILED_TERMS = (Gravity, Elasticity, Curvature, Damping)
+COMPILED_TERMS = (Gravity, Elasticity, Curvature, Damping, Pressure)
 
 
 class CompiledForces:
@@ -38,18 +41,24 @@ class CompiledForces:
         s, n = surface, surface.rows * surface.cols
         self.surface = s
         by_kind = {}       # the first term of each compiled class (not a subclass: it may compute another force)
-        # a closed surface's springs are listed one by one, which the kernels' shifts do not say: numpy's
-        kinds = COMPILED_TERMS if s.explicit is None else tuple(k for k in COMPILED_TERMS
-                                                                 if k not in (Elasticity, Curvature))
         for index, term in enumerate(terms):
-            if type(term) in kinds and type(term) not in by_kind:
+            if type(term) in COMPILED_TERMS and type(term) not in by_kind:
                 by_kind[type(term)] = (index, term)
         self.terms = sorted(by_kind.values(), key=lambda pair: pair[0])
         self.indices = frozenset(index for index, _ in self.terms)
         by_kind = {kind: term for kind, (_, term) in by_kind.items()}
         km = by_kind[Elasticity].km if Elasticity in by_kind else 0.0
         kc = by_kind[Curvature].kc if Curvature in by_kind else 0.0
-        self.uses_angles = Curvature in by_kind
+        self.uses_angles = Curvature in by_kind and s.explicit is None
+        #: a closed surface's springs and angles, listed one by one (the grid's tables stay zero):
+        #: per family (start, end, spring_k, rest) and (before, centre, after, angle_k, rest bend,
+        #: shortest levers); their sums are not fused with a step (see :attr:`fusable`)
+        self.listed = [] if s.explicit is None else [
+            ((f.start, f.end, km * present, rest),
+             (f.angle_prev, f.angle_center, f.angle_next, kc * angles, bend, *(MIN_LENGTH_FRACTION * arms)))
+            for f, present, rest, angles, bend, arms in zip(s.families, s.spring_present, s.spring_rest_length,
+                                                           s.angle_present, s.angle_rest_bend, s.angle_arm_rest)]
+        self.fusable = s.explicit is None
         self.spring_k, self.angle_k = np.zeros((4, n)), np.zeros((4, n))
         self.rest, self.min_length = np.ones((4, n)), np.ones((4, n))
         for family, rest, minimum, springs, angles in zip(s.families if s.explicit is None else (),
@@ -64,6 +73,10 @@ class CompiledForces:
         if Gravity in by_kind:
             self.weight[...] = planes(by_kind[Gravity].weight)
         self.damping = by_kind[Damping].c if Damping in by_kind else 0.0
+        self.spring_terms, self.angle_terms = Elasticity in by_kind, Curvature in by_kind
+        gas = by_kind.get(Pressure)
+        #: a box's gas: its quadrilaterals, p0 V0 [J] and the least volume it is given [m^3], or None
+        self.gas = (gas.cells, gas.p0 * gas.v0, MIN_VOLUME_FRACTION * gas.v0) if gas is not None else None
 
     @staticmethod
     def family_row(family) -> int:
@@ -85,6 +98,13 @@ class CompiledForces:
                                self.weight, self.damping, self.spring_k, self.rest, self.min_length, self.angle_k,
                                self.uses_angles, b.unit, b.tension, b.lever, b.scale, b.cosine,
                                b.zeros[None] if inverse_mass is None else planes(inverse_mass), dt)
+        for springs, angles in self.listed:             # a closed surface's (never with dt: not fusable)
+            if self.spring_terms:
+                kernels.listed_springs(planes(F), X, *springs)
+            if self.angle_terms:
+                kernels.listed_angles(planes(F), X, *angles)
+        if self.gas is not None:
+            kernels.gas_pressure(planes(F), X, *self.gas)
         return F
 
 

@@ -45,8 +45,8 @@ from .forces.curvature import _TINY_SINE
 from .grid import SPRING_OFFSETS
 from .springs import _TINY_LENGTH
 
-__all__ = ["SpringBuffers", "angle_scales", "drift", "gather_forces", "kick", "kick_drift", "spring_geometry",
-           "surface_forces"]
+__all__ = ["SpringBuffers", "angle_scales", "drift", "gas_pressure", "gather_forces", "kick", "kick_drift",
+           "listed_angles", "listed_springs", "spring_geometry", "surface_forces"]
 
 _OFFSETS = np.array(SPRING_OFFSETS, dtype=np.int64)
 
@@ -243,6 +243,91 @@ def surface_forces(F, x, z, v, rows, cols, pad, weight, damping, spring_k, rest,
     if uses_angles:
         angle_scales(rows, cols, pad, angle_k, unit, scale, cosine)
     gather_forces(F, v, rows, cols, pad, weight, damping, unit, tension, lever, scale, cosine, x, inverse_mass, dt)
+
+
+@njit(cache=True)
+def listed_springs(F, x, start, end, spring_k, rest):
+    """Add the Hooke forces of springs listed one by one (a closed surface's, whose points
+    repeat: one thread) into ``F`` (3, n); positions ``x`` (3, n) [m]."""
+    for s in range(start.size):
+        a, b = start[s], end[s]
+        d0, d1, d2 = x[0, b] - x[0, a], x[1, b] - x[1, a], x[2, b] - x[2, a]
+        length = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        pull = spring_k[s] * (length - rest[s]) / max(length, _TINY_LENGTH)
+        F[0, a] += pull * d0
+        F[1, a] += pull * d1
+        F[2, a] += pull * d2
+        F[0, b] -= pull * d0
+        F[1, b] -= pull * d1
+        F[2, b] -= pull * d2
+
+
+@njit(cache=True)
+def listed_angles(F, x, before, centre, after, angle_k, rest_bend, min_prev, min_next):
+    """Add the forces of angular springs listed one by one, at rest at the bend ``rest_bend``
+    [rad] (``E = k/2 (phi - phi0)^2``, :class:`~sim3d.core.forces.Curvature`), into ``F`` (3, n);
+    ``min_prev``, ``min_next``: the shortest each arm's lever counts [m]."""
+    for m in range(centre.size):
+        if angle_k[m] == 0.0:
+            continue
+        p, c, n = before[m], centre[m], after[m]
+        a0, a1, a2 = x[0, c] - x[0, p], x[1, c] - x[1, p], x[2, c] - x[2, p]
+        b0, b1, b2 = x[0, n] - x[0, c], x[1, n] - x[1, c], x[2, n] - x[2, c]
+        la = max(math.sqrt(a0 * a0 + a1 * a1 + a2 * a2), 1e-300)
+        lb = max(math.sqrt(b0 * b0 + b1 * b1 + b2 * b2), 1e-300)
+        a0, a1, a2, b0, b1, b2 = a0 / la, a1 / la, a2 / la, b0 / lb, b1 / lb, b2 / lb
+        cos = a0 * b0 + a1 * b1 + a2 * b2
+        p0, p1, p2 = b0 - cos * a0, b1 - cos * a1, b2 - cos * a2           # pull_a
+        q0, q1, q2 = a0 - cos * b0, a1 - cos * b1, a2 - cos * b2           # pull_b
+        sin = math.sqrt(p0 * p0 + p1 * p1 + p2 * p2)
+        scale = angle_k[m] * (math.atan2(sin, cos) - rest_bend[m]) / max(sin, _TINY_SINE)
+        sa, sb = scale / max(la, min_prev[m]), scale / max(lb, min_next[m])
+        F[0, p] -= sa * p0
+        F[1, p] -= sa * p1
+        F[2, p] -= sa * p2
+        F[0, n] += sb * q0
+        F[1, n] += sb * q1
+        F[2, n] += sb * q2
+        F[0, c] += sa * p0 - sb * q0
+        F[1, c] += sa * p1 - sb * q1
+        F[2, c] += sa * p2 - sb * q2
+
+
+@njit(cache=True)
+def gas_pressure(F, x, cells, p0v0, least):
+    """Add the push of a box's gas (:class:`~sim3d.core.forces.pressure.Pressure`) into ``F``
+    (3, n): the volume the quadrilaterals ``cells`` (q, 4) enclose, each cut into four
+    triangles about its centroid, then ``P dV/dx`` with ``P = p0 V0 / max(V, least)``."""
+    volume = 0.0
+    for q in range(cells.shape[0]):
+        m0 = m1 = m2 = s0 = s1 = s2 = 0.0
+        for k in range(4):
+            m0 += 0.25 * x[0, cells[q, k]]
+            m1 += 0.25 * x[1, cells[q, k]]
+            m2 += 0.25 * x[2, cells[q, k]]
+        for k in range(4):
+            a, b = cells[q, k], cells[q, (k + 1) % 4]
+            s0 += x[1, a] * x[2, b] - x[2, a] * x[1, b]
+            s1 += x[2, a] * x[0, b] - x[0, a] * x[2, b]
+            s2 += x[0, a] * x[1, b] - x[1, a] * x[0, b]
+        volume += (m0 * s0 + m1 * s1 + m2 * s2) / 6.0
+    pressure = p0v0 / max(volume, least) / 6.0
+    for q in range(cells.shape[0]):
+        m0 = m1 = m2 = s0 = s1 = s2 = 0.0
+        for k in range(4):
+            m0 += 0.25 * x[0, cells[q, k]]
+            m1 += 0.25 * x[1, cells[q, k]]
+            m2 += 0.25 * x[2, cells[q, k]]
+        for k in range(4):
+            a, b = cells[q, k], cells[q, (k + 1) % 4]
+            s0 += x[1, a] * x[2, b] - x[2, a] * x[1, b]
+            s1 += x[2, a] * x[0, b] - x[0, a] * x[2, b]
+            s2 += x[0, a] * x[1, b] - x[1, a] * x[0, b]
+        for k in range(4):      # dV/dx_k = (m x x_k-1 + x_k+1 x m + S / 4) / 6
+            p, n, c = cells[q, (k + 3) % 4], cells[q, (k + 1) % 4], cells[q, k]
+            F[0, c] += pressure * (m1 * x[2, p] - m2 * x[1, p] + x[1, n] * m2 - x[2, n] * m1 + 0.25 * s0)
+            F[1, c] += pressure * (m2 * x[0, p] - m0 * x[2, p] + x[2, n] * m0 - x[0, n] * m2 + 0.25 * s1)
+            F[2, c] += pressure * (m0 * x[1, p] - m1 * x[0, p] + x[0, n] * m1 - x[1, n] * m0 + 0.25 * s2)
 
 
 @njit(cache=True, parallel=True)

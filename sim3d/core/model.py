@@ -245,7 +245,7 @@ class Dynamics:
         #: the terms the compiled resultant leaves to their own code (all of them on numpy)
         self._uncompiled = [n for n in range(len(model.terms)) if compiled is None or n not in compiled.indices]
         #: whether the paper's step can be taken inside the compiled pass (when no books are kept)
-        self._fusable = compiled is not None and not self._uncompiled and timers is None
+        self._fusable = compiled is not None and not self._uncompiled and timers is None and compiled.fusable
         s = model.surface
         present = [r[m] for r, m in zip(s.spring_rest_length, s.spring_present) if m.any()]
         #: the shortest spring [m]: the scale of the differences' step
