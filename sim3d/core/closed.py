@@ -134,8 +134,7 @@ def _opposites(p, on_faces, size):
     if len(on_faces) == 1:
         axis = on_faces[0][0]
         s, t = [k for k in range(3) if k != axis]
-        steps = [(ds, dt) for ds, dt in SPRING_OFFSETS]
-        for ds, dt in steps:
+        for ds, dt in SPRING_OFFSETS:
             o = np.zeros(3, dtype=np.int64)
             o[s], o[t] = ds, dt
             yield p - o, p + o, ds != 0 and dt != 0

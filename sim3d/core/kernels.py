@@ -293,6 +293,21 @@ def listed_angles(F, x, before, centre, after, angle_k, rest_bend, min_prev, min
         F[2, c] += sa * p2 - sb * q2
 
 
+@njit(cache=True, inline="always")
+def _quadrilateral(x, cells, q):
+    """Quadrilateral q's centroid m and ``S = sum x_k x x_k+1``, as (m0, m1, m2, s0, s1, s2)."""
+    m0 = m1 = m2 = s0 = s1 = s2 = 0.0
+    for k in range(4):
+        a, b = cells[q, k], cells[q, (k + 1) % 4]
+        m0 += 0.25 * x[0, a]
+        m1 += 0.25 * x[1, a]
+        m2 += 0.25 * x[2, a]
+        s0 += x[1, a] * x[2, b] - x[2, a] * x[1, b]
+        s1 += x[2, a] * x[0, b] - x[0, a] * x[2, b]
+        s2 += x[0, a] * x[1, b] - x[1, a] * x[0, b]
+    return m0, m1, m2, s0, s1, s2
+
+
 @njit(cache=True)
 def gas_pressure(F, x, cells, p0v0, least):
     """Add the push of a box's gas (:class:`~sim3d.core.forces.pressure.Pressure`) into ``F``
@@ -300,29 +315,11 @@ def gas_pressure(F, x, cells, p0v0, least):
     triangles about its centroid, then ``P dV/dx`` with ``P = p0 V0 / max(V, least)``."""
     volume = 0.0
     for q in range(cells.shape[0]):
-        m0 = m1 = m2 = s0 = s1 = s2 = 0.0
-        for k in range(4):
-            m0 += 0.25 * x[0, cells[q, k]]
-            m1 += 0.25 * x[1, cells[q, k]]
-            m2 += 0.25 * x[2, cells[q, k]]
-        for k in range(4):
-            a, b = cells[q, k], cells[q, (k + 1) % 4]
-            s0 += x[1, a] * x[2, b] - x[2, a] * x[1, b]
-            s1 += x[2, a] * x[0, b] - x[0, a] * x[2, b]
-            s2 += x[0, a] * x[1, b] - x[1, a] * x[0, b]
+        m0, m1, m2, s0, s1, s2 = _quadrilateral(x, cells, q)
         volume += (m0 * s0 + m1 * s1 + m2 * s2) / 6.0
     pressure = p0v0 / max(volume, least) / 6.0
-    for q in range(cells.shape[0]):
-        m0 = m1 = m2 = s0 = s1 = s2 = 0.0
-        for k in range(4):
-            m0 += 0.25 * x[0, cells[q, k]]
-            m1 += 0.25 * x[1, cells[q, k]]
-            m2 += 0.25 * x[2, cells[q, k]]
-        for k in range(4):
-            a, b = cells[q, k], cells[q, (k + 1) % 4]
-            s0 += x[1, a] * x[2, b] - x[2, a] * x[1, b]
-            s1 += x[2, a] * x[0, b] - x[0, a] * x[2, b]
-            s2 += x[0, a] * x[1, b] - x[1, a] * x[0, b]
+    for q in range(cells.shape[0]):            # the volume first, then its gradient: the same sums again
+        m0, m1, m2, s0, s1, s2 = _quadrilateral(x, cells, q)
         for k in range(4):      # dV/dx_k = (m x x_k-1 + x_k+1 x m + S / 4) / 6
             p, n, c = cells[q, (k + 3) % 4], cells[q, (k + 1) % 4], cells[q, k]
             F[0, c] += pressure * (m1 * x[2, p] - m2 * x[1, p] + x[1, n] * m2 - x[2, n] * m1 + 0.25 * s0)

@@ -106,6 +106,8 @@ class Modeller:
     def __init__(self, design: Design, figure, path, *, run_live=None):
         self.design, self.figure, self.path, self.run_live = design, figure, path, run_live
         self.saved: Scene | None = None
+        #: called on q: the caller closes its window
+        self.on_close = None
         self.changed = False
         self._paint = None             # while the button is down: ("present" or "fixed", the value painted)
         self._last = None              # ... and where the mouse was last (axes coordinates)
@@ -289,8 +291,6 @@ class Modeller:
     def close(self) -> None:
         if self.on_close is not None:
             self.on_close()
-
-    on_close = None
 
 
 def open_modeller(design: Design, path, *, screenshot=None, block: bool = True) -> Modeller:

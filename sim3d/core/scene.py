@@ -165,11 +165,16 @@ class Scene:
                                    mask_image=self.mask_image if same_shape else scene.mask_image)
 
 
+def _left_out(points: np.ndarray) -> set:
+    """The (i, j) where a boolean (rows, cols) array of points is False."""
+    return set(map(tuple, np.argwhere(~points).tolist()))
+
+
 def _shaped_out(mask: str | None, surface: str, rows: int, cols: int, layers: int | None) -> set:
     """The points of M that the shape leaves out: a mask's '.', a box's inside."""
     if surface == "box":
-        return set(map(tuple, np.argwhere(~box_points(rows, cols, layers)).tolist()))
-    return set(map(tuple, np.argwhere(~mask_of_text(mask)).tolist())) if mask else set()
+        return _left_out(box_points(rows, cols, layers))
+    return _left_out(mask_of_text(mask)) if mask else set()
 
 
 def _toml_value(value, multiline: bool = False) -> str:
@@ -475,7 +480,7 @@ def _check(r: Reader, scene: dict, mask: np.ndarray | None) -> None:
     """What no single key can say: keys that must agree (and the front end's own checks), and
     the size of the run; the mask's points join the absent ones (and a box's inside)."""
     _check_closed(r, scene, mask)
-    outside = set(map(tuple, np.argwhere(~mask).tolist())) if mask is not None else set()
+    outside = _left_out(mask) if mask is not None else set()
     fixed_outside = sorted(set(scene["fixed"]) & outside)
     if fixed_outside:
         r.fail("fixed", f"point {list(fixed_outside[0])} is not a point of the surface: the mask has "

@@ -31,23 +31,24 @@ def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 
 
-def _corners(x: np.ndarray, cells: np.ndarray) -> np.ndarray:
-    """The corners of each quadrilateral, (4, 3, n), from a vector field x."""
+def _quadrilaterals(x: np.ndarray, cells: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """Each quadrilateral's corners c (4, 3, n), centroid m and ``S = sum x_k x x_k+1`` (3, n)
+    at positions x (a vector field), and the volume they enclose [m^3]."""
     flat = planes(x)
-    return np.stack([flat[:, cells[:, k]] for k in range(4)])
+    c = np.stack([flat[:, cells[:, k]] for k in range(4)])
+    m = c.mean(axis=0)
+    s = sum(_cross(c[k], c[(k + 1) % 4]) for k in range(4))
+    return c, m, s, float(np.sum(m * s)) / 6.0
 
 
 def enclosed_volume(x: np.ndarray, cells: np.ndarray) -> float:
     """The volume [m^3] the quadrilaterals ``cells`` (n, 4) enclose at positions ``x``
     (positive when their corners turn counter-clockwise seen from outside)."""
-    c = _corners(x, cells)
-    m = c.mean(axis=0)
-    s = sum(_cross(c[k], c[(k + 1) % 4]) for k in range(4))
-    return float(np.sum(m * s)) / 6.0
+    return _quadrilaterals(x, cells)[3]
 
 
 class Pressure:
-    """The overpressure ``p0`` [Pa] of the gas inside the closed surface of ``cells`` (n, 4)."""
+    """The gas inside the closed surface of ``cells`` (n, 4), at ``p0`` [Pa] over the outside's at the start."""
 
     name = "pressure"
     energy_name = "gas"
@@ -66,10 +67,6 @@ class Pressure:
     def volume(self, x) -> float:
         return enclosed_volume(x, self.cells)
 
-    def pressure(self, x) -> float:
-        """The gas's pressure [Pa] at positions x: ``p0 V0 / V`` (capped below the smallest volume)."""
-        return self.p0 * self.v0 / max(self.volume(x), MIN_VOLUME_FRACTION * self.v0)
-
     def _energy_of(self, volume: float) -> float:
         """``-p0 V0 ln(V / V0)``, continued below the smallest volume as a straight line of
         slope ``-P_max`` (so that the capped force is still minus its gradient)."""
@@ -82,11 +79,8 @@ class Pressure:
         return None
 
     def add_force(self, F, x, v, t, springs, work):
-        c = _corners(x, self.cells)
-        m = c.mean(axis=0)
-        s = sum(_cross(c[k], c[(k + 1) % 4]) for k in range(4))
-        volume = float(np.sum(m * s)) / 6.0
-        pressure = self.p0 * self.v0 / max(volume, MIN_VOLUME_FRACTION * self.v0)
+        c, m, s, volume = _quadrilaterals(x, self.cells)
+        pressure = self.p0 * self.v0 / max(volume, MIN_VOLUME_FRACTION * self.v0)   # capped below the least volume
         # dV/dx_k: the two triangles at corner k, and the centroid's share of every triangle
         grad = np.concatenate([_cross(m, c[k - 1]) + _cross(c[(k + 1) % 4], m) + s / 4.0
                                for k in range(4)], axis=1)
