@@ -20,9 +20,10 @@ from . import kernels
 from .forces import Curvature, Damping, Elasticity, Gravity
 from .forces.pressure import MIN_VOLUME_FRACTION, Pressure
 from .grid import SPRING_OFFSETS, planes
+from .springs import SpringState
 from .surface import MIN_LENGTH_FRACTION, Surface
 
-__all__ = ["UPDATES", "CompiledForces"]
+__all__ = ["UPDATES", "CompiledForces", "RunBuffers"]
 
 #: The terms the kernels compute, by class.
 COMPILED_TERMS = (Gravity, Elasticity, Curvature, Damping, Pressure)
@@ -34,7 +35,8 @@ class CompiledForces:
     terms: (index, term) of the model's terms it computes (the others are not its business);
     per family of :data:`~sim3d.core.grid.SPRING_OFFSETS`, flat (4, rows * cols) arrays:
     spring_k (km where a spring starts, else 0), rest, min_length, angle_k (kc where an angle
-    is centred, else 0); weight (dim, rows * cols) [N]; damping [kg/s].
+    is centred, else 0); weight (dim, rows * cols) [N]; damping [kg/s]. The tables are the
+    springs as built: a run whose springs yield or break has its own (:meth:`tables`).
     """
 
     def __init__(self, surface: Surface, terms):
@@ -47,8 +49,8 @@ class CompiledForces:
         self.terms = sorted(by_kind.values(), key=lambda pair: pair[0])
         self.indices = frozenset(index for index, _ in self.terms)
         by_kind = {kind: term for kind, (_, term) in by_kind.items()}
-        km = by_kind[Elasticity].km if Elasticity in by_kind else 0.0
-        kc = by_kind[Curvature].kc if Curvature in by_kind else 0.0
+        km = self.km = by_kind[Elasticity].km if Elasticity in by_kind else 0.0
+        kc = self.kc = by_kind[Curvature].kc if Curvature in by_kind else 0.0
         self.uses_angles = Curvature in by_kind and s.explicit is None
         #: a closed surface's springs and angles, listed one by one (the grid's tables stay zero):
         #: per family (start, end, spring_k, rest) and (before, centre, after, angle_k, rest bend,
@@ -83,29 +85,61 @@ class CompiledForces:
         """The row of a spring family in the flat tables (spring_k, rest, min_length, angle_k)."""
         return SPRING_OFFSETS.index(family.offset)
 
-    def buffers(self) -> kernels.SpringBuffers:
+    def buffers(self) -> "RunBuffers":
         """Scratch for one run."""
-        return kernels.SpringBuffers(self.surface.rows, self.surface.cols)
+        return RunBuffers(self.surface.rows, self.surface.cols)
 
-    def resultant(self, F: np.ndarray, x: np.ndarray, v: np.ndarray, buffers: kernels.SpringBuffers,
-                  inverse_mass: np.ndarray | None = None, dt: float = 0.0) -> np.ndarray:
+    def tables(self, springs: SpringState | None, buffers: "RunBuffers") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(spring_k, rest, angle_k) for a run with ``springs`` (None: as built, the model's own
+        tables); a run's own are copies in its ``buffers``, filled again when its springs change."""
+        if springs is None:
+            return self.spring_k, self.rest, self.angle_k
+        if buffers.tables is None:
+            buffers.tables = (self.spring_k.copy(), self.rest.copy(), self.angle_k.copy())
+        if buffers.tables_of != (springs, springs.version):
+            spring_k, rest, angle_k = buffers.tables
+            n = self.surface.rows * self.surface.cols
+            for family, rests, intact, angles in zip(self.surface.families, springs.rest, springs.intact,
+                                                     springs.angles):
+                row, shift = self.family_row(family), family.shift
+                rest[row, :n - shift] = rests
+                spring_k[row, :n - shift] = self.km * intact
+                angle_k[row, shift:n - shift] = self.kc * angles
+            buffers.tables_of = (springs, springs.version)
+        return buffers.tables
+
+    def resultant(self, F: np.ndarray, x: np.ndarray, v: np.ndarray, buffers: "RunBuffers",
+                  springs: SpringState | None = None, inverse_mass: np.ndarray | None = None,
+                  dt: float = 0.0) -> np.ndarray:
         """Set ``F`` [N] to the sum of the compiled terms at positions ``x`` [m] and velocities
-        ``v`` [m/s]; all three (rows, cols, dim) vector fields. With ``dt != 0`` [s], then step
-        ``v += F / m dt; x += v dt`` in the same pass (``inverse_mass`` [1/kg], a vector field)."""
+        ``v`` [m/s], with a run's ``springs`` (None: as built); all three (rows, cols, dim) vector
+        fields. With ``dt != 0`` [s], then step ``v += F / m dt; x += v dt`` in the same pass
+        (``inverse_mass`` [1/kg], a vector field)."""
         s, b = self.surface, buffers
         X = planes(x)
+        spring_k, rest, angle_k = self.tables(springs, buffers)
         kernels.surface_forces(planes(F), X, X[2] if s.dim == 3 else b.zeros, planes(v), s.rows, s.cols, b.pad,
-                               self.weight, self.damping, self.spring_k, self.rest, self.min_length, self.angle_k,
+                               self.weight, self.damping, spring_k, rest, self.min_length, angle_k,
                                self.uses_angles, b.unit, b.tension, b.lever, b.scale, b.cosine,
                                b.zeros[None] if inverse_mass is None else planes(inverse_mass), dt)
-        for springs, angles in self.listed:             # a closed surface's (never with dt: not fusable)
+        for listed_springs, listed_angles in self.listed:   # a closed surface's (never with dt: not fusable)
             if self.spring_terms:
-                kernels.listed_springs(planes(F), X, *springs)
+                kernels.listed_springs(planes(F), X, *listed_springs)
             if self.angle_terms:
-                kernels.listed_angles(planes(F), X, *angles)
+                kernels.listed_angles(planes(F), X, *listed_angles)
         if self.gas is not None:
             kernels.gas_pressure(planes(F), X, *self.gas)
         return F
+
+
+class RunBuffers(kernels.SpringBuffers):
+    """A run's scratch for the compiled forces, and its own spring tables where its springs
+    yield or break (``tables``: (spring_k, rest, angle_k), filled for ``tables_of``: (springs,
+    version)), so that the model's tables stay as built."""
+
+    def __init__(self, rows: int, cols: int):
+        super().__init__(rows, cols)
+        self.tables, self.tables_of = None, None
 
 
 def _flat(field: np.ndarray) -> np.ndarray:

@@ -22,7 +22,7 @@ from scipy.linalg import cho_solve_banded, cholesky_banded
 from .forces import Damping, Elasticity
 from .grid import planes
 from .model import Model
-from .springs import SpringGeometry
+from .springs import SpringGeometry, SpringState
 
 __all__ = ["SpringHessian"]
 
@@ -83,16 +83,20 @@ class SpringHessian:
         self._factor = None
         self._rhs = np.empty(width)
 
-    def factor(self, x: np.ndarray, dt: float) -> None:
-        """Assemble and factor the matrix at positions ``x`` [m] for a step of ``dt`` [s]."""
+    def factor(self, x: np.ndarray, dt: float, springs: SpringState | None = None) -> None:
+        """Assemble and factor the matrix at positions ``x`` [m] for a step of ``dt`` [s], with a
+        run's ``springs`` (their rest lengths; a broken one adds nothing; default: as built)."""
         s, dim = self.surface, self.surface.dim
         geometry = self._geometry.measure(x)
         if self.km and self._start.size:
             unit = np.concatenate([u[:, present] for u, present in zip(geometry.unit, self._present)], axis=1).T
             inverse = np.concatenate([inv[present] for inv, present in zip(geometry.inv_length, self._present)])
-            transverse = np.maximum(0.0, 1.0 - self._rest * inverse)
+            rest = self._rest if springs is None else self._gathered(springs.rest)
+            transverse = np.maximum(0.0, 1.0 - rest * inverse)
             blocks = (dt * dt * self.km) * ((1 - transverse)[:, None, None] * unit[:, :, None] * unit[:, None, :]
                                              + transverse[:, None, None] * np.eye(dim))
+            if springs is not None:
+                blocks *= self._gathered(springs.intact)[:, None, None]
             flat = blocks.reshape(-1, dim * dim)
             values = np.concatenate([sign * flat[pick] for sign, pick in zip(self._signs, self._picks)])
         else:
@@ -103,6 +107,10 @@ class SpringHessian:
         upper.reshape(-1)[self._diagonal_entries] += diagonal
         self._upper = upper
         self._factor = cholesky_banded(upper, lower=False, check_finite=False)
+
+    def _gathered(self, per_family: list[np.ndarray]) -> np.ndarray:
+        """One value a spring of the surface as built, in the matrix's order of springs."""
+        return np.concatenate([np.zeros(0)] + [values[present] for values, present in zip(per_family, self._present)])
 
     def solve(self, r: np.ndarray, out: np.ndarray) -> np.ndarray:
         """``out = A^-1 r`` for vector fields (rows, cols, dim)."""

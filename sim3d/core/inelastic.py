@@ -14,10 +14,10 @@ Both act at the end of a step, after the constraints (:meth:`Inelastic.update`):
 forces used the springs as they were at its start, and the next step's use them as they are
 now. A spring breaks at the first step whose end finds it stretched past the limit.
 
-What changes is the run's (:class:`SpringState`, ``State.springs``): each spring's rest length
-and whether it is intact. The force terms read the model's own arrays (``Elasticity.rest``
-and ``.stiffness``, ``Curvature.stiffness``, the compiled tables), which :meth:`Inelastic.bind`
-fills from the state being stepped: runs of one model share nothing that changes, and a model
+What changes is the run's (:class:`~sim3d.core.springs.SpringState`, ``State.springs``):
+each spring's rest length, whether it is intact, and which angular springs still have both
+arms. The force terms read them as arguments (the measured springs carry them), so that the
+model is never changed by a run: runs of one model share nothing that changes, and a model
 made anew in the middle of a run (a live window's slider) takes the run's springs as they are.
 
 The energy ledger: plastic flow lowers the stored elastic energy by ``km / 2 ((l - L0)^2 -
@@ -27,78 +27,35 @@ angular springs their bending energy, with it. Both are counted (``plastic`` and
 A scene without these keys builds none of this and pays nothing.
 """
 
-from dataclasses import dataclass
-
 import numpy as np
 
+from .springs import SpringState
 from .surface import Surface
 
 __all__ = ["Inelastic", "SpringState"]
 
 
-@dataclass(eq=False)
-class SpringState:
-    """A run's springs: ``rest`` [m] and ``intact`` (bool), one array a spring family, laid out
-    as :attr:`Surface.spring_rest_length`; ``plastic`` and ``fracture``: the energy taken so far
-    by plastic flow and by broken springs [J]; ``broken``: how many springs have broken;
-    ``version`` counts the changes."""
-
-    rest: list[np.ndarray]
-    intact: list[np.ndarray]
-    plastic: float = 0.0
-    fracture: float = 0.0
-    broken: int = 0
-    version: int = 0
-
-    def copy(self) -> "SpringState":
-        return SpringState([r.copy() for r in self.rest], [m.copy() for m in self.intact], self.plastic,
-                           self.fracture, self.broken, self.version)
-
-
 class Inelastic:
     """Yield and fracture of a model's Hooke springs (see the module's docstring).
 
-    elasticity, curvature: the model's terms (curvature None where kc is 0); compiled: its
-    :class:`~sim3d.core.compiled.CompiledForces` or None; yield_strain, break_strain: the
-    limits (0: off).
+    km: the springs' stiffness [N/m]; curvature: the model's term (None where kc is 0);
+    yield_strain, break_strain: the limits (0: off).
     """
 
-    def __init__(self, surface: Surface, elasticity, curvature, compiled, yield_strain: float, break_strain: float):
-        self.surface, self.elasticity, self.curvature, self.compiled = surface, elasticity, curvature, compiled
+    def __init__(self, surface: Surface, km: float, curvature, yield_strain: float, break_strain: float):
+        self.surface, self.km, self.curvature = surface, float(km), curvature
         self.yield_strain, self.break_strain = float(yield_strain), float(break_strain)
         self.first = surface.spring_rest_length           # the breaking strain counts from these
-        elasticity.rest = [rest.copy() for rest in self.first]   # the model's own, which bind fills
-        self._bound = None                                 # (state, version) whose springs the arrays hold
 
     def start(self) -> SpringState:
         """A run's springs at its start: every spring at its first rest length, intact."""
-        return SpringState([rest.copy() for rest in self.first], [m.copy() for m in self.surface.spring_present])
-
-    def bind(self, springs: SpringState) -> None:
-        """Make the force terms' arrays those of ``springs`` (nothing to do if they are already)."""
-        if self._bound == (springs, springs.version):
-            return
-        km = self.elasticity.km
-        kc = self.curvature.kc if self.curvature is not None else 0.0
-        n = self.surface.rows * self.surface.cols
-        for f, (family, rest, intact) in enumerate(zip(self.surface.families, springs.rest, springs.intact)):
-            angles = intact[family.arm_prev] & intact[family.arm_next]
-            self.elasticity.rest[f][...] = rest
-            self.elasticity.stiffness[f][...] = km * intact
-            if self.curvature is not None:
-                self.curvature.stiffness[f][...] = kc * angles
-            if self.compiled is not None:
-                row, shift = self.compiled.family_row(family), family.shift
-                self.compiled.rest[row, :n - shift] = rest
-                self.compiled.spring_k[row, :n - shift] = km * intact
-                self.compiled.angle_k[row, shift:n - shift] = kc * angles
-        self._bound = (springs, springs.version)
+        return SpringState.of(self.surface)
 
     def update(self, springs: SpringState, geometry) -> bool:
         """At the end of a step, with the springs measured there (``geometry``, a
         :class:`~sim3d.core.springs.SpringGeometry`): break the springs stretched past the
         limit, then let the others yield; returns whether any changed."""
-        km, changed = self.elasticity.km, False
+        km, changed = self.km, False
         bends = None
         for f, family in enumerate(self.surface.families):
             rest, intact, length = springs.rest[f], springs.intact[f], geometry.length[f]
@@ -111,8 +68,9 @@ class Inelastic:
                         before = intact[family.arm_prev] & intact[family.arm_next]
                     intact[snapping] = False
                     springs.broken += int(snapping.sum())
+                    springs.angles[f][...] = intact[family.arm_prev] & intact[family.arm_next]
                     if self.curvature is not None:
-                        lost = before & ~(intact[family.arm_prev] & intact[family.arm_next])
+                        lost = before & ~springs.angles[f]
                         bends = bends if bends is not None else self.curvature.bend(geometry)
                         springs.fracture += 0.5 * self.curvature.kc * float(np.sum(bends[f][lost] ** 2))
                     changed = True
@@ -127,5 +85,4 @@ class Inelastic:
                     changed = True
         if changed:
             springs.version += 1
-            self.bind(springs)
         return changed

@@ -3,8 +3,8 @@
 An integrator advances a :class:`~sim3d.core.model.State` by ``dt`` in place, using only its
 :class:`~sim3d.core.model.Dynamics`: ``acceleration`` (forces, with fixed points held),
 ``resultant`` (the implicit step's gradient) and ``constrain`` (contact at the end of the step), so
-every integrator honours every constraint. Each step starts the same way, ``model.begin(state)``
-(the force terms take the run's own springs, where they yield or break), and ends the same way,
+every integrator honours every constraint. Each step starts the same way, ``dynamics.begin(state)``
+(the forces take the run's own springs, where they yield or break), and ends the same way,
 :meth:`_Buffered.finish`: the clock moves on (the one place it does) and the constraints are
 applied.
 """
@@ -68,7 +68,7 @@ class SemiImplicitEuler(_Buffered):
     summary = "v += a dt; x += v dt (the paper's method; symplectic, 1st order)"
 
     def step(self, state: State, dt: float) -> None:
-        self.model.begin(state)
+        self.dynamics.begin(state)
         if not self.dynamics.kick_drift(state, dt):                  # compiled in one pass, where it can be
             a = self.dynamics.acceleration(state.x, state.v, self._a, state.t, kick=1.0)
             self.model.updates.kick_drift(state.x, state.v, a, dt)   # v1 = v0 + a dt; x1 = x0 + v1 dt
@@ -82,7 +82,7 @@ class ExplicitEuler(_Buffered):
     summary = "x += v dt; v += a dt (forward Euler; gains energy, 1st order)"
 
     def step(self, state: State, dt: float) -> None:
-        self.model.begin(state)
+        self.dynamics.begin(state)
         a = self.dynamics.acceleration(state.x, state.v, self._a, state.t, kick=1.0)
         self.model.updates.drift(state.x, state.v, dt)    # x1 = x0 + v0 dt
         self.model.updates.kick(state.v, a, dt)           # v1 = v0 + a(x0, v0) dt
@@ -117,7 +117,7 @@ class VelocityVerlet(_Buffered):
         return self._at.holds(state, dt, velocities=self.model.velocity_dependent)
 
     def step(self, state: State, dt: float) -> None:
-        self.model.begin(state)
+        self.dynamics.begin(state)
         a, dynamics, update = self._a, self.dynamics, self.model.updates
         if self._still_valid(state, dt):
             dynamics.repeat_kick(0.5)
@@ -184,7 +184,7 @@ class RK4(_Buffered):
         self._x, self._v, self._dx, self._dv = (self._field() for _ in range(4))
 
     def step(self, state: State, dt: float) -> None:
-        self.model.begin(state)
+        self.dynamics.begin(state)
         x0, v0, t0, a = state.x, state.v, state.t, self._a
         xs, vs, dx, dv = self._x, self._v, self._dx, self._dv
         self.dynamics.acceleration(x0, v0, a, t0, kick=1 / 6)        # k1 = (v0, a0)
@@ -246,7 +246,7 @@ class ImplicitEuler(_Buffered):
         self.last_iterations = 0
 
     def step(self, state: State, dt: float) -> None:
-        self.model.begin(state)
+        self.dynamics.begin(state)
         x0, v0, v1, x1 = state.x, state.v, self._v1, self._x1
         self._solve(x0, v0, dt, state.t + dt)
         np.multiply(v1, dt, out=x1)
@@ -268,7 +268,7 @@ class ImplicitEuler(_Buffered):
         hessian = self._hessian
         np.multiply(v0, h, out=x1)
         np.add(x1, x0, out=x1)
-        hessian.factor(x1, h)                     # at the explicit guess x0 + h v0
+        hessian.factor(x1, h, self.dynamics.run_springs)      # at the explicit guess x0 + h v0
 
         def gradient(w, out):                     # M (v - v0) - h F(x0 + h v, v), on the free points
             v, G = field(w), field(out)
@@ -286,7 +286,7 @@ class ImplicitEuler(_Buffered):
             v, x = field(w), self._trial
             np.multiply(v, h, out=x)
             np.add(x, x0, out=x)
-            springs = self.dynamics.springs.measure(x)      # the run's scratch: each use measures first
+            springs = self.dynamics.measure(x)      # the run's scratch: each use measures first
             change = (v - v0) * free
             kinetic = 0.5 * float(np.sum(mass * change * change))
             stored = sum(term.energy(x, v, springs) for term in self._stored)
@@ -298,7 +298,7 @@ class ImplicitEuler(_Buffered):
             nonlocal solves
             solves += 1
             if solves % self.REFACTOR_EVERY == 0:
-                hessian.factor(x1, h)
+                hessian.factor(x1, h, self.dynamics.run_springs)
             hessian.solve(field(r), field(out))
 
         def converged(w, g, taken):
@@ -343,7 +343,7 @@ class BDF2(ImplicitEuler):
         return self._at.holds(state, dt) and self._at.dt == dt
 
     def step(self, state: State, dt: float) -> None:
-        self.model.begin(state)
+        self.dynamics.begin(state)
         t1, books = state.t + dt, self.dynamics.books
         history = self._has_history(state, dt)
         if history:

@@ -283,10 +283,8 @@ class LiveRun:
     def strains(self) -> list[np.ndarray]:
         """Each spring family's strain ``(l - L0) / L0`` now, flat as in
         :attr:`Surface.spring_present` (meaningless where no spring is)."""
-        springs, rest = self._geometry.measure(self.state.x), self.surface.spring_rest_length
-        if self.state.springs is not None:
-            rest = self.state.springs.rest
-        return [length / r - 1.0 for length, r in zip(springs.length, rest)]
+        springs = self._geometry.measure(self.state.x, self.state.springs)
+        return [length / rest - 1.0 for length, rest in zip(springs.length, springs.rest)]
 
     def springs_present(self) -> list[np.ndarray]:
         """Each spring family's springs that exist now (those that broke are gone), flat as in

@@ -24,10 +24,10 @@ import numpy as np
 from .constraints import Contacts, ContactState, inverse_mass
 from .forces import Curvature, Damping, Elasticity, ForceTerm, Gravity
 from .grid import as_vector_field, vector_field
-from .inelastic import Inelastic, SpringState
+from .inelastic import Inelastic
 from .obstacles import RigidWorld
 from .profile import Timers
-from .springs import SpringGeometry
+from .springs import SpringGeometry, SpringState
 from .surface import Surface
 from .updates import NUMPY_UPDATES
 
@@ -108,8 +108,7 @@ class Model:
         self.inelastic = None
         if (yield_strain or break_strain) and km:
             first = {type(term): term for term in reversed(terms)}
-            self.inelastic = Inelastic(surface, first[Elasticity], first.get(Curvature), self.compiled,
-                                       yield_strain, break_strain)
+            self.inelastic = Inelastic(surface, km, first.get(Curvature), yield_strain, break_strain)
         #: every free point's velocity at the start [m/s] (rows, cols, dim), or None (at rest)
         self.initial_velocity = None
         if velocity is not None and np.any(velocity):
@@ -152,13 +151,15 @@ class Model:
         out = vector_field(*np.shape(x))
         return np.array(self.dynamics().resultant(as_vector_field(x), as_vector_field(v), out, t))
 
-    def energies(self, x: np.ndarray, v: np.ndarray, geometry: SpringGeometry | None = None) -> dict[str, float]:
+    def energies(self, x: np.ndarray, v: np.ndarray, geometry: SpringGeometry | None = None,
+                 springs: SpringState | None = None) -> dict[str, float]:
         """The surface's kinetic, gravitational, elastic and curvature energy [J] (zero for unused
         terms), and "bodies": 0 here (the world's bodies are not a function of x and v; a run
         adds their energy, see :func:`~sim3d.core.simulate.simulate`). ``geometry``: buffers to
-        measure the springs into (a run's own; default: new ones)."""
+        measure the springs into (a run's own; default: new ones); ``springs``: a run's own
+        (default: as built)."""
         x, v = as_vector_field(x), as_vector_field(v)
-        springs = (geometry or SpringGeometry(self.surface)).measure(x)
+        springs = (geometry or SpringGeometry(self.surface)).measure(x, springs)
         energies = {"kinetic": 0.5 * float(np.sum(self.surface.mass[..., None] * v * v)),
                     "gravitational": 0.0, "elastic": 0.0, "curvature": 0.0, "gas": 0.0, "bodies": 0.0}
         for term in self.terms:
@@ -166,15 +167,9 @@ class Model:
                 energies[term.energy_name] += term.energy(x, v, springs)
         return energies
 
-    def begin(self, state: State) -> None:
-        """Make the force terms those of ``state``'s run (its springs' rest lengths and breaks)."""
-        if state.springs is not None:
-            self.inelastic.bind(state.springs)
-
     def energies_of(self, state: State, geometry: SpringGeometry | None = None) -> dict[str, float]:
         """The surface's energies at ``state`` and, if it has a world, its bodies' energy now [J]."""
-        self.begin(state)
-        energies = self.energies(state.x, state.v, geometry)
+        energies = self.energies(state.x, state.v, geometry, state.springs)
         if state.world is not None:
             energies["bodies"] = state.world.energy()
         return energies
@@ -231,6 +226,8 @@ class Dynamics:
     def __init__(self, model: Model, timers: Timers | None = None):
         self.model, self.timers = model, timers
         self.springs = SpringGeometry(model.surface)
+        #: the springs of the state being stepped, where they yield or break (see :meth:`begin`)
+        self.run_springs: SpringState | None = None
         #: whether the last step's end changed a spring (it yielded or broke)
         self.springs_changed = False
         #: what each step did, for an energy ledger (see :meth:`keep_books`), or None
@@ -251,6 +248,16 @@ class Dynamics:
         #: the shortest spring [m]: the scale of the differences' step
         self.spacing = float(min(r.min() for r in present)) if present else 1.0
 
+    def begin(self, state: State) -> None:
+        """A step of ``state`` begins: its springs (rest lengths, breaks) are those the forces
+        take until the next step begins."""
+        self.run_springs = state.springs
+
+    def measure(self, x: np.ndarray, geometry: SpringGeometry | None = None) -> SpringGeometry:
+        """The springs at positions ``x`` with the run's springs, measured into ``geometry``
+        (default: the run's scratch, :attr:`springs`)."""
+        return (geometry or self.springs).measure(x, self.run_springs)
+
     def resultant(self, x: np.ndarray, v: np.ndarray, out: np.ndarray, t: float = 0.0) -> np.ndarray:
         """Sum of every force term at (x, v) and time t into ``out`` [N], shape (rows, cols, dim)."""
         return self._sum(None, x, v, out, t, self.springs)
@@ -262,7 +269,7 @@ class Dynamics:
         compiled = self.model.compiled
         if compiled is not None and (terms is None or compiled.indices <= set(terms)):
             with self._timer("compiled forces"):
-                compiled.resultant(out, x, v, self._compiled_buffers)
+                compiled.resultant(out, x, v, self._compiled_buffers, self.run_springs)
             rest = self._uncompiled if terms is None else [n for n in self._uncompiled if n in terms]
             return self._add(rest, x, v, out, t, geometry) if rest else out
         out.fill(0.0)
@@ -272,14 +279,14 @@ class Dynamics:
         """Add the forces of ``terms`` (indices; None: all) to ``out`` with their own code."""
         needs_springs = self._needs_springs if terms is None else any(self._terms[n][0].uses_springs for n in terms)
         if self.timers is None:             # the time step's path: nothing but the physics
-            springs = geometry.measure(x) if needs_springs else None
+            springs = self.measure(x, geometry) if needs_springs else None
             for term, work in (self._terms if terms is None else (self._terms[n] for n in terms)):
                 term.add_force(out, x, v, t, springs, work)
             return out
         springs = None
         if needs_springs:
             with self.timers["spring geometry"]:
-                springs = geometry.measure(x)
+                springs = self.measure(x, geometry)
         for term, work in (self._terms if terms is None else (self._terms[n] for n in terms)):
             with self.timers[term.name]:
                 term.add_force(out, x, v, t, springs, work)
@@ -291,7 +298,7 @@ class Dynamics:
         Returns whether it stepped (else the integrator steps as usual)."""
         if not self._fusable or self.books is not None:
             return False
-        self.model.compiled.resultant(self._force, state.x, state.v, self._compiled_buffers,
+        self.model.compiled.resultant(self._force, state.x, state.v, self._compiled_buffers, state.springs,
                                       self.model.inverse_mass, dt)
         return True
 
@@ -358,7 +365,7 @@ class Dynamics:
         the run's (``state.springs``), and the books' energy after the step is without it."""
         springs = state.springs
         taken = springs.plastic + springs.fracture
-        self.springs_changed = self.model.inelastic.update(springs, self.springs.measure(state.x))
+        self.springs_changed = self.model.inelastic.update(springs, self.springs.measure(state.x, springs))
         if self.springs_changed and books is not None:
             books.energy -= springs.plastic + springs.fracture - taken
 
@@ -376,7 +383,7 @@ class Dynamics:
         model, s = self.model, self.model.surface
         exact = [n for n, term in enumerate(model.terms) if analytic and term.analytic_derivative]
         differenced = [n for n in range(len(model.terms)) if n not in exact]
-        springs = SpringGeometry(s).measure(x) if self._needs_springs and exact else None
+        springs = self.measure(x, SpringGeometry(s)) if self._needs_springs and exact else None
         if differenced:
             shifted, plus, minus = (vector_field(s.rows, s.cols, s.dim) for _ in range(3))
             shifted_v, geometry = vector_field(s.rows, s.cols, s.dim), SpringGeometry(s)

@@ -45,7 +45,8 @@ class Curvature:
     def __init__(self, surface: Surface, kc: float):
         self.surface = surface
         self.kc = float(kc)
-        #: per angular spring of each family: kc, and 0 where an arm is not a spring
+        #: per angular spring of each family as built: kc, and 0 where an arm is not a spring
+        #: (a run whose springs break has its own, ``springs.angles``)
         self.stiffness = [kc * mask for mask in surface.angle_present]
 
     def workspace(self):
@@ -55,11 +56,11 @@ class Curvature:
 
     def add_force(self, F, x, v, t, springs, work):
         F = planes(F)
-        for f, (family, k, unit, inv, ((cos, sin, scale, lever), (pull_a, pull_b))) in enumerate(zip(
-            self.surface.families, self.stiffness, springs.unit, springs.inv_length, work,
+        for f, (family, angles, unit, inv, ((cos, sin, scale, lever), (pull_a, pull_b))) in enumerate(zip(
+            self.surface.families, springs.angles, springs.unit, springs.inv_length, work,
         )):
             if family.explicit:
-                self._add_explicit(F, planes(x), f, k)
+                self._add_explicit(F, planes(x), f, self.kc * angles)
                 continue
             if cos.size == 0:
                 continue
@@ -71,7 +72,8 @@ class Curvature:
             np.arctan2(sin, cos, out=scale)                  # phi
             np.maximum(sin, _TINY_SINE, out=sin)
             scale /= sin                                     # s = phi / sin(phi)
-            scale *= k
+            scale *= self.kc
+            scale *= angles                                  # none where an arm has broken
             np.multiply(b, cos, out=pull_b)                  # pull_b = a - (a.b) b
             np.subtract(a, pull_b, out=pull_b)
             pull_a *= np.multiply(scale, inv[family.arm_prev], out=lever)   # pull_a = -F_A
@@ -121,7 +123,8 @@ class Curvature:
 
     def energy(self, x, v, springs) -> float:
         """Curvature energy ``sum kc / 2 * (phi - phi0)^2`` [J] (``phi0 = 0`` but on closed surfaces)."""
-        return sum(0.5 * float(np.sum(k * phi**2)) for k, phi in zip(self.stiffness, self.bend(springs, x)))
+        return sum(0.5 * float(np.sum(self.kc * angles * phi**2)) for angles, phi in zip(springs.angles,
+                                                                                          self.bend(springs, x)))
 
     def add_derivative(self, out, dx, dv, x, v, t, springs):
         raise NotImplementedError("curvature's derivative is taken by differences (analytic_derivative is False)")

@@ -3,7 +3,11 @@
 For a spring from ``a`` to ``b`` with ``d = x_b - x_a``, length ``l = |d|``, unit direction
 ``u = d / l`` and rest length ``L0``, the force on ``a`` is ``+km * (l - L0) * u`` and on ``b``
 the opposite; the energy is ``km / 2 * (l - L0)^2``. Rest lengths come from the initial
-configuration. Its derivative along a change ``e = dx_b - dx_a`` of the spring's vector is
+configuration; where springs yield or break, a run's own (``springs.rest`` and
+``springs.intact``, :class:`~sim3d.core.springs.SpringState`), which come with the measured
+springs, so that the term holds nothing a run changes.
+
+Its derivative along a change ``e = dx_b - dx_a`` of the spring's vector is
 
     dF_a = km * ((1 - L0 / l) * (e - u (u.e)) + u (u.e)) = km * ((1 - L0 / l) e + (L0 / l) u (u.e)),
 
@@ -31,11 +35,8 @@ class Elasticity:
     def __init__(self, surface: Surface, km: float):
         self.surface = surface
         self.km = float(km)
-        #: per spring of each family: km, and 0 where the family's shift is not a spring (or
-        #: the spring has broken, :mod:`sim3d.core.inelastic`)
+        #: per spring of each family as built: km, and 0 where the family's shift is not a spring
         self.stiffness = [km * mask for mask in surface.spring_present]
-        #: each family's rest lengths: the surface's, or a run's where springs yield
-        self.rest = surface.spring_rest_length
 
     def workspace(self):
         rests = self.surface.spring_rest_length
@@ -43,11 +44,12 @@ class Elasticity:
 
     def add_force(self, F, x, v, t, springs, work):
         F = planes(F)
-        for family, rest, k, length, unit, tension, pull in zip(
-            self.surface.families, self.rest, self.stiffness, springs.length, springs.unit, *work,
+        for family, rest, intact, length, unit, tension, pull in zip(
+            self.surface.families, springs.rest, springs.intact, springs.length, springs.unit, *work,
         ):
             np.subtract(length, rest, out=tension)
-            tension *= k
+            tension *= self.km
+            tension *= intact                                  # a broken spring pulls no more
             np.multiply(unit, tension, out=pull)
             scatter_add(F, family.start, pull)
             scatter_add(F, family.end, pull, subtract=True)
@@ -55,17 +57,18 @@ class Elasticity:
     def energy(self, x, v, springs) -> float:
         """Elastic energy [J]."""
         return sum(
-            0.5 * float(np.sum(k * (length - rest) ** 2))
-            for rest, k, length in zip(self.rest, self.stiffness, springs.length)
+            0.5 * float(np.sum(self.km * intact * (length - rest) ** 2))
+            for rest, intact, length in zip(springs.rest, springs.intact, springs.length)
         )
 
     def add_derivative(self, out, dx, dv, x, v, t, springs):
         s = self.surface
         target = out if is_vector_field(out) else vector_field(s.rows, s.cols, s.dim)
         total, dx = planes(target), planes(as_vector_field(dx))
-        for family, rest, k, unit, inverse in zip(
-            s.families, self.rest, self.stiffness, springs.unit, springs.inv_length,
+        for family, rest, intact, unit, inverse in zip(
+            s.families, springs.rest, springs.intact, springs.unit, springs.inv_length,
         ):
+            k = self.km * intact
             e = dx[:, family.end] - dx[:, family.start]
             slack = rest * inverse                             # L0 / l
             change = (k * (1.0 - slack)) * e                   # = dF_a, regrouped:
