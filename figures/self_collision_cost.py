@@ -70,7 +70,7 @@ def touching(model, state) -> int:
     ``state``: those the response looks at (the layers end a thickness apart)."""
     collision = model.contacts.self_collision
     x = np.ascontiguousarray(state.x.reshape(-1, 3))
-    pairs, kind, *_ = collision._detect(x, x)
+    pairs, kind, *_ = collision._detect(x, x, collision.start())
     return int(np.unique(pairs[:, 0]).size)
 
 

@@ -94,6 +94,7 @@ def test_the_lists_kept_from_step_to_step_find_what_a_new_search_finds():
     model = build_model(scene)
     collision = model.contacts.self_collision
     fresh = SelfCollision(model.surface, collision.thickness)
+    fresh_memory = fresh.start()
     kept, listing = collision._detect, collision._listing
     counts = {"detections": 0, "contacts": 0, "lists": 0}
 
@@ -102,18 +103,18 @@ def test_the_lists_kept_from_step_to_step_find_what_a_new_search_finds():
         order = np.lexsort((pairs[:, 1], pairs[:, 0]))
         return pairs[order], kind[order], gap[order]
 
-    def compared(x0, x1, listed=None):
-        found = kept(x0, x1, listed)
-        (pairs, kind, gap), (pairs_new, kind_new, gap_new) = as_found(found), as_found(fresh._detect(x0, x1))
+    def compared(x0, x1, memory, listed=None):
+        found = kept(x0, x1, memory, listed)
+        (pairs, kind, gap), (pairs_new, kind_new, gap_new) = as_found(found), as_found(fresh._detect(x0, x1, fresh_memory))
         assert np.array_equal(pairs, pairs_new) and np.array_equal(kind, kind_new)
         assert np.allclose(gap, gap_new, rtol=0, atol=1e-12)
         counts["detections"] += 1
         counts["contacts"] += len(pairs)
         return found
 
-    def counted(at):
+    def counted(at, memory):
         counts["lists"] += 1
-        return listing(at)
+        return listing(at, memory)
 
     collision._detect, collision._listing = compared, counted
     state, integrator = model.initial_state(), make_integrator(scene.integrator, model)

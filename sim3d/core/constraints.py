@@ -71,7 +71,9 @@ class ContactState:
     previous: (n, dim) positions at time ``previous_t`` [s], or None (no obstacle sweeps);
     compiled: which obstacles are swept in one compiled call (the numba backend's);
     together: the compiled passes against all of them, where they can all be taken so (they
-    are of one kind, none is on a free body, and their front end's kernels take them), else None.
+    are of one kind, none is on a free body, and their front end's kernels take them), else None;
+    self_contact: the run's self-collision memory (a
+    :class:`~sim3d.core.self_collision.SelfContactMemory`), or None.
     """
 
     obstacles: list
@@ -84,6 +86,7 @@ class ContactState:
     previous: np.ndarray | None = None
     previous_t: float = 0.0
     paths: bool = False
+    self_contact: object = None
 
     def __post_init__(self):
         if not self.compiled:
@@ -140,8 +143,11 @@ class Contacts:
 
     def start(self, x: np.ndarray, world=None) -> ContactState:
         """A run's contact state at its start, with the obstacles of its ``world`` (or None)."""
-        return ContactState.start(self.solids + (list(world.obstacles) if world is not None else []), x,
-                                  paths=self.self_collision is not None, compiled=self.compiled)
+        contact = ContactState.start(self.solids + (list(world.obstacles) if world is not None else []), x,
+                                     paths=self.self_collision is not None, compiled=self.compiled)
+        if self.self_collision is not None:
+            contact.self_contact = self.self_collision.start()
+        return contact
 
     def apply(self, x: np.ndarray, v: np.ndarray, dt: float, t: float, contact: ContactState) -> None:
         """Bring points inside an obstacle to its surface and stop their motion into it.
@@ -194,7 +200,7 @@ class Contacts:
         still = np.array([not m for m in contact.moving] + [False])
         for _ in range(SELF_PASSES):
             before = points.copy()
-            self.self_collision.apply(start, points, velocities, dt, immovable=still[placed_by])
+            self.self_collision.apply(start, points, velocities, dt, contact.self_contact, immovable=still[placed_by])
             moved = np.flatnonzero(np.any(points != before, axis=1))
             if moved.size == 0 or not contact.obstacles or self._settle(
                     points, velocities, start, dt, placed_by, contact, moved).size == 0:

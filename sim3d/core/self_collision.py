@@ -33,7 +33,8 @@ numba is imported when the first SelfCollision is made.
 
 import numpy as np
 
-__all__ = ["DEFAULT_THICKNESS", "ROUNDS", "Detections", "PairList", "SelfCollision", "triangles_of"]
+__all__ = ["DEFAULT_THICKNESS", "ROUNDS", "Detections", "PairList", "SelfCollision", "SelfContactMemory",
+           "triangles_of"]
 
 #: The thickness of a layer when a scene does not say, as a fraction of the grid spacing:
 #: thick enough that the hash's cells stay small, thin enough that neighbours in the grid
@@ -95,53 +96,53 @@ class SelfCollision:
         mass = np.broadcast_to(surface.mass, surface.present.shape).reshape(-1)
         self.inverse_mass = np.where(free, 1.0 / np.where(free, mass, 1.0), 0.0)
         self.mass = mass
-        m = len(self.triangles)
-        self._low, self._high = np.empty((m, 3)), np.empty((m, 3))
-        self._listed, self._found = None, Detections(surface.rows * surface.cols)
-        self._moved = np.zeros(surface.rows * surface.cols)
         self._within = (1 + PROXIMITY) * self.thickness
 
-    def _candidates(self, x0, x1, room=0.0):
+    def start(self) -> "SelfContactMemory":
+        """A run's memory of its contacts with itself, empty."""
+        return SelfContactMemory(len(self.place), len(self.triangles))
+
+    def _candidates(self, x0, x1, memory, room=0.0):
         """The pairs (point, triangle) whose boxes over the step come within the detection
         distance (:data:`PROXIMITY` beyond the thickness), and still would after any point has
         moved ``room / 2`` more."""
         return self._kernels.candidates(x0, x1, self.triangles, self.points, self._within + room,
-                                        self._low, self._high)
+                                        memory.low, memory.high)
 
-    def _pairs_for(self, x0, x1):
+    def _pairs_for(self, x0, x1, memory):
         """(pairs, their listed distances, how far each point has moved since) over the step
-        from x0 to x1 (see :class:`PairList`), from the list kept while it holds; a new one is
-        made where the step ends when it no longer does."""
-        listed = self._listed
-        if listed is None or not listed.holds(x0, x1, self._within, self._moved):
-            listed = self._listed = self._listing(x1)
-            if not listed.holds(x0, x1, self._within, self._moved):
+        from x0 to x1 (see :class:`PairList`), from the list the run keeps while it holds; a
+        new one is made where the step ends when it no longer does."""
+        listed = memory.listed
+        if listed is None or not listed.holds(x0, x1, self._within, memory.moved):
+            listed = memory.listed = self._listing(x1, memory)
+            if not listed.holds(x0, x1, self._within, memory.moved):
                 # a step that moved points too far apart to share a list with the next
-                return self._unlisted(x0, x1)
-        return listed.pairs, listed.distance, self._moved
+                return self._unlisted(x0, x1, memory)
+        return listed.pairs, listed.distance, memory.moved
 
-    def _unlisted(self, x0, x1):
+    def _unlisted(self, x0, x1, memory):
         """The candidates of the step from x0 to x1 as :meth:`_pairs_for` gives them, all to be
         looked at."""
-        pairs = self._candidates(x0, x1)
+        pairs = self._candidates(x0, x1, memory)
         return pairs, np.zeros(len(pairs)), np.zeros(len(x0))
 
-    def _listing(self, at: np.ndarray) -> "PairList":
+    def _listing(self, at: np.ndarray, memory) -> "PairList":
         """The pairs nearer than the detection distance and :data:`LIST_ROOM` thicknesses
         beyond it, with points at ``at``."""
         margin = self._within + LIST_ROOM * self.thickness
-        pairs = self._candidates(at, at, LIST_ROOM * self.thickness)
+        pairs = self._candidates(at, at, memory, LIST_ROOM * self.thickness)
         distance = self._kernels.pair_distances(at, self.triangles, pairs)
         near = distance <= margin
         return PairList(pairs[near], distance[near], at, margin)
 
-    def _detect(self, x0, x1, listed=None):
+    def _detect(self, x0, x1, memory, listed=None):
         """(pairs, kind, bary, normal, gap, start_gap) of every point and triangle that touch
         over the step (the gaps at its end and its start), among ``listed`` (pairs, distances,
         moves: see :meth:`_pairs_for`) if given, else among the candidates. The arrays are
         valid until the next call."""
-        pairs, distance, moved = self._unlisted(x0, x1) if listed is None else listed
-        found = self._found
+        pairs, distance, moved = self._unlisted(x0, x1, memory) if listed is None else listed
+        found = memory.found
         changed = found.changed(pairs, x0, x1)
         self._kernels.classify(x0, x1, self.triangles, pairs, distance, moved, self._within,
                                (1 + TOLERANCE) * self.thickness, self.place, changed, *found.each)
@@ -149,10 +150,11 @@ class SelfCollision:
         return tuple(a[:count] for a in found.touching)
 
     def apply(self, start: np.ndarray, points: np.ndarray, velocities: np.ndarray, dt: float,
-              immovable: np.ndarray | None = None) -> None:
+              memory: "SelfContactMemory", immovable: np.ndarray | None = None) -> None:
         """Resolve the surface's contacts with itself over a step of ``dt`` [s] from ``start``
         to ``points`` (both (n, 3)); ``points`` and ``velocities`` are changed in place.
-        immovable: bool (n,), points that must not be moved (placed by a fixed solid)."""
+        memory: the run's (:meth:`start`); immovable: bool (n,), points that must not be moved
+        (placed by a fixed solid)."""
         weight = held = self.inverse_mass
         if immovable is not None and immovable.any():
             held = np.where(immovable, 0.0, weight)
@@ -160,7 +162,7 @@ class SelfCollision:
         x1, v = np.ascontiguousarray(points).copy(), np.ascontiguousarray(velocities).copy()
         touched, h = False, self.thickness
         for round_ in range(ROUNDS + 1):
-            pairs, kind, bary, normal, gap, start_gap = self._detect(x0, x1, self._pairs_for(x0, x1))
+            pairs, kind, bary, normal, gap, start_gap = self._detect(x0, x1, memory, self._pairs_for(x0, x1, memory))
             crossed = kind == self._kernels.CROSSED
             # aimed a tolerance beyond the thickness, so that stopping within it leaves the thickness
             target = np.where(crossed, CROSSED_GAP * h, np.minimum((1 + TOLERANCE) * h, start_gap + GROWTH * h))
@@ -173,12 +175,12 @@ class SelfCollision:
                                   self.friction, dt, SWEEPS, TOLERANCE * h, np.zeros(len(pairs)),
                                   np.zeros(len(pairs)))
         if crossed.any():
-            self._impact_zones(x0, x1, v, held, pairs[crossed], dt)
+            self._impact_zones(x0, x1, v, held, pairs[crossed], dt, memory)
         if touched or crossed.any():
             points[...] = x1
             velocities[...] = v
 
-    def _impact_zones(self, x0, x1, v, weight, crossing, dt) -> None:
+    def _impact_zones(self, x0, x1, v, weight, crossing, dt, memory) -> None:
         """Merge the points of crossing pairs and their triangles' corners into zones that move
         rigidly (in translation, at their mean velocity, or not at all if one of them may not
         move) until no path crosses a triangle."""
@@ -198,8 +200,19 @@ class SelfCollision:
                     mean = (mass[:, None] * v[index]).sum(axis=0) / mass.sum()
                 v[index] = mean
                 x1[index] = x0[index] + mean * dt
-            pairs, kind, *_ = self._detect(x0, x1)
+            pairs, kind, *_ = self._detect(x0, x1, memory)
             crossing = pairs[kind == self._kernels.CROSSED]
+
+
+class SelfContactMemory:
+    """What one run's self-collision keeps from step to step: the pairs listed near each other
+    (a :class:`PairList`, or None), what the last detection found (:class:`Detections`), how far
+    each point has moved since the list was made [m], and the triangles' boxes (scratch)."""
+
+    def __init__(self, points: int, triangles: int):
+        self.listed, self.found = None, Detections(points)
+        self.moved = np.zeros(points)
+        self.low, self.high = np.empty((triangles, 3)), np.empty((triangles, 3))
 
 
 class Detections:
