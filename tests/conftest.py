@@ -6,6 +6,7 @@ import time
 from pathlib import Path
 
 import pytest
+from hypothesis import settings
 
 import sim2d
 import sim3d
@@ -13,6 +14,24 @@ import sim3d
 from helpers import DIMS
 
 SOURCE = Path(__file__).resolve().parents[1]
+
+
+#: what Python, pytest and the tools write beside the code on their own (caches), which the
+#: tree check below does not count
+_CACHES = {".git", ".venv", "__pycache__", ".pytest_cache", ".ruff_cache", "build"}
+
+# hypothesis keeps no example database in the working tree (a test must leave it as it was)
+settings.register_profile("suite", database=None)
+settings.load_profile("suite")
+
+
+def _tree() -> set[str]:
+    """Every file under the checkout, less the caches."""
+    found = set()
+    for folder, subfolders, files in os.walk(SOURCE):
+        subfolders[:] = [d for d in subfolders if d not in _CACHES and not d.endswith(".egg-info")]
+        found.update(os.path.relpath(os.path.join(folder, f), SOURCE) for f in files)
+    return found
 
 
 def pytest_report_header(config):
@@ -26,6 +45,21 @@ def pytest_sessionstart(session):
         if os.environ.get("CI") and Path(package.__file__).resolve().parent == SOURCE / package.__name__:
             raise pytest.UsageError(f"{package.__name__} was imported from the source tree ({package.__file__}), "
                                     "not the installed package: run the environment's pytest, not python -m pytest")
+    session.config.stash[_TREE] = _tree()
+
+
+_TREE = pytest.StashKey[set]()
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """The tests leave the checkout as they found it: a file they wrote there fails the run."""
+    if hasattr(session.config, "workerinput") or _TREE not in session.config.stash:
+        return                            # a pytest-xdist worker: the controller checks once
+    written = sorted(_tree() - session.config.stash[_TREE])
+    if written:
+        session.config.get_terminal_writer().line(
+            f"\nthe tests wrote into the checkout ({SOURCE}): {', '.join(written)}", red=True)
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
 
 
 @pytest.fixture(params=DIMS, ids=lambda d: f"{d}d")

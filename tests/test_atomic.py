@@ -1,5 +1,7 @@
 """Outputs are written atomically: a failure part-way leaves neither a file nor a temporary."""
 
+from pathlib import Path
+
 import imageio.v3 as iio
 import matplotlib
 import numpy as np
@@ -29,15 +31,23 @@ def test_a_failed_write_keeps_the_previous_good_file(tmp_path):
     assert target.read_bytes() == b"good" and list(tmp_path.iterdir()) == [target]
 
 
-def test_an_interrupted_gif_leaves_no_file(tmp_path, monkeypatch):
+@pytest.mark.parametrize("interrupted", ["encoding", "writing"])
+def test_an_interrupted_gif_leaves_no_file(tmp_path, monkeypatch, interrupted):
+    """Ctrl-C while the GIF is encoded (in memory) or while its bytes go to disk."""
     run = sim2d.simulate(sim2d.load_scene("paper-5x5").replace(duration=1.0))
 
-    def write_half_then_fail(path, *args, **kwargs):
-        with open(path, "wb") as f:
-            f.write(b"GIF89a")
+    def fail(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(sim3d.core.render.iio, "imwrite", write_half_then_fail)
+    def write_half_then_fail(self, data):
+        with open(self, "wb") as f:
+            f.write(data[: len(data) // 2])
+        raise KeyboardInterrupt
+
+    if interrupted == "encoding":
+        monkeypatch.setattr(sim3d.core.render.iio, "imwrite", fail)
+    else:
+        monkeypatch.setattr(Path, "write_bytes", write_half_then_fail)
     with pytest.raises(KeyboardInterrupt):
         sim2d.save_gif(run, tmp_path / "run.gif")
     assert list(tmp_path.iterdir()) == []
