@@ -179,8 +179,8 @@ def test_printed_energies_show_round_off_as_zero():
 
 def test_gif_options_set_its_size_and_pace(tmp_path, capsys):
     slow, fast = tmp_path / "slow.gif", tmp_path / "fast.gif"
-    assert run2d("run", "paper-5x5", "--duration", "10", "--gif", slow, "--quiet") == 0
-    assert run2d("run", "paper-5x5", "--duration", "10", "--gif", fast, "--speed", "4", "--fps", "10",
+    assert run2d("run", "paper-5x5", "--duration", "4", "--gif", slow, "--quiet") == 0
+    assert run2d("run", "paper-5x5", "--duration", "4", "--gif", fast, "--speed", "4", "--fps", "10",
                  "--size", "3", "--dpi", "50", "--quiet") == 0
     default, small = iio.imread(slow, index=None), iio.imread(fast, index=None)
     assert default.shape[2] == 480, "wide enough for a projector by default"

@@ -200,7 +200,10 @@ class _OnePush:
     def __init__(self, point: int, by: float):
         self.point, self.by, self.done = point, by, False
 
-    def apply(self, start, points, velocities, dt, immovable=None):
+    def start(self):
+        return None                             # no memory: it acts once, on no pairs
+
+    def apply(self, start, points, velocities, dt, memory, immovable=None):
         if not self.done:
             points[self.point, 1] -= self.by
             self.done = True

@@ -1,4 +1,4 @@
-"""The README's Python example, the figure script and the benchmark run as a user runs them."""
+"""The README's and the docs' Python examples, the figure scripts and the benchmarks run as a user runs them."""
 
 import re
 import subprocess
@@ -11,14 +11,21 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_every_python_block_of_the_readmes_api_section_runs_and_prints_what_it_says(tmp_path, monkeypatch, capsys):
+def _python_blocks() -> list[tuple[str, str]]:
+    """(file, code) of each Python block of the README's API section, then of docs/python-api.md."""
+    readme = (ROOT / "README.md").read_text().split("## Python API", 1)[1].split("\n## ", 1)[0]
+    docs = (ROOT / "docs" / "python-api.md").read_text()
+    return [(name, code) for name, text in (("README.md", readme), ("docs/python-api.md", docs))
+            for code in re.findall(r"```python\n(.*?)```", text, re.S)]
+
+
+def test_every_python_block_of_the_api_pages_runs_and_prints_what_it_says(tmp_path, monkeypatch, capsys):
     """Each block runs on its own; a print whose comment starts with a value promises it."""
-    section = (ROOT / "README.md").read_text().split("## Python API", 1)[1].split("\n## ", 1)[0]
-    blocks = re.findall(r"```python\n(.*?)```", section, re.S)
-    assert len(blocks) >= 3
+    blocks = _python_blocks()
+    assert len(blocks) >= 3 and blocks[0][0] == "README.md"
     monkeypatch.chdir(tmp_path)
-    for code in blocks:
-        exec(compile(code, "README.md", "exec"), {})
+    for name, code in blocks:
+        exec(compile(code, name, "exec"), {})
         printed = capsys.readouterr().out.splitlines()
         promises = [m.group(1) for m in re.finditer(r"^print\(.*\)[ \t]+# ([(\d][^:\n]*)", code, re.M)]
         assert len(printed) >= len(promises)
@@ -72,10 +79,9 @@ def test_scene_cost_script_reports_each_size():
     assert all(0 <= share <= 100 for share in shares)
 
 
-def test_the_readme_pymunk_example_runs_and_prints_what_it_says(capsys):
-    section = (ROOT / "README.md").read_text().split("## Python API", 1)[1].split("## Scene files", 1)[0]
-    code = [block for block in re.findall(r"```python\n(.*?)```", section, re.S) if "pymunk" in block][0]
-    exec(compile(code, "README.md", "exec"), {})
+def test_the_docs_pymunk_example_runs_and_prints_what_it_says(capsys):
+    code = [code for _, code in _python_blocks() if "pymunk" in code][0]
+    exec(compile(code, "docs/python-api.md", "exec"), {})
     promised = re.search(r"# (\(\d+, \d+, \d+\))", code).group(1)
     assert capsys.readouterr().out.splitlines()[0] == promised
 

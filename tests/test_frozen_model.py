@@ -13,6 +13,7 @@ from sim3d.core.integrators import make_integrator
 
 from helpers import perturbed
 
+IMPLICIT = ("implicit-euler", "bdf2")
 SHIPPED = [(package, path.stem) for package in (sim2d, sim3d)
            for path in sorted(Path(package.SCENE_DIR).glob("*.toml"))]
 
@@ -68,7 +69,7 @@ def test_a_run_leaves_its_model_as_it_was(package, name, backend):
     scene = _scene(package, name, backend)
     model = package.build_model(scene)
     before, arrays = _probe(model, model.surface.positions), _arrays(model)
-    state = _run(model, scene, 40)
+    state = _run(model, scene, 10 if scene.integrator in IMPLICIT else 40)   # an implicit step costs ten
     after = _probe(model, model.surface.positions)
     changed = [where for where, data in _arrays(model).items() if arrays.get(where) != data]
     assert not changed, f"the run wrote into {changed}"

@@ -185,11 +185,11 @@ def test_a_3d_solid_in_a_2d_scene_is_refused():
         sim2d.parse_scene({"rows": 3, "cols": 3, "obstacles": [{"shape": "sphere", "center": [0, 0], "radius": 1}]})
 
 
-README = Path(__file__).parents[1] / "README.md"
+KEYS_PAGE = Path(__file__).parents[1] / "docs" / "scene-files.md"
 
 
-def test_the_readme_documents_every_scene_key():
-    readme = README.read_text()
+def test_the_docs_document_every_scene_key():
+    readme = KEYS_PAGE.read_text()
     for key in SCENE_KEYS:
         assert f"| `{key}` |" in readme, key
     for front_end in (sim2d.FRONT_END, sim3d.FRONT_END):
@@ -199,9 +199,9 @@ def test_the_readme_documents_every_scene_key():
                 assert f"`{key.name}`" in readme, (shape, key.name)
 
 
-def test_the_readmes_table_of_scene_keys_is_the_codes():
-    """The README's table is what `sim2d keys` prints; the two must not drift apart."""
-    assert markdown_table() in README.read_text(), "paste the output of `sim2d keys` into the README"
+def test_the_docs_table_of_scene_keys_is_the_codes():
+    """docs/scene-files.md's table is what `sim2d keys` prints; the two must not drift apart."""
+    assert markdown_table() in KEYS_PAGE.read_text(), "paste the output of `sim2d keys` into docs/scene-files.md"
 
 
 def test_each_front_end_knows_the_other_ones_shapes_by_name():

@@ -95,7 +95,7 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
         cmd.add_argument("scene", metavar="SCENE", help=f"a shipped scene's name (see '{prog} list') or a .toml file")
         cmd.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                          help="override a scene value, written as in a scene file (TOML), e.g. --set km=2 "
-                              "--set gravity=[0,-1]; repeatable; the keys are the scene file's (README)")
+                              "--set gravity=[0,-1]; repeatable; the keys are the scene file's (sim2d keys)")
         if cmd is not view:
             cmd.add_argument("--duration", type=float, metavar="S", help="simulated time [s]")
         cmd.add_argument("--dt", type=float, metavar="S", help="time step [s]")
@@ -445,7 +445,7 @@ def _model(args, front_end: FrontEnd, prog: str) -> None:
         modeller = open_modeller(design, out, screenshot=screenshot)
     except NoDisplayError as error:
         raise SimulationError(f"model: {error}; write the surface's shape as a mask in a scene file instead "
-                              f"(the README's 'mask' key)") from None
+                              f"(the 'mask' key of sim2d keys)") from None
     print(modeller.summary())
 
 

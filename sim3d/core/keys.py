@@ -1,8 +1,8 @@
 """The one table of scene keys: name, type, unit, default, meaning and the dimensions it is for.
 
-Parsing (:mod:`sim3d.core.scene`), ``describe``, the hints of error messages and the README's
-table of keys all come from :data:`SCENE_KEYS`; a test holds the README to it (``sim2d keys``
-prints the table the README shows). Obstacle tables have keys of their own, one
+Parsing (:mod:`sim3d.core.scene`), ``describe``, the hints of error messages and docs/scene-files.md's
+table of keys all come from :data:`SCENE_KEYS`; a test holds that page to it (``sim2d keys``
+prints the table it shows). Obstacle tables have keys of their own, one
 small table per shape, which the front end that owns the shape declares with the same
 :class:`Key` (see :class:`sim3d.core.frontend.ObstacleKind`).
 
@@ -37,7 +37,7 @@ class Key:
         rows x cols array), "point velocities" (a vector or a rows x cols x dim array), "choice"
         (one of ``choices``), "tables", or a front end's own (e.g. "vertices");
     default: the value, a ``{dim: value}`` table, :data:`REQUIRED` or :data:`OPTIONAL`;
-    shown: how the README shows the default, where the value alone would not say it;
+    shown: how the docs show the default, where the value alone would not say it;
     dims: the dimensions whose scenes may set it.
     """
 
@@ -161,7 +161,7 @@ def _value(value) -> str:
 
 
 def shown_default(key: Key) -> str:
-    """The default as the README shows it (Markdown)."""
+    """The default as the docs show it (Markdown)."""
     if key.shown is not None or key.default in (REQUIRED, OPTIONAL):
         return key.shown or key.default
     if isinstance(key.default, dict):
@@ -171,7 +171,7 @@ def shown_default(key: Key) -> str:
 
 
 def markdown_table(keys=SCENE_KEYS) -> str:
-    """The README's table of scene keys."""
+    """docs/scene-files.md's table of scene keys."""
     lines = ["| key | unit | default | dim | meaning |", "|---|---|---|---|---|"]
     for key in keys.values():
         dims = ", ".join(map(str, key.dims))

@@ -12,7 +12,7 @@ We estimate ``w_max`` two ways at the initial state:
   derivative, :meth:`~sim3d.core.model.Dynamics.derivative`):
   converges to the largest eigenvalue, ``w_max^2``, from below;
 - Gershgorin's bound, ``w_max^2 <= max_i 2 k_i / m_i`` with ``k_i`` the stiffness summed at point
-  ``i``: cheap and never too small, but loose (how loose on the shipped scenes: the README).
+  ``i``: cheap and never too small, but loose (how loose on the shipped scenes: docs/command-line.md).
 
 The tests measure both against the dt at which runs actually blow up.
 """
