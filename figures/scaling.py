@@ -30,7 +30,7 @@ def cloth(n: int, dim: int, kc: float) -> Model:
     x = grid_positions(n, n, 1.0 / n, np.zeros(dim), down, right)
     fixed = np.zeros((n, n), bool)
     fixed[0, 0] = fixed[0, -1] = True
-    return Model(Surface(x, 1.0, fixed), km=100.0, kc=kc, gravity=9.81 * down)
+    return Model(Surface(x, 1.0, fixed), km=100.0, kc=kc, gravity=9.81 * down, backend="numpy")
 
 
 def seconds_per_step(model: Model, repeat: int, budget: float) -> float:

@@ -17,7 +17,7 @@ import numpy as np
 
 from sim3d.core.errors import shown
 from sim3d.core.frontend import ObstacleKind
-from sim3d.core.keys import OPTIONAL, REQUIRED, Key
+from sim3d.core.keys import FRICTION, OPTIONAL, REQUIRED, Key
 from sim3d.core.scene import MAX_LENGTH
 
 __all__ = ["BODIES", "BODY_KINDS", "BoxBody", "CircleBody", "PolyBody", "SegmentBody", "centroid", "cross",
@@ -82,6 +82,24 @@ def _turn(a, b, c) -> float:
     return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
 
 
+#: What every body table may say besides its shape; the typed tables' fields default to these.
+_BODY_KEYS = (
+    Key("body", "choice", "", "static", "`static` (never moves), `kinematic` (moved by the scene at its "
+        "velocity, whatever the cloth does) or `dynamic` (moved by pymunk: gravity, and the cloth's push)",
+        choices=BODY_KINDS),
+    Key("mass", "positive", "kg", OPTIONAL, "the mass of a dynamic body: required for one, refused for the "
+        "others; its moment of inertia is its shape's"),
+    Key("velocity", "velocity", "m/s", [0.0, 0.0], "a kinematic body's velocity, or a dynamic body's at the start"),
+    Key("angular_velocity", "number", "deg/s", 0.0, "its counterclockwise turning rate, likewise"),
+    Key("pivot", "vector", "m", OPTIONAL, "the point a kinematic body turns about (a dynamic one turns about its "
+        "centre of mass)"),
+)
+_BODY, _, _VELOCITY, _ANGULAR_VELOCITY, _ = _BODY_KEYS
+_ROUNDING = Key("radius", "nonnegative", "m", 0.0, "rounding of the corners (grows the shape by it)")
+_THIN = Key("radius", "nonnegative", "m", 0.0, "thickness: the points within radius of the segment (0: a thin wall)")
+_ANGLE = Key("angle", "number", "deg", 0.0, "rotation, counterclockwise")
+
+
 @dataclass(frozen=True, kw_only=True)
 class _Body:
     """What every body table says besides its shape: its friction and how it moves.
@@ -91,12 +109,11 @@ class _Body:
     the start; pivot [m]: the point a kinematic body turns about (default: its centre).
     """
 
-    radius: float = 0.0
-    friction: float = 0.0
-    body: str = "static"
+    friction: float = FRICTION.default
+    body: str = _BODY.default
     mass: float | None = None
-    velocity: tuple[float, float] = (0.0, 0.0)
-    angular_velocity: float = 0.0
+    velocity: tuple[float, float] = tuple(_VELOCITY.default)
+    angular_velocity: float = _ANGULAR_VELOCITY.default
     pivot: tuple[float, float] | None = None
 
     def shape_vertices(self) -> np.ndarray:
@@ -113,6 +130,7 @@ class CircleBody(_Body):
     """A disc: center [m], radius [m] (a pymunk Circle)."""
 
     center: tuple[float, float]
+    radius: float
     shape = "circle"
 
     def shape_vertices(self):
@@ -125,6 +143,7 @@ class SegmentBody(_Body):
 
     start: tuple[float, float]
     end: tuple[float, float]
+    radius: float = _THIN.default
     shape = "segment"
 
     def shape_vertices(self):
@@ -137,7 +156,8 @@ class BoxBody(_Body):
 
     center: tuple[float, float]
     size: tuple[float, float]
-    angle: float = 0.0
+    angle: float = _ANGLE.default
+    radius: float = _ROUNDING.default
     shape = "box"
 
     def shape_vertices(self):
@@ -150,6 +170,7 @@ class PolyBody(_Body):
     """A convex polygon: vertices [m], 3 or more, in order round it, rounded by radius."""
 
     vertices: tuple[tuple[float, float], ...]
+    radius: float = _ROUNDING.default
     shape = "poly"
 
     def shape_vertices(self):
@@ -233,35 +254,21 @@ def _plain(value):
 
 
 def _kind(make, keys) -> ObstacleKind:
-    body_keys = (
-        Key("body", "choice", "", "static", "`static` (never moves), `kinematic` (moved by the scene at its "
-            "velocity, whatever the cloth does) or `dynamic` (moved by pymunk: gravity, and the cloth's push)",
-            choices=BODY_KINDS),
-        Key("mass", "positive", "kg", OPTIONAL, "the mass of a dynamic body: required for one, refused for the "
-            "others; its moment of inertia is its shape's"),
-        Key("velocity", "velocity", "m/s", [0.0, 0.0], "a kinematic body's velocity, or a dynamic body's at the start"),
-        Key("angular_velocity", "number", "deg/s", 0.0, "its counterclockwise turning rate, likewise"),
-        Key("pivot", "vector", "m", OPTIONAL, "the point a kinematic body turns about (a dynamic one turns about its "
-            "centre of mass)"),
-    )
-    return ObstacleKind(make.shape, keys + body_keys, make, body=True, check=functools.partial(_check_body, make=make),
+    return ObstacleKind(make.shape, keys + _BODY_KEYS, make, body=True, check=functools.partial(_check_body, make=make),
                         describe=describe_motion)
 
 
-_THICKNESS = "rounding of the corners (grows the shape by it)"
 #: The 2D rigid bodies' ``[[obstacles]]`` tables (the half-plane's is shared with 3D).
 BODIES = (
     _kind(CircleBody, (Key("center", "vector", "m", REQUIRED, "centre"),
                        Key("radius", "positive", "m", REQUIRED, "radius"))),
     _kind(SegmentBody, (Key("start", "vector", "m", REQUIRED, "one end"),
                         Key("end", "vector", "m", REQUIRED, "the other end"),
-                        Key("radius", "nonnegative", "m", 0.0, "thickness: the points within radius of the segment "
-                                                               "(0: a thin wall)"))),
+                        _THIN)),
     _kind(BoxBody, (Key("center", "vector", "m", REQUIRED, "centre"),
                     Key("size", "positive vector", "m", REQUIRED, "width and height along the box's own axes"),
-                    Key("angle", "number", "deg", 0.0, "rotation, counterclockwise"),
-                    Key("radius", "nonnegative", "m", 0.0, _THICKNESS))),
+                    _ANGLE, _ROUNDING)),
     _kind(PolyBody, (Key("vertices", "vertices", "m", REQUIRED, "3 or more [x, y] corners of a convex polygon, "
                                                                 "in order"),
-                     Key("radius", "nonnegative", "m", 0.0, _THICKNESS))),
+                     _ROUNDING)),
 )

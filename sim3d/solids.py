@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .core.frontend import ObstacleKind
-from .core.keys import REQUIRED, Key
+from .core.keys import FRICTION, REQUIRED, Key
 from .core.obstacles import HALF_PLANE, HalfPlane, unit
 
 __all__ = ["HALF_SPACE", "SKIN", "SOLIDS", "Box", "Capsule", "Cylinder", "HalfSpace", "Sphere", "perpendicular",
@@ -31,6 +31,9 @@ __all__ = ["HALF_SPACE", "SKIN", "SOLIDS", "Box", "Capsule", "Cylinder", "HalfSp
 #: A point the contact puts on a solid is left this far outside it [m], on the side it came
 #: from, so that the next step's path starts unambiguously outside whatever the round-off.
 SKIN = 1e-9
+#: The solids' keys that have a default, which the typed tables' fields take.
+_ANGLES = Key("angles", "vector", "deg", [0.0, 0.0, 0.0], "rotation about x, then y, then z")
+_AXIS = Key("axis", "direction", "", [0.0, 1.0, 0.0], "direction of the axis (normalised)")
 
 
 def _unit(vectors: np.ndarray, fallback) -> np.ndarray:
@@ -138,7 +141,7 @@ class Sphere(_Swept):
 
     center: np.ndarray
     radius: float
-    friction: float = 0.0
+    friction: float = FRICTION.default
     name: str = field(default="sphere", init=False)
     shape = "sphere"
 
@@ -174,7 +177,7 @@ class Capsule(_Swept):
     start: np.ndarray
     end: np.ndarray
     radius: float
-    friction: float = 0.0
+    friction: float = FRICTION.default
     name: str = field(default="capsule", init=False)
     shape = "capsule"
 
@@ -241,8 +244,8 @@ class Box(_Swept):
 
     center: np.ndarray
     size: np.ndarray
-    angles: np.ndarray = (0.0, 0.0, 0.0)
-    friction: float = 0.0
+    angles: np.ndarray = tuple(_ANGLES.default)
+    friction: float = FRICTION.default
     name: str = field(default="box", init=False)
     shape = "box"
 
@@ -306,8 +309,8 @@ class Cylinder(_Swept):
     center: np.ndarray
     radius: float
     height: float
-    axis: np.ndarray = (0.0, 1.0, 0.0)
-    friction: float = 0.0
+    axis: np.ndarray = tuple(_AXIS.default)
+    friction: float = FRICTION.default
     name: str = field(default="cylinder", init=False)
     shape = "cylinder"
 
@@ -381,13 +384,13 @@ SOLIDS = (
     ObstacleKind("box", (
         _CENTRE,
         Key("size", "positive vector", "m", REQUIRED, "edge lengths along the box's own axes"),
-        Key("angles", "vector", "deg", [0.0, 0.0, 0.0], "rotation about x, then y, then z"),
+        _ANGLES,
     ), Box),
     ObstacleKind("cylinder", (
         _CENTRE,
         Key("radius", "positive", "m", REQUIRED, "radius"),
         Key("height", "positive", "m", REQUIRED, "length along the axis, centred on center"),
-        Key("axis", "direction", "", [0.0, 1.0, 0.0], "direction of the axis (normalised)"),
+        _AXIS,
     ), Cylinder),
     ObstacleKind("capsule", (
         Key("start", "vector", "m", REQUIRED, "one end of its axis segment"),

@@ -15,6 +15,8 @@ the speed: ``w(t) = wind * (1 + gust * sin(2 pi t / period))``.
 
 import numpy as np
 
+from .core.keys import SCENE_KEYS
+
 __all__ = ["Wind", "area_vectors"]
 
 
@@ -47,7 +49,8 @@ class Wind:
     feeds_energy = True
     analytic_derivative = False     # its derivative is taken by differences of its force
 
-    def __init__(self, velocity, present, *, gust=0.0, period=1.0, drag=0.6):
+    def __init__(self, velocity, present, *, gust=SCENE_KEYS["wind_gust"].default,
+                 period=SCENE_KEYS["wind_period"].default, drag=SCENE_KEYS["wind_drag"].default):
         self.velocity = np.asarray(velocity, dtype=float)
         self.gust, self.period, self.drag = float(gust), float(period), float(drag)
         self.weight = patch_weights(present)

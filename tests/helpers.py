@@ -35,8 +35,12 @@ def perturbed(x, amount, seed=0):
     return x + amount * np.random.default_rng(seed).standard_normal(x.shape)
 
 
-def model(rows=4, cols=5, dim=2, present=None, fixed=None, mass=1.0, **coefficients) -> Model:
-    return Model(Surface(flat_grid(rows, cols, dim), mass, fixed, present), **coefficients)
+def model(rows=4, cols=5, dim=2, present=None, fixed=None, mass=1.0, km=0.0, gravity=0.0, backend="numpy",
+          **coefficients) -> Model:
+    """A model on a flat grid with only the terms asked for (no springs, no gravity: the key
+    table's defaults are a scene's), on the numpy backend unless asked."""
+    return Model(Surface(flat_grid(rows, cols, dim), mass, fixed, present), km=km, gravity=gravity, backend=backend,
+                 **coefficients)
 
 
 def potential(m: Model, x) -> float:

@@ -45,7 +45,7 @@ def _surface(dim: int, rows=7, cols=6, holes=True) -> Surface:
 
 def _models(dim: int, coefficients: dict, surface=None):
     surface = surface or _surface(dim)
-    values = dict(coefficients)
+    values = {"km": 0.0, "gravity": 0.0, **coefficients}
     if values.get("gravity") == "down":
         values["gravity"] = -9.81 * np.eye(dim)[1]
     return Model(surface, **values, backend="numpy"), Model(surface, **values, backend="numba")
@@ -184,8 +184,8 @@ def test_a_model_without_a_compiled_term_adds_its_own_forces_on_the_numba_backen
     from sim3d.wind import Wind
     surface = _surface(3, holes=False)
     wind = Wind([1.0, 0.0, 2.0], surface.present)
-    reference = Model(surface, forces=(wind,), backend="numpy")
-    compiled = Model(surface, forces=(wind,), backend="numba")
+    reference = Model(surface, forces=(wind,), backend="numpy", km=0.0, gravity=0.0)
+    compiled = Model(surface, forces=(wind,), backend="numba", km=0.0, gravity=0.0)
     assert compiled.compiled is None
     x, v = surface.positions + 0.01, vector_field(surface.rows, surface.cols, 3)
     assert np.array_equal(compiled.force(x, v), reference.force(x, v))
@@ -193,7 +193,7 @@ def test_a_model_without_a_compiled_term_adds_its_own_forces_on_the_numba_backen
 
 def test_an_unknown_backend_is_refused():
     with pytest.raises(ValueError, match="backend"):
-        Model(_surface(2), km=1.0, backend="cuda")
+        Model(_surface(2), km=1.0, backend="cuda", gravity=0.0)
 
 
 def test_the_compiled_threads_sleep_between_loops_unless_the_user_says_otherwise(tmp_path):
@@ -214,7 +214,8 @@ def test_a_negative_kc_and_a_second_damping_term_are_the_references_too():
     rng = np.random.default_rng(5)
     x = surface.positions + 0.03 * rng.standard_normal(surface.positions.shape)
     v = rng.standard_normal(x.shape)
-    for values in (dict(km=2.0, kc=-0.2), dict(km=1.0, damping=0.5, forces=(Damping(surface, 0.3),))):
+    for values in (dict(km=2.0, kc=-0.2, gravity=0.0), dict(km=1.0, damping=0.5, gravity=0.0,
+                                                           forces=(Damping(surface, 0.3),))):
         reference, compiled = (Model(surface, **values, backend=b) for b in ("numpy", "numba"))
         expected = reference.force(x, v)
         _close(compiled.force(x, v), expected, scale=np.abs(expected).max())

@@ -30,7 +30,7 @@ def test_fixed_points_never_move(integrator, dim):
     fixed[0, 0] = fixed[0, 5] = fixed[3, 2] = True
     gravity = np.zeros(dim)
     gravity[1] = -9.81
-    m = Model(Surface(flat_grid(6, 6, dim, 0.1), 0.01, fixed), km=100.0, kc=0.01, damping=0.01, gravity=gravity)
+    m = Model(Surface(flat_grid(6, 6, dim, 0.1), 0.01, fixed), km=100.0, kc=0.01, damping=0.01, gravity=gravity, backend="numpy")
     start = m.surface.positions[fixed].copy()
     for state in _run(m, integrator, 1e-4, 500):
         assert np.array_equal(state.x[fixed], start)
@@ -41,7 +41,7 @@ def test_fixed_points_never_move(integrator, dim):
 @pytest.mark.parametrize("integrator", INTEGRATORS)
 def test_momentum_is_conserved_without_gravity_and_fixed_points(integrator, dim):
     mass = np.linspace(0.5, 1.5, 25).reshape(5, 5)
-    m = Model(Surface(flat_grid(5, 5, dim), mass), km=20.0, kc=0.5)
+    m = Model(Surface(flat_grid(5, 5, dim), mass), km=20.0, kc=0.5, gravity=0.0, backend="numpy")
     v0 = perturbed(np.zeros((5, 5, dim)), 1.0, seed=4)
     x0 = perturbed(m.surface.positions, 0.1, seed=5)
     p0 = np.einsum("ij,ijk->k", mass, v0)
@@ -75,7 +75,7 @@ def _dropped_net(dim, height=0.3):
     up = np.zeros(dim)
     up[1] = 1.0
     return Model(Surface(x, 0.02), km=200.0, kc=0.005, damping=0.01, gravity=gravity,
-                 obstacles=[HalfPlane(np.zeros(dim), up)])
+                 obstacles=[HalfPlane(np.zeros(dim), up)], backend="numpy")
 
 
 def test_no_point_ends_a_step_inside_the_floor(dim):
@@ -115,7 +115,7 @@ def test_a_point_in_a_corner_ends_outside_both_solids(dim):
     up[1], right[0] = 1.0, 1.0
     x = np.stack([np.zeros(dim) - 0.1 * right - 0.05 * up, np.zeros(dim) + 0.5 * right + 0.5 * up])[None]
     floor, wall = HalfPlane(np.zeros(dim), up), HalfPlane(np.zeros(dim), right)
-    m = Model(Surface(x), km=1.0, obstacles=[floor, wall])
+    m = Model(Surface(x), km=1.0, obstacles=[floor, wall], gravity=0.0, backend="numpy")
     state = m.initial_state()
     m.dynamics().constrain(state, 1e-3)
     for solid in (floor, wall):

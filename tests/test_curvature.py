@@ -13,7 +13,7 @@ def _triple(dim, bend, arm_a=1.0, arm_b=1.0):
     """Three points in a row (a 1 x 3 surface) with rest arms 1, then bent by ``bend`` at the middle."""
     rest = np.zeros((1, 3, dim))
     rest[0, :, 0] = [0.0, 1.0, 2.0]
-    m = Model(Surface(rest), kc=KC)
+    m = Model(Surface(rest), kc=KC, km=0.0, gravity=0.0, backend="numpy")
     x = np.zeros((1, 3, dim))
     x[0, 0, 0] = 1.0 - arm_a
     x[0, 1, 0] = 1.0
@@ -64,6 +64,6 @@ def test_a_collapsed_surface_gives_finite_forces(dim):
     """Every point at the same place: every spring and arm has zero length."""
     rest = np.zeros((3, 3, dim))
     rest[..., 0], rest[..., 1] = np.mgrid[0:3, 0:3]
-    m = Model(Surface(rest), km=1.0, kc=1.0)
+    m = Model(Surface(rest), km=1.0, kc=1.0, gravity=0.0, backend="numpy")
     F = m.force(np.zeros_like(rest))
     assert np.all(np.isfinite(F))

@@ -20,7 +20,7 @@ def _on_incline(dim, angle, mu):
     gravity = np.zeros(dim)
     gravity[1] = -G
     model = Model(Surface(x, 0.01), km=50.0, gravity=gravity,
-                  obstacles=[HalfPlane(np.zeros(dim), normal, friction=mu)])
+                  obstacles=[HalfPlane(np.zeros(dim), normal, friction=mu)], backend="numpy")
     return model, down_slope
 
 

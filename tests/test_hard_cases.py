@@ -62,7 +62,7 @@ def test_mass_ratios_of_1e3_between_neighbours(integrator):
 def _triple_bent(bend, kc=0.05):
     x = np.zeros((1, 3, 3))
     x[0, :, 0] = [0.0, 1.0, 2.0]
-    model = Model(Surface(x, 1.0, np.array([[False, True, False]])), km=10.0, kc=kc)
+    model = Model(Surface(x, 1.0, np.array([[False, True, False]])), km=10.0, kc=kc, gravity=0.0, backend="numpy")
     start = x.copy()
     start[0, 2, :2] = [1.0 + np.cos(bend), np.sin(bend)]
     return model, start
@@ -79,7 +79,7 @@ def test_near_straight_and_folded_arms_with_curvature_springs(bend, integrator):
 
 @pytest.mark.parametrize("integrator", INTEGRATORS)
 def test_a_zero_length_spring_two_coincident_points(integrator, dim):
-    model = Model(Surface(flat_grid(3, 3, dim, 0.1), 0.01), km=10.0, kc=1e-3)
+    model = Model(Surface(flat_grid(3, 3, dim, 0.1), 0.01), km=10.0, kc=1e-3, gravity=0.0, backend="numpy")
     x = model.surface.positions.copy()
     x[1, 1] = x[1, 2]                       # the centre point on its right neighbour
     state = _steps(model, integrator, 1e-3, 500, x)
@@ -91,7 +91,7 @@ def test_a_zero_length_spring_two_coincident_points(integrator, dim):
 def test_a_point_starting_inside_an_obstacle_is_pushed_out_in_the_first_step(integrator):
     up = np.array([0.0, 1.0])
     x = flat_grid(4, 4, 2, 0.1) + [0.0, 0.35]
-    model = Model(Surface(x, 0.01), km=50.0, gravity=[0.0, -9.81], obstacles=[HalfPlane([0.0, 0.0], up)])
+    model = Model(Surface(x, 0.01), km=50.0, gravity=[0.0, -9.81], obstacles=[HalfPlane([0.0, 0.0], up)], backend="numpy")
     start = x.copy()
     start[-1, 1, 1] = -0.05
     state = _steps(model, integrator, 1e-3, 1, start)
@@ -138,7 +138,7 @@ def test_a_corner_pinned_cloth_at_rest_stays_at_rest(integrator, dim):
     """No gravity, nothing moving: no drift and no spin, to round-off."""
     fixed = np.zeros((6, 6), bool)
     fixed[0, 0] = True
-    model = Model(Surface(flat_grid(6, 6, dim, 0.1), 0.01, fixed), km=50.0, kc=1e-3, damping=0.01)
+    model = Model(Surface(flat_grid(6, 6, dim, 0.1), 0.01, fixed), km=50.0, kc=1e-3, damping=0.01, gravity=0.0, backend="numpy")
     state = _steps(model, integrator, 1e-3, 200 if integrator in IMPLICIT else 1000)
     assert np.abs(state.x - model.surface.positions).max() < 1e-12
     assert np.abs(state.v).max() < 1e-12

@@ -63,7 +63,7 @@ def test_the_banded_hessian_is_m_plus_dt_c_minus_dt2_df_dx_where_no_spring_is_co
 def test_a_spring_adds_km_along_itself_and_across_only_what_stretching_gives(stretch):
     """Two points, one spring along x: ``km (u u^T + max(0, 1 - L0 / l) (I - u u^T))``."""
     surface = Surface(flat_grid(1, 2, 3), 0.5)
-    m = Model(surface, km=40.0)
+    m = Model(surface, km=40.0, gravity=0.0, backend="numpy")
     x = as_vector_field(surface.positions.copy())
     x[0, 1, 0] = stretch                                                    # rest length 1
     dt = 0.1

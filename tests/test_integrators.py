@@ -88,7 +88,7 @@ def test_implicit_euler_damps_an_oscillation_by_one_over_sqrt_1_plus_omega_dt_sq
     k, m = 4.0, 1.0
     dt = omega_dt / np.sqrt(k / m)
     x = np.array([[[0.0, 0.0], [0.0, -1.0]]]).reshape(2, 1, 2)
-    model = Model(Surface(x, m, np.array([[True], [False]])), km=k)
+    model = Model(Surface(x, m, np.array([[True], [False]])), km=k, gravity=0.0, backend="numpy")
     state, step = model.initial_state(), make_integrator("implicit-euler", model)
     state.x[1, 0, 1] = -1.01                       # stretched by 0.01, released at rest
     energy = []
@@ -105,7 +105,7 @@ def _free_oscillation(name, omega_dt, steps, tolerance=None):
     k, m = 4.0, 1.0
     dt = omega_dt / np.sqrt(k / m)
     x = np.array([[[0.0, 0.0], [0.0, -1.0]]]).reshape(2, 1, 2)
-    model = Model(Surface(x, m, np.array([[True], [False]])), km=k)
+    model = Model(Surface(x, m, np.array([[True], [False]])), km=k, gravity=0.0, backend="numpy")
     state, step = model.initial_state(), make_integrator(name, model)
     if tolerance:
         step.TOLERANCE = tolerance

@@ -19,7 +19,7 @@ def _hanging_mass(dim, damping=0.0, along=None):
         down = np.asarray(along, float) / np.linalg.norm(along)
     x = np.stack([np.zeros(dim), L0 * down])[:, None, :]
     fixed = np.array([[True], [False]])
-    return Model(Surface(x, M, fixed), km=K, damping=damping, gravity=G * down), down
+    return Model(Surface(x, M, fixed), km=K, damping=damping, gravity=G * down, backend="numpy"), down
 
 
 def _run(m, integrator, dt, steps):

@@ -17,7 +17,7 @@ def _chain(n, dim=2):
     x[0, :, 0] = np.arange(n + 2)
     fixed = np.zeros((1, n + 2), bool)
     fixed[0, [0, -1]] = True
-    return Model(Surface(x, M, fixed), km=K)
+    return Model(Surface(x, M, fixed), km=K, gravity=0.0, backend="numpy")
 
 
 @pytest.mark.parametrize("n", [1, 4, 9])

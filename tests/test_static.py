@@ -16,7 +16,7 @@ def test_a_mass_on_a_spring_rests_at_m_g_over_k(dim):
     down = np.zeros(dim)
     down[1] = -1.0
     x = np.stack([np.zeros(dim), down])[:, None, :]          # a fixed point, and a mass 1 m below
-    model = Model(Surface(x, m, np.array([[True], [False]])), km=k, gravity=g * down)
+    model = Model(Surface(x, m, np.array([[True], [False]])), km=k, gravity=g * down, backend="numpy")
     rest, residual, _ = find_equilibrium(model, tolerance=1e-12 * m * g)
     np.testing.assert_allclose(rest[1, 0], (1.0 + m * g / k) * down, atol=1e-12)
     assert residual <= 1e-12 * m * g

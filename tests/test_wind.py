@@ -14,7 +14,7 @@ K = 0.6
 def _sheet(wind, rows=5, cols=7, spacing=0.2, gust=0.0):
     x = flat_grid(rows, cols, 3, spacing)                  # in the x-y plane, normal along z
     present = np.ones((rows, cols), bool)
-    return Model(Surface(x), forces=[Wind(wind, present, gust=gust, period=2.0, drag=K)]), x
+    return Model(Surface(x), forces=[Wind(wind, present, gust=gust, period=2.0, drag=K)], km=0.0, gravity=0.0, backend="numpy"), x
 
 
 def test_patches_tile_the_surface():

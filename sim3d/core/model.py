@@ -25,6 +25,7 @@ from .constraints import Contacts, ContactState, inverse_mass
 from .forces import Curvature, Damping, Elasticity, ForceTerm, Gravity
 from .grid import as_vector_field, vector_field
 from .inelastic import Inelastic
+from .keys import SCENE_KEYS
 from .obstacles import RigidWorld
 from .profile import Timers
 from .springs import SpringGeometry, SpringState
@@ -61,21 +62,29 @@ class State:
         return self.t
 
 
+#: The scene keys' defaults, which the model's coefficients take where they are not given.
+_DEFAULT = {name: key.default for name, key in SCENE_KEYS.items()}
+
+
 class Model:
     """The surface, its force terms (only those in use), its constraints, the recipe of its world."""
 
-    def __init__(self, surface: Surface, *, km=0.0, kc=0.0, damping=0.0, gravity=None, forces=(), obstacles=(),
-                 world=None, self_collision=None, backend="numpy", yield_strain=0.0, break_strain=0.0,
-                 velocity=None):
-        """Coefficients as in a scene file (``yield_strain`` and ``break_strain`` too: see
-        :mod:`sim3d.core.inelastic`); ``velocity``: every point's at the start [m/s], a vector
+    def __init__(self, surface: Surface, *, km=_DEFAULT["km"], kc=_DEFAULT["kc"], damping=_DEFAULT["damping"],
+                 gravity=None, forces=(), obstacles=(), world=None, self_collision=None, backend=_DEFAULT["backend"],
+                 yield_strain=_DEFAULT["yield_strain"], break_strain=_DEFAULT["break_strain"], velocity=None):
+        """Coefficients as in a scene file, with its defaults (:data:`~sim3d.core.keys.SCENE_KEYS`;
+        ``yield_strain`` and ``break_strain`` too: see :mod:`sim3d.core.inelastic`); ``gravity``:
+        a vector [m/s^2] (default: the key table's for the surface's dimension; 0 turns it off);
+        ``velocity``: every point's at the start [m/s], a vector
         or a (rows, cols, dim) array (default: at rest); ``forces``: more terms (a front end's, such as wind);
         ``obstacles``: solids that never move; ``world``: a recipe that makes each run a
         :class:`~sim3d.core.obstacles.RigidWorld` of its own (or None); ``self_collision``:
         (thickness [m], friction) to keep the surface out of itself (3D), or None; ``backend``: "numpy"
         (the reference) or "numba" (the same forces and updates, compiled)."""
         self.surface = surface
-        gravity = np.zeros(surface.dim) if gravity is None else np.asarray(gravity, dtype=float)
+        if gravity is None:
+            gravity = SCENE_KEYS["gravity"].default_for(surface.dim)
+        gravity = np.asarray(gravity, dtype=float)
         terms: list[ForceTerm] = []
         if np.any(gravity):
             terms.append(Gravity(surface.mass, gravity))

@@ -36,7 +36,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from .frontend import ObstacleKind
-from .keys import REQUIRED, Key
+from .keys import FRICTION, REQUIRED, Key
 
 __all__ = ["HALF_PLANE", "CompiledObstacle", "CompiledSweptObstacle", "CoupledObstacle", "HalfPlane", "MovingObstacle",
            "Obstacle", "RigidBody", "RigidWorld", "SweptObstacle", "unit"]
@@ -175,7 +175,7 @@ class HalfPlane:
 
     point: np.ndarray
     normal: np.ndarray
-    friction: float = 0.0
+    friction: float = FRICTION.default
     name: str = field(default="half-plane", init=False)
     shape = "half-plane"
 

@@ -33,13 +33,8 @@ numba is imported when the first SelfCollision is made.
 
 import numpy as np
 
-__all__ = ["DEFAULT_THICKNESS", "ROUNDS", "Detections", "PairList", "SelfCollision", "SelfContactMemory",
-           "triangles_of"]
+__all__ = ["ROUNDS", "Detections", "PairList", "SelfCollision", "SelfContactMemory", "triangles_of"]
 
-#: The thickness of a layer when a scene does not say, as a fraction of the grid spacing:
-#: thick enough that the hash's cells stay small, thin enough that neighbours in the grid
-#: (0.7 spacings from each other's triangles at rest) are never in contact.
-DEFAULT_THICKNESS = 0.25
 #: Rounds of detection and response before the fail-safe; Gauss-Seidel sweeps a round, at
 #: most (they stop when every gap is within the tolerance of its target).
 ROUNDS, SWEEPS = 4, 64
