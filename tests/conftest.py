@@ -2,11 +2,13 @@ import os
 import shutil
 import socket
 import subprocess
+import tempfile
 import time
 from pathlib import Path
 
 import pytest
 from hypothesis import settings
+from hypothesis.configuration import set_hypothesis_home_dir
 
 import sim2d
 import sim3d
@@ -20,7 +22,9 @@ SOURCE = Path(__file__).resolve().parents[1]
 #: tree check below does not count
 _CACHES = {".git", ".venv", "__pycache__", ".pytest_cache", ".ruff_cache", "build"}
 
-# hypothesis keeps no example database in the working tree (a test must leave it as it was)
+# hypothesis keeps no example database, and its other files (the constants it collects from
+# the code) go to the temporary folder: nothing in the working tree (a test must leave it as it was)
+set_hypothesis_home_dir(Path(tempfile.gettempdir()) / "deformable-surfaces-hypothesis")
 settings.register_profile("suite", database=None)
 settings.load_profile("suite")
 
