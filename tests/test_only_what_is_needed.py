@@ -40,8 +40,11 @@ def test_the_term_runs_once_its_coefficient_is_set(key, value, cls, method, monk
 def test_the_compiled_step_measures_angles_only_when_a_scene_has_angular_springs(kc, monkeypatch):
     from sim3d.core import kernels
     uses_angles = []
-    original = kernels.surface_forces
-    monkeypatch.setattr(kernels, "surface_forces", lambda *a: uses_angles.append(a[13]) or original(*a))
+    def spy(original):
+        return lambda *a: uses_angles.append(a[7].uses_angles) or original(*a)
+
+    for name in ("surface_forces", "forces_then_step"):       # the forces alone, or with the step
+        monkeypatch.setattr(kernels, name, spy(getattr(kernels, name)))
     sim2d.simulate(sim2d.load_scene("paper-5x5").replace(duration=0.1, backend="numba", kc=kc))
     assert uses_angles == [kc > 0] * 10
 

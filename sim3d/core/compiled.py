@@ -79,6 +79,9 @@ class CompiledForces:
         gas = by_kind.get(Pressure)
         #: a box's gas: its quadrilaterals, p0 V0 [J] and the least volume it is given [m^3], or None
         self.gas = (gas.cells, gas.p0 * gas.v0, MIN_VOLUME_FRACTION * gas.v0) if gas is not None else None
+        #: the kernels' tables of the springs as built (a run whose springs change has its own)
+        self.surface_tables = kernels.SurfaceTables(self.weight, self.damping, self.spring_k, self.rest,
+                                                    self.min_length, self.angle_k, self.uses_angles)
 
     @staticmethod
     def family_row(family) -> int:
@@ -89,15 +92,17 @@ class CompiledForces:
         """Scratch for one run."""
         return RunBuffers(self.surface.rows, self.surface.cols)
 
-    def tables(self, springs: SpringState | None, buffers: "RunBuffers") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(spring_k, rest, angle_k) for a run with ``springs`` (None: as built, the model's own
-        tables); a run's own are copies in its ``buffers``, filled again when its springs change."""
+    def tables(self, springs: SpringState | None, buffers: "RunBuffers") -> kernels.SurfaceTables:
+        """The kernels' tables for a run with ``springs`` (None: as built, the model's own); a
+        run's own spring_k, rest and angle_k are copies in its ``buffers``, filled again when its
+        springs change."""
         if springs is None:
-            return self.spring_k, self.rest, self.angle_k
+            return self.surface_tables
         if buffers.tables is None:
-            buffers.tables = (self.spring_k.copy(), self.rest.copy(), self.angle_k.copy())
+            buffers.tables = self.surface_tables._replace(spring_k=self.spring_k.copy(), rest=self.rest.copy(),
+                                                          angle_k=self.angle_k.copy())
         if buffers.tables_of != (springs, springs.version):
-            spring_k, rest, angle_k = buffers.tables
+            spring_k, rest, angle_k = buffers.tables.spring_k, buffers.tables.rest, buffers.tables.angle_k
             n = self.surface.rows * self.surface.cols
             for family, rests, intact, angles in zip(self.surface.families, springs.rest, springs.intact,
                                                      springs.angles):
@@ -109,20 +114,15 @@ class CompiledForces:
         return buffers.tables
 
     def resultant(self, F: np.ndarray, x: np.ndarray, v: np.ndarray, buffers: "RunBuffers",
-                  springs: SpringState | None = None, inverse_mass: np.ndarray | None = None,
-                  dt: float = 0.0) -> np.ndarray:
+                  springs: SpringState | None = None) -> np.ndarray:
         """Set ``F`` [N] to the sum of the compiled terms at positions ``x`` [m] and velocities
         ``v`` [m/s], with a run's ``springs`` (None: as built); all three (rows, cols, dim) vector
-        fields. With ``dt != 0`` [s], then step ``v += F / m dt; x += v dt`` in the same pass
-        (``inverse_mass`` [1/kg], a vector field)."""
+        fields."""
         s, b = self.surface, buffers
         X = planes(x)
-        spring_k, rest, angle_k = self.tables(springs, buffers)
         kernels.surface_forces(planes(F), X, X[2] if s.dim == 3 else b.zeros, planes(v), s.rows, s.cols, b.pad,
-                               self.weight, self.damping, spring_k, rest, self.min_length, angle_k,
-                               self.uses_angles, b.unit, b.tension, b.lever, b.scale, b.cosine,
-                               b.zeros[None] if inverse_mass is None else planes(inverse_mass), dt)
-        for listed_springs, listed_angles in self.listed:   # a closed surface's (never with dt: not fusable)
+                               self.tables(springs, buffers), b.scratch)
+        for listed_springs, listed_angles in self.listed:   # a closed surface's
             if self.spring_terms:
                 kernels.listed_springs(planes(F), X, *listed_springs)
             if self.angle_terms:
@@ -130,6 +130,16 @@ class CompiledForces:
         if self.gas is not None:
             kernels.gas_pressure(planes(F), X, *self.gas)
         return F
+
+    def forces_then_step(self, F: np.ndarray, x: np.ndarray, v: np.ndarray, buffers: "RunBuffers",
+                         springs: SpringState | None, inverse_mass: np.ndarray, dt: float) -> None:
+        """:meth:`resultant`, then the paper's step ``v += F / m dt; x += v dt`` over ``dt`` [s]
+        in the same pass (``inverse_mass`` [1/kg], a vector field); a grid's surface only
+        (:attr:`fusable`: a closed surface's listed springs are summed apart)."""
+        s, b = self.surface, buffers
+        X = planes(x)
+        kernels.forces_then_step(planes(F), X, X[2] if s.dim == 3 else b.zeros, planes(v), s.rows, s.cols, b.pad,
+                                 self.tables(springs, buffers), b.scratch, planes(inverse_mass), dt)
 
 
 class RunBuffers(kernels.SpringBuffers):

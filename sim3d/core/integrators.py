@@ -19,6 +19,7 @@ from .keys import INTEGRATOR_NAMES
 from .model import Model, State
 from .nonlinear_solve import minimise
 from .profile import Timers
+from .step import step
 
 __all__ = ["BDF2", "INTEGRATORS", "RK4", "ExplicitEuler", "ImplicitEuler", "Integrator", "SemiImplicitEuler",
            "VelocityVerlet", "make_integrator"]
@@ -68,11 +69,7 @@ class SemiImplicitEuler(_Buffered):
     summary = "v += a dt; x += v dt (the paper's method; symplectic, 1st order)"
 
     def step(self, state: State, dt: float) -> None:
-        self.dynamics.begin(state)
-        if not self.dynamics.kick_drift(state, dt):                  # compiled in one pass, where it can be
-            a = self.dynamics.acceleration(state.x, state.v, self._a, state.t, kick=1.0)
-            self.model.updates.kick_drift(state.x, state.v, a, dt)   # v1 = v0 + a dt; x1 = x0 + v1 dt
-        self.finish(state, dt)
+        step(self.dynamics, state, dt)          # sim3d/core/step.py: the paper's section 5, in one place
 
 
 class ExplicitEuler(_Buffered):

@@ -24,6 +24,7 @@ import contextlib
 import math
 import os
 import threading
+from collections import namedtuple
 
 import numpy as np
 
@@ -45,8 +46,9 @@ from .forces.curvature import _TINY_SINE
 from .grid import SPRING_OFFSETS
 from .springs import _TINY_LENGTH
 
-__all__ = ["SpringBuffers", "angle_scales", "drift", "gas_pressure", "gather_forces", "kick", "kick_drift",
-           "listed_angles", "listed_springs", "spring_geometry", "surface_forces"]
+__all__ = ["SpringBuffers", "SpringScratch", "SurfaceTables", "advance", "angle_scales", "drift", "forces_then_step",
+           "gas_pressure", "gather_forces", "gather_forces_then_step", "kick", "kick_drift", "listed_angles",
+           "listed_springs", "spring_geometry", "surface_forces"]
 
 _OFFSETS = np.array(SPRING_OFFSETS, dtype=np.int64)
 
@@ -84,16 +86,25 @@ class _SignalsHeldWhileCompiling(event.Listener):
 event.register("numba:compiler_lock", _SignalsHeldWhileCompiling())
 
 
+#: What the kernels read of a model (or of a run whose springs yield or break): per family of
+#: :data:`~sim3d.core.grid.SPRING_OFFSETS`, flat (4, rows * cols) arrays spring_k (km where a
+#: spring starts, else 0), rest, min_length and angle_k (kc where an angle is centred, else 0);
+#: weight (dim, rows * cols) [N]; damping [kg/s]; uses_angles: whether there are angular springs.
+SurfaceTables = namedtuple("SurfaceTables", "weight damping spring_k rest min_length angle_k uses_angles")
+#: A run's scratch for the kernels, (4, pad + n + pad) each, zero where no spring is: unit
+#: (3, 4, ...), tension [N], lever [1/m] by spring start; scale [N m], cosine by angle centre.
+SpringScratch = namedtuple("SpringScratch", "unit tension lever scale cosine")
+
+
 class SpringBuffers:
-    """Scratch for one run's force evaluations, (4, pad + n + pad) each, zero where no spring is:
-    unit (3 of them), tension [N], lever [1/m] by spring start; scale [N m], cosine by angle centre."""
+    """One run's :class:`SpringScratch` (``scratch``) and its padding ``pad``, and ``zeros``:
+    the third coordinate of a 2D surface."""
 
     def __init__(self, rows: int, cols: int):
         self.pad = 2 * cols + 2
         size = rows * cols + 2 * self.pad
-        self.unit = np.zeros((3, 4, size))
-        self.zeros = np.zeros(rows * cols)     # the third coordinate of a 2D surface
-        self.tension, self.lever, self.scale, self.cosine = (np.zeros((4, size)) for _ in range(4))
+        self.zeros = np.zeros(rows * cols)
+        self.scratch = SpringScratch(np.zeros((3, 4, size)), *(np.zeros((4, size)) for _ in range(4)))
 
 
 @njit(cache=True)
@@ -203,46 +214,83 @@ def _forces_along(out, t_0, t_in, u_in2, u_in, u_0, u_out, le_0, le_in, sc_0, co
         out[j] += sc_in[j] * le_in[j] * (u_in2[j] - u_in[j] * co_in[j])
 
 
-@njit(cache=True, parallel=True)
-def gather_forces(F, v, rows, cols, pad, weight, damping, unit, tension, lever, scale, cosine, x, inverse_mass, dt):
-    """Each point's resultant [N] into ``F`` (dim, rows * cols): its weight ``weight`` [N] (same
-    shape), minus ``damping`` [kg/s] times its velocity ``v`` [m/s], plus its springs (the ones
-    from it and into it) and the angles it is the centre, first end or last end of.
+@njit(cache=True, inline="always")
+def _gather_row(F, v, i, d, cols, pad, weight, damping, scratch):
+    """Coordinate ``d`` of row ``i``'s resultants [N] into ``F`` (dim, rows * cols): each
+    point's weight ``weight`` [N] (same shape), minus ``damping`` [kg/s] times its velocity ``v``
+    [m/s], plus its springs (the ones from it and into it) and the angles it is the centre,
+    first end or last end of."""
+    unit, tension, lever, scale, cosine = scratch
+    a, b = i * cols, (i + 1) * cols
+    out = F[d, a:b]
+    out[:] = weight[d, a:b]
+    if damping != 0.0:                  # (without damping, v is not read: an infinite v stays out)
+        for k in range(a, b):
+            F[d, k] -= damping * v[d, k]
+    for f in range(4):
+        s = _OFFSETS[f, 0] * cols + _OFFSETS[f, 1]
+        p, q = pad + a, pad + b
+        u, t, le, sc, co = unit[d, f], tension[f], lever[f], scale[f], cosine[f]
+        _forces_along(out, t[p:q], t[p - s:q - s], u[p - 2 * s:q - 2 * s], u[p - s:q - s], u[p:q],
+                      u[p + s:q + s], le[p:q], le[p - s:q - s], sc[p:q], co[p:q], sc[p + s:q + s],
+                      co[p + s:q + s], sc[p - s:q - s], co[p - s:q - s])
 
-    With ``dt != 0``, also the paper's step from it, ``v += F / m dt; x += v dt`` (``inverse_mass``
-    [1/kg], as F): the positions ``x`` are no longer read once the springs are measured, so each
-    row is stepped as soon as its forces are summed, the same arithmetic as the separate update."""
-    dim = F.shape[0]
+
+@njit(cache=True, inline="always")
+def advance(x, v, a, dt):
+    """The paper's update (section 5) of one coordinate, the one place the compiled backend
+    writes it: ``v1 = v0 + a dt``, then ``x1 = x0 + v1 dt`` with the new velocity; returns
+    (x1, v1). :meth:`sim3d.core.updates.NumpyUpdates.kick_drift` is its numpy twin."""
+    v = v + a * dt
+    return x + v * dt, v
+
+
+@njit(cache=True, parallel=True)
+def gather_forces(F, v, rows, cols, pad, weight, damping, scratch):
+    """Every point's resultant [N] into ``F`` (see :func:`_gather_row`), in parallel over rows."""
     for i in prange(rows):
-        a, b = i * cols, (i + 1) * cols
-        for d in range(dim):
-            out = F[d, a:b]
-            out[:] = weight[d, a:b]
-            if damping != 0.0:                  # (without damping, v is not read: an infinite v stays out)
-                for k in range(a, b):
-                    F[d, k] -= damping * v[d, k]
-            for f in range(4):
-                s = _OFFSETS[f, 0] * cols + _OFFSETS[f, 1]
-                p, q = pad + a, pad + b
-                u, t, le, sc, co = unit[d, f], tension[f], lever[f], scale[f], cosine[f]
-                _forces_along(out, t[p:q], t[p - s:q - s], u[p - 2 * s:q - 2 * s], u[p - s:q - s], u[p:q],
-                              u[p + s:q + s], le[p:q], le[p - s:q - s], sc[p:q], co[p:q], sc[p + s:q + s],
-                              co[p + s:q + s], sc[p - s:q - s], co[p - s:q - s])
-            if dt != 0.0:
-                for k in range(a, b):
-                    v[d, k] += F[d, k] * inverse_mass[d, k] * dt      # v1 = v0 + a dt
-                    x[d, k] += v[d, k] * dt                           # x1 = x0 + v1 dt
+        for d in range(F.shape[0]):
+            _gather_row(F, v, i, d, cols, pad, weight, damping, scratch)
+
+
+@njit(cache=True, parallel=True)
+def gather_forces_then_step(F, x, v, rows, cols, pad, weight, damping, scratch, inverse_mass, dt):
+    """:func:`gather_forces`, then the paper's step from them (:func:`advance`, ``a = F / m``
+    with ``inverse_mass`` [1/kg] shaped as F): the positions ``x`` are no longer read once the
+    springs are measured, so each row is stepped as soon as its forces are summed."""
+    for i in prange(rows):
+        for d in range(F.shape[0]):
+            _gather_row(F, v, i, d, cols, pad, weight, damping, scratch)
+            for k in range(i * cols, (i + 1) * cols):
+                x[d, k], v[d, k] = advance(x[d, k], v[d, k], F[d, k] * inverse_mass[d, k], dt)
 
 
 @njit(cache=True)
-def surface_forces(F, x, z, v, rows, cols, pad, weight, damping, spring_k, rest, min_length, angle_k, uses_angles,
-                   unit, tension, lever, scale, cosine, inverse_mass, dt):
-    """The three passes, :func:`spring_geometry`, :func:`angle_scales` (if ``uses_angles``) and
-    :func:`gather_forces` (stepping x and v too if ``dt != 0``), in one call from Python."""
+def _measure(x, z, rows, cols, pad, tables, scratch):
+    """The first two passes: every spring (:func:`spring_geometry`), then every angle
+    (:func:`angle_scales`) if the surface has angular springs."""
+    weight, damping, spring_k, rest, min_length, angle_k, uses_angles = tables
+    unit, tension, lever, scale, cosine = scratch
     spring_geometry(x, z, rows, cols, pad, spring_k, rest, min_length, unit, tension, lever)
     if uses_angles:
         angle_scales(rows, cols, pad, angle_k, unit, scale, cosine)
-    gather_forces(F, v, rows, cols, pad, weight, damping, unit, tension, lever, scale, cosine, x, inverse_mass, dt)
+
+
+@njit(cache=True)
+def surface_forces(F, x, z, v, rows, cols, pad, tables, scratch):
+    """The resultant of the grid's forces [N] into ``F``: the three passes in one call from
+    Python. ``tables``: :class:`SurfaceTables`; ``scratch``: :class:`SpringScratch`; ``z``: the
+    third coordinate (``x[2]``, or zeros in 2D)."""
+    _measure(x, z, rows, cols, pad, tables, scratch)
+    gather_forces(F, v, rows, cols, pad, tables[0], tables[1], scratch)
+
+
+@njit(cache=True)
+def forces_then_step(F, x, z, v, rows, cols, pad, tables, scratch, inverse_mass, dt):
+    """:func:`surface_forces`, then the paper's step from them in the same pass
+    (:func:`gather_forces_then_step`): the whole of :func:`sim3d.core.step.step` up to the clock."""
+    _measure(x, z, rows, cols, pad, tables, scratch)
+    gather_forces_then_step(F, x, v, rows, cols, pad, tables[0], tables[1], scratch, inverse_mass, dt)
 
 
 @njit(cache=True)
@@ -329,10 +377,9 @@ def gas_pressure(F, x, cells, p0v0, least):
 
 @njit(cache=True, parallel=True)
 def kick_drift(x, v, a, dt):
-    """Semi-implicit Euler, flat arrays: ``v1 = v0 + a dt; x1 = x0 + v1 dt``."""
+    """Semi-implicit Euler, flat arrays: :func:`advance` on every coordinate."""
     for k in prange(x.size):
-        v[k] += a[k] * dt
-        x[k] += v[k] * dt
+        x[k], v[k] = advance(x[k], v[k], a[k], dt)
 
 
 @njit(cache=True, parallel=True)

@@ -252,6 +252,8 @@ class Dynamics:
         self._uncompiled = [n for n in range(len(model.terms)) if compiled is None or n not in compiled.indices]
         #: whether the paper's step can be taken inside the compiled pass (when no books are kept)
         self._fusable = compiled is not None and not self._uncompiled and timers is None and compiled.fusable
+        #: a (rows, cols, dim) buffer of the run's, for the step's forces and accelerations
+        self.scratch = vector_field(*model.surface.positions.shape)
         s = model.surface
         present = [r[m] for r, m in zip(s.spring_rest_length, s.spring_present) if m.any()]
         #: the shortest spring [m]: the scale of the differences' step
@@ -301,15 +303,18 @@ class Dynamics:
                 term.add_force(out, x, v, t, springs, work)
         return out
 
-    def kick_drift(self, state: State, dt: float) -> bool:
-        """The paper's step, ``v += a dt; x += v dt``, in the compiled force pass itself, where it
-        can be: on the numba backend, with every term compiled and no books or timers kept.
-        Returns whether it stepped (else the integrator steps as usual)."""
-        if not self._fusable or self.books is not None:
-            return False
-        self.model.compiled.resultant(self._force, state.x, state.v, self._compiled_buffers, state.springs,
-                                      self.model.inverse_mass, dt)
-        return True
+    @property
+    def fusable(self) -> bool:
+        """Whether the paper's step can be taken inside the compiled force pass itself
+        (:meth:`forces_then_step`): on the numba backend, with every term compiled, a grid's
+        surface, and no books or timers kept."""
+        return self._fusable and self.books is None
+
+    def forces_then_step(self, state: State, dt: float) -> None:
+        """The forces and the paper's step, ``v += a dt; x += v dt``, in one compiled pass (where
+        :attr:`fusable`; the same numbers as the two apart, bit for bit)."""
+        self.model.compiled.forces_then_step(self._force, state.x, state.v, self._compiled_buffers, state.springs,
+                                             self.model.inverse_mass, dt)
 
     def _timer(self, name: str):
         """The timer called ``name``, or a context that does nothing when the run is not timed."""
