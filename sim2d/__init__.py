@@ -68,10 +68,11 @@ def load_trajectory(path) -> Trajectory:
     return _trajectory.load_trajectory(path, FRONT_END)
 
 
-def build_model(scene: Scene, space=None):
+def build_model(scene: Scene, space=None, forces=()):
     """The model of a 2D scene; with ``space`` (a ``pymunk.Space``), its shapes are obstacles
-    too, and each run moves a copy of its bodies along with the scene's."""
-    return _simulate.build_model(scene, build_world(scene, space) if space is not None else None)
+    too, and each run moves a copy of its bodies along with the scene's; ``forces``: functions
+    of the surface that make more force terms (one's own: see :mod:`sim3d.core.forces.base`)."""
+    return _simulate.build_model(scene, build_world(scene, space) if space is not None else None, forces)
 
 
 def simulate(scene: Scene, model=None, space=None, timers=None, progress=None) -> Trajectory:

@@ -43,6 +43,7 @@ class Wind:
     """
 
     name = "wind"
+    compiled_twin = None        # its own numpy code, on either backend
     energy_name = None  # the air does work on the surface: no stored energy
     uses_velocity = True
     uses_springs = False

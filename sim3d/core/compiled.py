@@ -1,9 +1,10 @@
 """The numba backend's glue: a model's standard forces and the integrators' updates, compiled.
 
 :class:`CompiledForces` evaluates, in the kernels of :mod:`sim3d.core.kernels`, the force terms
-of :mod:`sim3d.core.forces` that a model uses (gravity, elasticity, curvature, damping, a box's
-gas: the first of each class) as one resultant; any other term (wind, a hand's pull, a second
-damping) is added by its own numpy code after it. A closed surface's springs and angular
+of a model that name a compiled twin (``compiled_twin``, one of :data:`~sim3d.core.forces.base.TWINS`: gravity,
+elasticity, curvature, damping, a box's gas; the first term of each) as one resultant; any other
+term (wind, a hand's pull, a second damping, a term of your own) is added by its own numpy code
+after it. A closed surface's springs and angular
 springs, listed one by one, have kernels of their own, which one thread runs. The numpy terms
 stay the model's terms: energies, the stability bound, the analytic derivatives and the energy
 ledger's books use them on either backend; the gradients of the implicit steps and the static
@@ -17,22 +18,19 @@ its scene asks for ``backend = "numba"``: the numpy backend never pays numba's i
 import numpy as np
 
 from . import kernels
-from .forces import Curvature, Damping, Elasticity, Gravity
-from .forces.pressure import MIN_VOLUME_FRACTION, Pressure
+from .forces.base import twin_of
+from .forces.pressure import MIN_VOLUME_FRACTION
 from .grid import SPRING_OFFSETS, planes
 from .springs import SpringState
 from .surface import MIN_LENGTH_FRACTION, Surface
 
 __all__ = ["UPDATES", "CompiledForces", "RunBuffers"]
 
-#: The terms the kernels compute, by class.
-COMPILED_TERMS = (Gravity, Elasticity, Curvature, Damping, Pressure)
-
-
 class CompiledForces:
     """The compiled resultant of a model's standard terms.
 
-    terms: (index, term) of the model's terms it computes (the others are not its business);
+    terms: (index, term) of the model's terms it computes (the first to name each twin; the
+    others are not its business);
     per family of :data:`~sim3d.core.grid.SPRING_OFFSETS`, flat (4, rows * cols) arrays:
     spring_k (km where a spring starts, else 0), rest, min_length, angle_k (kc where an angle
     is centred, else 0); weight (dim, rows * cols) [N]; damping [kg/s]. The tables are the
@@ -42,16 +40,17 @@ class CompiledForces:
     def __init__(self, surface: Surface, terms):
         s, n = surface, surface.rows * surface.cols
         self.surface = s
-        by_kind = {}       # the first term of each compiled class (not a subclass: it may compute another force)
+        by_twin = {}       # the first term to name each twin
         for index, term in enumerate(terms):
-            if type(term) in COMPILED_TERMS and type(term) not in by_kind:
-                by_kind[type(term)] = (index, term)
-        self.terms = sorted(by_kind.values(), key=lambda pair: pair[0])
+            twin = twin_of(term)
+            if twin is not None and twin not in by_twin:
+                by_twin[twin] = (index, term)
+        self.terms = sorted(by_twin.values(), key=lambda pair: pair[0])
         self.indices = frozenset(index for index, _ in self.terms)
-        by_kind = {kind: term for kind, (_, term) in by_kind.items()}
-        km = self.km = by_kind[Elasticity].km if Elasticity in by_kind else 0.0
-        kc = self.kc = by_kind[Curvature].kc if Curvature in by_kind else 0.0
-        self.uses_angles = Curvature in by_kind and s.explicit is None
+        by_twin = {twin: term for twin, (_, term) in by_twin.items()}
+        km = self.km = by_twin["elasticity"].km if "elasticity" in by_twin else 0.0
+        kc = self.kc = by_twin["curvature"].kc if "curvature" in by_twin else 0.0
+        self.uses_angles = "curvature" in by_twin and s.explicit is None
         #: a closed surface's springs and angles, listed one by one (the grid's tables stay zero):
         #: per family (start, end, spring_k, rest) and (before, centre, after, angle_k, rest bend,
         #: shortest levers); their sums are not fused with a step (see :attr:`fusable`)
@@ -72,11 +71,11 @@ class CompiledForces:
             self.min_length[f, :n - shift] = minimum
             self.angle_k[f, shift:n - shift] = kc * angles
         self.weight = np.zeros((s.dim, n))
-        if Gravity in by_kind:
-            self.weight[...] = planes(by_kind[Gravity].weight)
-        self.damping = by_kind[Damping].c if Damping in by_kind else 0.0
-        self.spring_terms, self.angle_terms = Elasticity in by_kind, Curvature in by_kind
-        gas = by_kind.get(Pressure)
+        if "gravity" in by_twin:
+            self.weight[...] = planes(by_twin["gravity"].weight)
+        self.damping = by_twin["damping"].c if "damping" in by_twin else 0.0
+        self.spring_terms, self.angle_terms = "elasticity" in by_twin, "curvature" in by_twin
+        gas = by_twin.get("gas")
         #: a box's gas: its quadrilaterals, p0 V0 [J] and the least volume it is given [m^3], or None
         self.gas = (gas.cells, gas.p0 * gas.v0, MIN_VOLUME_FRACTION * gas.v0) if gas is not None else None
         #: the kernels' tables of the springs as built (a run whose springs change has its own)

@@ -7,6 +7,7 @@ the model at all.
 
 import numpy as np
 
+from .forces.base import twin_of
 from .integrators import INTEGRATORS
 from .keys import SCENE_KEYS
 from .scene import Scene
@@ -39,9 +40,10 @@ def _obstacle(table, kind) -> str:
     return table.shape + (f" ({'; '.join(d for d in details if d)})" if any(details) else "")
 
 
-def describe(scene: Scene) -> str:
-    """Several lines: surface, springs, forces, constraints, time stepping."""
-    model = build_model(scene)
+def describe(scene: Scene, model=None) -> str:
+    """Several lines: surface, springs, forces, constraints, time stepping. ``model``: the
+    scene's, if built already (with terms of one's own, say)."""
+    model = model or build_model(scene)
     surface = model.surface
     active = {term.name for term in model.terms}
     masses = surface.mass[surface.present]
@@ -75,6 +77,7 @@ def describe(scene: Scene) -> str:
         f"    damping      {state('damping', '-c v, ' + scene_value(scene, 'damping', 'c'))}",
         *(f"    {name:<12} {state(name, text)}" for name, text in scene.front_end.describe_forces(scene)),
         *([f"    pressure     {_gas(model)}"] if scene.pressure else []),
+        *(f"    {term.name:<12} {type(term).__name__} (a term of one's own)" for term in _own_terms(model, scene)),
         "  constraints:",
         f"    fixed points {len(scene.fixed)}" + (f": {', '.join(f'[{i}, {j}]' for i, j in scene.fixed)}"
                                                   if 0 < len(scene.fixed) <= 8 else ""),
@@ -87,6 +90,7 @@ def describe(scene: Scene) -> str:
         f"a sample every {scene.sample_stride * scene.dt:g} s",
         f"  integrator:  {scene.integrator}: {INTEGRATORS[scene.integrator].summary}",
         f"  backend:     {_BACKENDS[scene.backend]}",
+        *([f"               {_compiled(model)}"] if model.compiled is not None else []),
         f"  stability:   {stability(model).describe(scene.integrator)}",
     ]
     g = float(np.linalg.norm(scene.gravity))
@@ -95,6 +99,23 @@ def describe(scene: Scene) -> str:
         lines.append(f"  m g / (km r) = {group:.3g}: one point's weight stretches one spring by "
                      f"{group:.3g} grid spacings")
     return "\n".join(lines)
+
+
+def _own_terms(model, scene) -> list:
+    """The model's terms that neither the scene's keys nor its front end made."""
+    named = {"gravity", "elasticity", "curvature", "damping", "pressure"}
+    named |= {name for name, _ in scene.front_end.describe_forces(scene)}
+    return [term for term in model.terms if term.name not in named]
+
+
+def _compiled(model) -> str:
+    """Which terms the kernels compute on the numba backend, and which run their own numpy code."""
+    compiled = model.compiled
+    twins = [term.name for _, term in compiled.terms]
+    own = [f"{term.name} ({'no compiled twin' if twin_of(term) is None else 'a second ' + twin_of(term)})"
+           for n, term in enumerate(model.terms) if n not in compiled.indices]
+    return (f"compiled (sim3d/core/kernels.py): {', '.join(twins) or 'none'}"
+            + (f"; their own numpy code: {', '.join(own)}" if own else ""))
 
 
 def _surface(scene, absent: int) -> str:

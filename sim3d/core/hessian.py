@@ -19,7 +19,6 @@ scipy) factors it. Held points (fixed, absent) are rows of the identity.
 import numpy as np
 from scipy.linalg import cho_solve_banded, cholesky_banded
 
-from .forces import Damping, Elasticity
 from .grid import planes
 from .model import Model
 from .springs import SpringGeometry, SpringState
@@ -29,7 +28,7 @@ __all__ = ["SpringHessian"]
 
 class SpringHessian:
     """``M + dt C + dt^2 K+`` of ``model`` at positions x, factored (see the module); ``solve``
-    applies its inverse. Only the first Elasticity and Damping terms count."""
+    applies its inverse. Only the model's own springs (km) and damping count."""
 
     def __init__(self, model: Model):
         s = model.surface
@@ -40,9 +39,7 @@ class SpringHessian:
         self._rank = np.empty(n, dtype=np.int64)
         self._rank[order] = np.arange(n)
         self._dof = (self._rank[:, None] * dim + np.arange(dim)).reshape(-1)    # (point, coordinate) -> row
-        first = {type(term): term for term in reversed(model.terms)}
-        self.km = first[Elasticity].km if Elasticity in first else 0.0
-        self.c = first[Damping].c if Damping in first else 0.0
+        self.km, self.c = model.km, model.damping
         self._held = s.held.reshape(-1)
         starts, ends = [np.zeros(0, dtype=np.int64)], [np.zeros(0, dtype=np.int64)]     # (no family on 1 x 1)
         for family, present in zip(s.families, s.spring_present):

@@ -72,6 +72,7 @@ class Pull:
     """The hand's spring, ``F = k (target - x) - c v`` on the one point it holds: a force term."""
 
     name = "mouse"
+    compiled_twin = None        # its own numpy code, on either backend
     energy_name = None          # the hand does work on the surface: it stores none of its own
     uses_springs = False
     uses_velocity = True
@@ -122,10 +123,12 @@ class LiveRun:
 
     ``scene``: the scene as opened (reset returns to it). ``world``: the recipe of its world of
     moving bodies if the caller has one (made from a user's own 2D space), else the scene's.
+    ``forces``: functions of the surface that make more force terms (one's own), as
+    :func:`~sim3d.core.simulate.build_model` takes them.
     """
 
-    def __init__(self, scene: Scene, world=None):
-        self.opened, self._world = scene, world
+    def __init__(self, scene: Scene, world=None, forces=()):
+        self.opened, self._world, self._forces = scene, world, tuple(forces)
         self._stable_for = None         # the scene values that the stability limit was found for
         self.reset()
 
@@ -311,12 +314,12 @@ class LiveRun:
         """The model of the current scene (with the hand's spring while a point is held), its
         integrator, which keeps the books, and the guard of the state, which stays."""
         hand = self.hand
-        model = build_model(self.scene, self._world)
+        model = build_model(self.scene, self._world, self._forces)
         if self._stable_for != self._stability_key():      # of the scene, without the hand
             self._stable_for, self._stability = self._stability_key(), stability(model)
         if hand.point is not None:
             self._hold(model)
-            model = build_model(self.scene, self._world, forces=(lambda surface: Pull(surface, hand),))
+            model = build_model(self.scene, self._world, forces=(*self._forces, lambda surface: Pull(surface, hand)))
         self.model = model
         self.integrator = make_integrator(self.scene.integrator, model)
         self.integrator.dynamics.keep_books()

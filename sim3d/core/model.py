@@ -85,13 +85,16 @@ class Model:
         if gravity is None:
             gravity = SCENE_KEYS["gravity"].default_for(surface.dim)
         gravity = np.asarray(gravity, dtype=float)
+        #: the coefficients of the paper's springs and of the damping [N/m, N m/rad^2, kg/s]
+        self.km, self.kc, self.damping = float(km), float(kc), float(damping)
         terms: list[ForceTerm] = []
         if np.any(gravity):
             terms.append(Gravity(surface.mass, gravity))
         if km:
             terms.append(Elasticity(surface, km))
-        if kc:
-            terms.append(Curvature(surface, kc))
+        curvature = Curvature(surface, kc) if kc else None
+        if curvature is not None:
+            terms.append(curvature)
         if damping:
             terms.append(Damping(surface, damping))
         self.terms = tuple(terms) + tuple(forces)
@@ -116,8 +119,7 @@ class Model:
         #: yield and fracture of the Hooke springs, or None (the scene has neither)
         self.inelastic = None
         if (yield_strain or break_strain) and km:
-            first = {type(term): term for term in reversed(terms)}
-            self.inelastic = Inelastic(surface, km, first.get(Curvature), yield_strain, break_strain)
+            self.inelastic = Inelastic(surface, km, curvature, yield_strain, break_strain)
         #: every free point's velocity at the start [m/s] (rows, cols, dim), or None (at rest)
         self.initial_velocity = None
         if velocity is not None and np.any(velocity):
@@ -162,8 +164,9 @@ class Model:
 
     def energies(self, x: np.ndarray, v: np.ndarray, geometry: SpringGeometry | None = None,
                  springs: SpringState | None = None) -> dict[str, float]:
-        """The surface's kinetic, gravitational, elastic and curvature energy [J] (zero for unused
-        terms), and "bodies": 0 here (the world's bodies are not a function of x and v; a run
+        """The surface's kinetic, gravitational, elastic, curvature and gas energy [J] (zero for
+        unused terms), the energy of each other term that stores some (by its ``energy_name``),
+        and "bodies": 0 here (the world's bodies are not a function of x and v; a run
         adds their energy, see :func:`~sim3d.core.simulate.simulate`). ``geometry``: buffers to
         measure the springs into (a run's own; default: new ones); ``springs``: a run's own
         (default: as built)."""
@@ -173,7 +176,7 @@ class Model:
                     "gravitational": 0.0, "elastic": 0.0, "curvature": 0.0, "gas": 0.0, "bodies": 0.0}
         for term in self.terms:
             if term.energy_name:
-                energies[term.energy_name] += term.energy(x, v, springs)
+                energies[term.energy_name] = energies.get(term.energy_name, 0.0) + term.energy(x, v, springs)
         return energies
 
     def energies_of(self, state: State, geometry: SpringGeometry | None = None) -> dict[str, float]:

@@ -125,7 +125,8 @@ def energy_figure(trajectory: Trajectory, *, size=6.0, dpi=100) -> Figure:
     fig = Figure(figsize=(1.4 * size, 0.6 * size), dpi=dpi, layout="constrained")
     FigureCanvasAgg(fig)
     ax = fig.subplots()
-    for kind, (label, colour) in ENERGY_LINES.items():
+    own = {kind: (kind, None) for kind in trajectory.energy if kind not in ENERGY_LINES}    # a term of one's own
+    for kind, (label, colour) in {**ENERGY_LINES, **own}.items():
         values = trajectory.energy.get(kind)
         if values is not None and (kind == "total" or np.any(values)):
             ax.plot(trajectory.t, values, color=colour, lw=2.0 if kind == "total" else 1.2, label=label)

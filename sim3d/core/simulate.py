@@ -21,7 +21,7 @@ from .scene import Scene, table_of
 from .springs import SpringGeometry
 from .stability import gershgorin, stability
 from .surface import Surface
-from .trajectory import ENERGY_KINDS, LOSSES, Trajectory
+from .trajectory import LOSSES, Trajectory
 
 __all__ = ["MAX_STRETCH", "Guard", "build_model", "memory_needed", "simulate", "with_world"]
 
@@ -124,8 +124,9 @@ def simulate(scene: Scene, model: Model | None = None, timers: Timers | None = N
     t = np.array([s[0] for s in samples])
     x = np.stack([s[1] for s in samples])
     v = np.stack([s[2] for s in samples])
-    energy = {kind: np.array([s[3][kind] for s in samples]) for kind in ENERGY_KINDS}
-    energy["total"] = sum(energy[kind] for kind in ENERGY_KINDS)
+    kinds = list(samples[0][3])         # trajectory.ENERGY_KINDS, and its own terms'
+    energy = {kind: np.array([s[3][kind] for s in samples]) for kind in kinds}
+    energy["total"] = sum(energy[kind] for kind in kinds)
     springs = None
     if state.springs is not None:
         energy.update({kind: np.array([s[5][kind] for s in samples]) for kind in LOSSES})

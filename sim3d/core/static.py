@@ -24,7 +24,7 @@ from .model import Model
 from .nonlinear_solve import minimise
 from .scene import Scene
 from .simulate import build_model
-from .trajectory import ENERGY_KINDS, Trajectory
+from .trajectory import Trajectory
 
 __all__ = ["Equilibrium", "find_equilibrium", "solve_static"]
 
@@ -68,10 +68,11 @@ def _loose_points(model: Model) -> int:
 
 
 def _potential(model: Model, x, geometry=None) -> float:
-    """Gravity's, the springs', the angles' and a box's gas's energy at x [J] (``geometry``:
-    buffers to measure the springs into, as :meth:`~sim3d.core.model.Model.energies` takes them)."""
+    """The potential energy at x [J]: every stored energy but the kinetic one (gravity's, the
+    springs', the angles', a box's gas's, a term of one's own's; ``geometry``: buffers to
+    measure the springs into, as :meth:`~sim3d.core.model.Model.energies` takes them)."""
     e = model.energies(x, np.zeros_like(x), geometry)
-    return e["gravitational"] + e["elastic"] + e["curvature"] + e["gas"]
+    return sum(value for kind, value in e.items() if kind not in ("kinetic", "bodies"))
 
 
 def solve_static(scene: Scene, model: Model | None = None, *, tolerance=None, max_iterations=3000) -> Equilibrium:
@@ -101,8 +102,8 @@ def solve_static(scene: Scene, model: Model | None = None, *, tolerance=None, ma
     weight = float(np.max(model.surface.mass) * np.linalg.norm(scene.gravity)) or scene.km * scene.spacing or 1.0
     x, residual, iterations = find_equilibrium(model, tolerance or 1e-6 * weight, max_iterations, scene.name)
     energies = model.energies(x, np.zeros_like(x))
-    energy = {kind: np.array([energies[kind]]) for kind in ENERGY_KINDS}
-    energy["total"] = np.array([sum(energies[kind] for kind in ENERGY_KINDS)])
+    energy = {kind: np.array([value]) for kind, value in energies.items()}
+    energy["total"] = np.array([sum(energies.values())])
     shape = x[None]
     return Equilibrium(x, residual, iterations, Trajectory(scene, np.array([0.0]), shape, np.zeros_like(shape), energy))
 

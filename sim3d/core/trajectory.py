@@ -42,8 +42,9 @@ def spring_arrays(flat: np.ndarray, families) -> list[np.ndarray]:
 @dataclass(eq=False)
 class Trajectory:
     """t: times [s] (T,); x: positions [m] and v: velocities [m/s], (T, rows, cols, dim);
-    energy: kind -> (T,) [J] for each of :data:`ENERGY_KINDS` and "total" (the stored
-    energy), and of :data:`LOSSES` where springs yield or break;
+    energy: kind -> (T,) [J] for each of :data:`ENERGY_KINDS`, of any other term's that stores
+    energy (by its ``energy_name``), and "total" (the stored energy), and of :data:`LOSSES`
+    where springs yield or break;
     poses: (T, obstacles, k), the pose of each obstacle of the run's world of moving bodies,
     in the order of the scene's body tables (2D: x, y [m] and angle [rad]), or None;
     springs: {"rest": (T, S) [m], "intact": (T, S) bool} where springs yield or break, else

@@ -31,7 +31,7 @@ from .errors import SimulationError, one_line
 from .keys import INTEGRATOR_NAMES
 from .live import LiveRun
 from .simulate import with_world
-from .trajectory import ENERGY_KINDS, Trajectory
+from .trajectory import Trajectory
 
 __all__ = ["FRAME_SECONDS", "NoDisplayError", "Viewer", "button_row", "new_window", "open_window", "save_screenshot"]
 
@@ -228,9 +228,11 @@ class Viewer:
     def _ledger_layout(self) -> None:
         ax = self.ledger_ax
         live = self.live
-        stored = [k for k in ENERGY_KINDS if (k != "bodies" or live.state.world is not None)
-                  and (k != "gas" or live.scene.pressure)]
-        self.ledger_names = stored + live.works_shown() + ["left over"]
+        energies = live.energies()              # ENERGY_KINDS, and any term's of one's own
+        #: the stored energies the ledger shows (all but a world's bodies without one, a gas without a box)
+        self.stored = [k for k in energies if (k != "bodies" or live.state.world is not None)
+                       and (k != "gas" or live.scene.pressure)]
+        self.ledger_names = self.stored + live.works_shown() + ["left over"]
         n = len(self.ledger_names)
         self.bars = ax.barh(range(n), np.zeros(n), color=[LEDGER_COLOURS.get(k, "#17becf") for k in self.ledger_names])
         ax.set_yticks(range(n), [LEDGER_LABELS.get(k, k) for k in self.ledger_names], fontsize="small")
@@ -342,7 +344,7 @@ class Viewer:
         for bar, text, value in zip(self.bars, self.ledger_numbers, shown):
             bar.set_width(value / self._ledger_span if np.isfinite(value) else 0.0)
             text.set_text(f"{value:+.3g}")
-        total = sum(values[k] for k in ENERGY_KINDS)
+        total = sum(values[k] for k in self.stored)
         if self._scale is None or self._scale[0] is not self.live.model:
             self._scale = self.live.model, self.live.model.energy_scale()
         scale = self._scale[1]

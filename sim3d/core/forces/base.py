@@ -8,6 +8,11 @@ the implicit step and the static solve need: analytic where the term allows it
 (``analytic_derivative``), else by central differences of its own force (the model evaluates
 those for all such terms together, :meth:`sim3d.core.model.Dynamics.derivative`).
 
+A term of your own needs nothing else: written to this protocol, it runs on both backends
+(without a compiled twin, the numba backend runs its numpy code), its energy (by its
+``energy_name``) shows in runs, the live window's ledger and the static solve, and the stability
+guard, the implicit steps and the static solve use it (``tests/test_own_force.py`` holds one).
+
 Scratch memory belongs to the caller, not the term: ``workspace()`` makes a term's buffers,
 and each run (each :class:`~sim3d.core.model.Dynamics`) keeps its own, so a model is shared by
 runs without sharing anything that changes.
@@ -17,7 +22,26 @@ from typing import Protocol
 
 import numpy as np
 
-__all__ = ["ForceTerm"]
+__all__ = ["TWINS", "ForceTerm", "twin_of"]
+
+#: The compiled twins a force term may name, and the kernels of :mod:`sim3d.core.kernels` that
+#: they are (which read the term's ``weight``, ``km``, ``kc``, ``c``, or ``cells``, ``p0``, ``v0``).
+TWINS = {"gravity": "gather_forces", "elasticity": "spring_geometry, gather_forces (listed_springs)",
+         "curvature": "angle_scales, gather_forces (listed_angles)", "damping": "gather_forces",
+         "gas": "gas_pressure"}
+
+
+def twin_of(term) -> str | None:
+    """The compiled twin that computes ``term`` (a name of :data:`TWINS`), or None: where the
+    term names none, or where it inherits its twin but not its force (a subclass that changed
+    ``add_force`` runs its own code)."""
+    twin = getattr(term, "compiled_twin", None)
+    if twin is None:
+        return None
+    if twin not in TWINS:
+        raise ValueError(f"{term.name}: no compiled twin called {twin!r} (there are {', '.join(TWINS)})")
+    owner = next(c for c in type(term).__mro__ if "compiled_twin" in vars(c))
+    return twin if type(term).add_force is owner.add_force else None
 
 
 class ForceTerm(Protocol):
@@ -29,7 +53,12 @@ class ForceTerm(Protocol):
     uses_velocity: it depends on the velocity (damping, wind);
     feeds_energy: it can do work on the surface from outside (wind), so a growing energy is no
         sign of a blow-up;
-    analytic_derivative: :meth:`add_derivative` is implemented (else differences are taken).
+    analytic_derivative: :meth:`add_derivative` is implemented (else differences are taken);
+    compiled_twin: the kernel that computes the same force on the numba backend (one of
+        :data:`TWINS`: "gravity", "elasticity", "curvature", "damping",
+        "gas"), or None: the compiled path then runs the term's own numpy code beside the
+        kernels (``describe`` says which terms do). A subclass that changes ``add_force`` runs
+        its own code too, unless it names a twin of its own.
     """
 
     name: str
@@ -38,6 +67,7 @@ class ForceTerm(Protocol):
     uses_velocity: bool
     feeds_energy: bool
     analytic_derivative: bool
+    compiled_twin: str | None
 
     def workspace(self) -> object:
         """Buffers for :meth:`add_force` (None if it needs none), one set per run."""

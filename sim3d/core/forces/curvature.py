@@ -36,6 +36,7 @@ class Curvature:
     """All angular springs of a surface, one stiffness kc [N m / rad^2]."""
 
     name = "curvature"
+    compiled_twin = "curvature"     # the numba backend computes it in sim3d/core/kernels.py
     energy_name = "curvature"
     uses_velocity = False
     uses_springs = True

@@ -12,6 +12,7 @@ class Damping:
     """Viscous drag of every point against a still medium; c: coefficient [kg/s]."""
 
     name = "damping"
+    compiled_twin = "damping"     # the numba backend computes it in sim3d/core/kernels.py
     energy_name = None  # it dissipates: no stored energy
     uses_velocity = True
     uses_springs = False

@@ -26,6 +26,7 @@ class Elasticity:
     """All springs of a surface, one stiffness km [N/m]."""
 
     name = "elasticity"
+    compiled_twin = "elasticity"     # the numba backend computes it in sim3d/core/kernels.py
     energy_name = "elastic"
     uses_velocity = False
     uses_springs = True

@@ -14,6 +14,7 @@ class Gravity:
     """
 
     name = "gravity"
+    compiled_twin = "gravity"     # the numba backend computes it in sim3d/core/kernels.py
     energy_name = "gravitational"
     uses_velocity = False
     uses_springs = False

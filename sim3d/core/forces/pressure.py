@@ -51,6 +51,7 @@ class Pressure:
     """The gas inside the closed surface of ``cells`` (n, 4), at ``p0`` [Pa] over the outside's at the start."""
 
     name = "pressure"
+    compiled_twin = "gas"     # the numba backend computes it in sim3d/core/kernels.py
     energy_name = "gas"
     uses_velocity = False
     uses_springs = False
