@@ -40,14 +40,13 @@ def _lists(model):
         prevs.append(a), centres.append(a + family.shift), nexts.append(a + 2 * family.shift)
         cap_a.append(minimum[a]), cap_b.append(minimum[a + family.shift])
     cat = np.concatenate
-    terms = {type(term).__name__: term for term in model.terms}
     data = {
         "springs": np.stack([cat(starts), cat(ends)], axis=1).astype(np.int32), "rest": cat(rests),
         "angles": np.stack([cat(prevs), cat(centres), cat(nexts)], axis=1).astype(np.int32),
         "caps": np.stack([cat(cap_a), cat(cap_b)], axis=1),
-        "km": terms["Elasticity"].km, "kc": terms["Curvature"].kc, "c": terms["Damping"].c,
+        "km": model.km, "kc": model.kc, "c": model.damping,
         "inverse_mass": model.inverse_mass[..., 0].reshape(-1).copy(),
-        "weight": terms["Gravity"].weight.reshape(-1, 3).copy(),
+        "weight": (s.mass[..., None] * model.gravity).reshape(-1, 3),
         "x": s.positions.reshape(-1, 3).copy(),
     }
     return data

@@ -87,6 +87,8 @@ class Model:
         gravity = np.asarray(gravity, dtype=float)
         #: the coefficients of the paper's springs and of the damping [N/m, N m/rad^2, kg/s]
         self.km, self.kc, self.damping = float(km), float(kc), float(damping)
+        #: the acceleration of gravity [m/s^2], (dim,) (zero: no gravity term)
+        self.gravity = gravity
         terms: list[ForceTerm] = []
         if np.any(gravity):
             terms.append(Gravity(surface.mass, gravity))

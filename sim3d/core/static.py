@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import SimulationError
-from .forces import Damping, Elasticity, Gravity
+from .forces import Damping
 from .grid import field_of, planes, vector_field
 from .model import Model
 from .nonlinear_solve import minimise
@@ -58,7 +58,7 @@ def _loose_points(model: Model) -> int:
             i = parent[i]
         return i
 
-    stiff = any(isinstance(term, Elasticity) for term in model.terms)
+    stiff = model.km > 0
     for family, present in zip(s.families, s.spring_present):
         for k in np.flatnonzero(present) if stiff else ():
             parent[root(int(family.starts_of(k)))] = root(int(family.ends_of(k)))
@@ -130,7 +130,7 @@ def find_equilibrium(model: Model, tolerance: float, max_iterations: int = 3000,
     def energy(w):
         return _potential(model, field(w), dynamics.springs) if stores_energy else None   # the run's buffers
 
-    g = sum(float(np.linalg.norm(term.g)) for term in model.terms if type(term) is Gravity)
+    g = float(np.linalg.norm(model.gravity))
     tau = PSEUDO_TIME * np.sqrt(model.size() / (g or 9.81))      # (a notional g without gravity)
     from .hessian import SpringHessian  # scipy's import is paid by static solves only
     hessian = SpringHessian(model)
