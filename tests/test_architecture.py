@@ -20,8 +20,8 @@ CORE = Path(sim3d.__file__).parent / "core"
 
 #: The core's modules, each allowed to import only those listed before it.
 CORE_ORDER = ["errors", "keys", "point_sets", "atomic", "profile", "frontend", "scene", "grid", "surface", "closed", "springs", "trajectory",
-              "forces", "kernels", "collision_kernels", "compiled", "updates", "obstacles", "compiled_contact", "self_collision", "constraints", "inelastic", "model", "hessian", "nonlinear_solve",
-              "step", "integrators", "stability", "simulate", "live", "static", "bench", "describe", "render", "viewer", "modeller", "cli"]
+              "forces", "kernels", "collision_kernels", "compiled", "updates", "obstacles", "compiled_contact", "self_collision", "constraints", "inelastic", "control", "model", "hessian", "nonlinear_solve",
+              "step", "integrators", "ledger", "stability", "simulate", "live", "static", "bench", "describe", "render", "viewer", "modeller", "cli"]
 
 
 #: The one import against that order, inside a function: a run's rich display in a notebook

@@ -65,6 +65,7 @@ def test_the_hand_pulls_a_point_to_the_cursor():
     live = paper()
     live.step(100)
     target = live.state.x[4, 4] + np.array([0.5, 0.8])
+    model = live.model
     live.grab((4, 4), live.state.x[4, 4])
     for k in range(1, 31):                          # the cursor moves there over half a second
         live.move(live.state.x[4, 4] * 0 + live.hand.target + (target - live.hand.target) * k / 30)
@@ -74,18 +75,26 @@ def test_the_hand_pulls_a_point_to_the_cursor():
     pull = live.hand.stiffness * lag
     assert lag < 0.02 * live.scene.spacing, lag
     # what holds the point away from the cursor is the rest of the net: the hand's force
-    # balances the springs' and gravity's on that point
-    assert pull == pytest.approx(np.linalg.norm(live.model.force(live.state.x, live.state.v)[4, 4]
-                                                - live.hand.stiffness * (target - live.state.x[4, 4])), abs=0.05)
+    # balances the springs' and gravity's on that point (the model's force: the hand is the
+    # run's control, not a term of the model)
+    assert pull == pytest.approx(np.linalg.norm(live.model.force(live.state.x, live.state.v)[4, 4]), abs=0.05)
     live.release()
     assert live.hand.point is None and not any(t.name == "mouse" for t in live.model.terms)
+    assert live.model is model, "the hand took, moved and let go of a point without a new model"
 
 
-def test_the_hand_costs_nothing_when_it_holds_nothing():
+def test_the_hand_is_the_runs_control_and_adds_nothing_when_it_holds_nothing():
     live = paper()
+    live.step(20)
+    x, v, dynamics = live.state.x, live.state.v, live.integrator.dynamics
     assert [t.name for t in live.model.terms] == ["gravity", "elasticity"]
-    live.grab((2, 2), live.state.x[2, 2])
-    assert [t.name for t in live.model.terms][-1] == "mouse"
+    assert [t.name for t in dynamics.terms] == ["gravity", "elasticity", "mouse"]
+    idle = dynamics.resultant(x, v, np.empty_like(x))
+    np.testing.assert_array_equal(idle, live.model.force(x, v))
+    live.grab((2, 2), x[2, 2] + [0.1, 0.0])
+    assert [t.name for t in live.model.terms] == ["gravity", "elasticity"]
+    pulled = dynamics.resultant(x, v, np.empty_like(x)) - live.model.force(x, v)
+    assert pulled[2, 2, 0] > 0 and np.count_nonzero(np.any(pulled, axis=-1)) == 1, "the hand pulls its point alone"
 
 
 def test_a_fixed_point_is_carried_by_the_hand_and_the_ledger_counts_the_work():

@@ -13,6 +13,7 @@ from typing import Protocol
 
 import numpy as np
 
+from .control import Control
 from .forces import Damping
 from .grid import field_of, planes, vector_field
 from .keys import INTEGRATOR_NAMES
@@ -26,12 +27,16 @@ __all__ = ["BDF2", "INTEGRATORS", "RK4", "ExplicitEuler", "ImplicitEuler", "Inte
 
 
 class Integrator(Protocol):
-    """name and summary: what the command line shows. Each step passes the weight of every
-    acceleration in its velocity change (``kick``) to its dynamics, so that an energy ledger
-    (:class:`~sim3d.core.model.StepBooks`) counts each force's work as the step applies it."""
+    """name and summary: what the command line shows; velocity_weights: Butcher's ``b``, the
+    weight of each stage's acceleration in the step's velocity change, ``v1 - v0 = dt sum_i
+    b_i a_i``, the stages in the order the step evaluates them (through
+    :meth:`Dynamics.acceleration <sim3d.core.model.Dynamics.acceleration>`, or
+    :meth:`~sim3d.core.model.Dynamics.stage` where no acceleration is needed): what an energy
+    ledger needs to count each force's work as the step applies it (:mod:`sim3d.core.ledger`)."""
 
     name: str
     summary: str
+    velocity_weights: tuple[float, ...]
 
     def step(self, state: State, dt: float) -> None: ...
 
@@ -42,9 +47,9 @@ class _Buffered:
     """An integrator bound to a model's :class:`~sim3d.core.model.Dynamics` (its own buffers),
     with one acceleration buffer."""
 
-    def __init__(self, model: Model, timers: Timers | None = None):
+    def __init__(self, model: Model, timers: Timers | None = None, control: Control | None = None):
         self.model = model
-        self.dynamics = model.dynamics(timers)
+        self.dynamics = model.dynamics(timers, control)
         self._a = self._field()
 
     def _field(self) -> np.ndarray:
@@ -67,6 +72,7 @@ class SemiImplicitEuler(_Buffered):
 
     name = "semi-implicit-euler"
     summary = "v += a dt; x += v dt (the paper's method; symplectic, 1st order)"
+    velocity_weights = (1.0,)
 
     def step(self, state: State, dt: float) -> None:
         step(self.dynamics, state, dt)          # sim3d/core/step.py: the paper's section 5, in one place
@@ -77,10 +83,11 @@ class ExplicitEuler(_Buffered):
 
     name = "explicit-euler"
     summary = "x += v dt; v += a dt (forward Euler; gains energy, 1st order)"
+    velocity_weights = (1.0,)
 
     def step(self, state: State, dt: float) -> None:
         self.dynamics.begin(state)
-        a = self.dynamics.acceleration(state.x, state.v, self._a, state.t, kick=1.0)
+        a = self.dynamics.acceleration(state.x, state.v, self._a, state.t)
         self.model.updates.drift(state.x, state.v, dt)    # x1 = x0 + v0 dt
         self.model.updates.kick(state.v, a, dt)           # v1 = v0 + a(x0, v0) dt
         self.finish(state, dt)
@@ -99,9 +106,12 @@ class VelocityVerlet(_Buffered):
 
     name = "velocity-verlet"
     summary = "v += a dt/2; x += v dt; v += a(x) dt/2 (symplectic, 2nd order)"
+    velocity_weights = (0.5, 0.5)
+    #: the first stage is the last stage of the step before, where that still holds
+    first_same_as_last = True
 
-    def __init__(self, model: Model, timers: Timers | None = None):
-        super().__init__(model, timers)
+    def __init__(self, model: Model, timers: Timers | None = None, control: Control | None = None):
+        super().__init__(model, timers, control)
         self._half = self._field()
         self._at = _Snapshot(self._field(), self._field())      # where self._a was computed, if it holds
 
@@ -111,26 +121,25 @@ class VelocityVerlet(_Buffered):
     def _still_valid(self, state: State, dt: float) -> bool:
         """Whether self._a is the acceleration of ``state`` as it is now (its velocities count
         if a force depends on them)."""
-        return self._at.holds(state, dt, velocities=self.model.velocity_dependent)
+        return self._at.holds(state, dt, velocities=self.dynamics.velocity_dependent)
 
     def step(self, state: State, dt: float) -> None:
         self.dynamics.begin(state)
         a, dynamics, update = self._a, self.dynamics, self.model.updates
-        if self._still_valid(state, dt):
-            dynamics.repeat_kick(0.5)
-        else:
-            dynamics.acceleration(state.x, state.v, a, state.t, kick=0.5)
+        if not self._still_valid(state, dt):
+            dynamics.acceleration(state.x, state.v, a, state.t)
         t1 = state.t + dt
         update.kick(state.v, a, 0.5 * dt)        # v(t + dt/2)
         update.drift(state.x, state.v, dt)       # x1 = x0 + v(t + dt/2) dt
-        if self.model.velocity_dependent:        # predict v1, then a(x1, v1) once more
-            dynamics.acceleration(state.x, state.v, a, t1)
+        if dynamics.velocity_dependent:          # predict v1 (not a stage), then a(x1, v1)
+            dynamics.resultant(state.x, state.v, a, t1)
+            a *= self.model.inverse_mass
             self._half[...] = state.v
             update.kick(state.v, a, 0.5 * dt)
-            dynamics.acceleration(state.x, state.v, a, t1, kick=0.5)
+            dynamics.acceleration(state.x, state.v, a, t1)
             state.v[...] = self._half
         else:
-            dynamics.acceleration(state.x, state.v, a, t1, kick=0.5)
+            dynamics.acceleration(state.x, state.v, a, t1)
         update.kick(state.v, a, 0.5 * dt)        # v1 = v(t + dt/2) + a(x1, v1) dt/2
         self.finish(state, dt)
         self._at.forget()
@@ -175,22 +184,23 @@ class RK4(_Buffered):
 
     name = "rk4"
     summary = "classical Runge-Kutta (4 force evaluations a step, 4th order)"
+    velocity_weights = (1 / 6, 2 / 6, 2 / 6, 1 / 6)
 
-    def __init__(self, model: Model, timers: Timers | None = None):
-        super().__init__(model, timers)
+    def __init__(self, model: Model, timers: Timers | None = None, control: Control | None = None):
+        super().__init__(model, timers, control)
         self._x, self._v, self._dx, self._dv = (self._field() for _ in range(4))
 
     def step(self, state: State, dt: float) -> None:
         self.dynamics.begin(state)
         x0, v0, t0, a = state.x, state.v, state.t, self._a
         xs, vs, dx, dv = self._x, self._v, self._dx, self._dv
-        self.dynamics.acceleration(x0, v0, a, t0, kick=1 / 6)        # k1 = (v0, a0)
+        self.dynamics.acceleration(x0, v0, a, t0)                    # k1 = (v0, a0)
         dx[...], dv[...] = v0, a
         kx = v0
         for weight, fraction in ((2, 0.5), (2, 0.5), (1, 1.0)):      # k2, k3, k4
             np.add(x0, fraction * dt * kx, out=xs)
             np.add(v0, fraction * dt * a, out=vs)                    # the new k's position part
-            self.dynamics.acceleration(xs, vs, a, t0 + fraction * dt, kick=weight / 6)  # its velocity part
+            self.dynamics.acceleration(xs, vs, a, t0 + fraction * dt)   # its velocity part
             dx += weight * vs
             dv += weight * a
             kx = vs
@@ -225,9 +235,11 @@ class ImplicitEuler(_Buffered):
     #: 26 with one every 5, 18 with one every iteration; 720, 284 and 430 ms a step); a step of
     #: a softer scene ends in 2 to 4 iterations, before the first.
     REFACTOR_EVERY = 5
+    #: the step's velocity change is ``dt a(x1, v1)``: one stage, at the solution
+    velocity_weights = (1.0,)
 
-    def __init__(self, model: Model, timers: Timers | None = None):
-        super().__init__(model, timers)
+    def __init__(self, model: Model, timers: Timers | None = None, control: Control | None = None):
+        super().__init__(model, timers, control)
         s = model.surface
         self._mass = self._field()
         self._mass[...] = s.mass[..., None]
@@ -236,8 +248,10 @@ class ImplicitEuler(_Buffered):
         self._hessian = SpringHessian(model)
         self._stored = [term for term in model.terms if term.energy_name]
         self._damping = [term.c for term in model.terms if type(term) is Damping]
-        # the step's energy exists when every force stores energy or is a plain damping
+        # the step's energy exists when every force stores energy or is a plain damping (and
+        # no control acts: a hand's pull stores none)
         self._has_energy = len(self._stored) + len(self._damping) == len(model.terms)
+        self._control = self.dynamics.control
         # a correction this small is round-off (a surface at rest, say), whatever the step's change
         self._velocity_floor = 1e-12 * np.sqrt(2 * model.energy_scale() / max(float(np.sum(s.mass)), 1e-300))
         self.last_iterations = 0
@@ -247,9 +261,8 @@ class ImplicitEuler(_Buffered):
         x0, v0, v1, x1 = state.x, state.v, self._v1, self._x1
         self._solve(x0, v0, dt, state.t + dt)
         np.multiply(v1, dt, out=x1)
-        if self.dynamics.books is not None:      # v1 - v0 = dt F(x1, v1) / m, to the tolerance
-            self.dynamics.book_kick(x0 + x1, v1, state.t + dt, 1.0)
         x0 += x1
+        self.dynamics.stage(x0, v1, state.t + dt)     # v1 - v0 = dt F(x1, v1) / m, to the tolerance
         v0[...] = v1
         self.finish(state, dt)
 
@@ -278,7 +291,7 @@ class ImplicitEuler(_Buffered):
             np.multiply(G, free, out=G)
 
         def energy(w):
-            if not self._has_energy:
+            if not self._has_energy or (self._control is not None and self._control.acting):
                 return None
             v, x = field(w), self._trial
             np.multiply(v, h, out=x)
@@ -326,23 +339,30 @@ class BDF2(ImplicitEuler):
     name = "bdf2"
     summary = "2nd-order backward differentiation (stable for stiff springs; damps far less than implicit Euler)"
 
-    def __init__(self, model: Model, timers: Timers | None = None):
-        super().__init__(model, timers)
+    def __init__(self, model: Model, timers: Timers | None = None, control: Control | None = None):
+        super().__init__(model, timers, control)
         self._x_before, self._v_before = self._field(), self._field()   # the state a dt before this one
         self._at = _Snapshot(self._field(), self._field())              # the state the last step ended at
         self._x_hat, self._v_hat = self._field(), self._field()
-        self._kicks_before = None       # the books' kicks of the last step, by term, if it kept books
+        self._history = False           # whether the last step used its history
+
+    @property
+    def velocity_weights(self) -> tuple[float, ...]:
+        """``v1 - v0 = (v0 - v-1) / 3 + 2/3 dt a(x1, v1)`` with a history, else backward Euler's."""
+        return (2.0 / 3.0,) if self._history else (1.0,)
+
+    @property
+    def carried_velocity(self) -> float:
+        """The share of the last step's velocity change that this one carries (see above)."""
+        return 1.0 / 3.0 if self._history else 0.0
 
     def _has_history(self, state: State, dt: float) -> bool:
-        books = self.dynamics.books
-        if books is not None and (self._kicks_before is None or self._kicks_before.keys() != books.kicks.keys()):
-            return False                # the ledger would miss a third of the last step's kicks
         return self._at.holds(state, dt) and self._at.dt == dt
 
     def step(self, state: State, dt: float) -> None:
         self.dynamics.begin(state)
-        t1, books = state.t + dt, self.dynamics.books
-        history = self._has_history(state, dt)
+        t1 = state.t + dt
+        history = self._history = self._has_history(state, dt)
         if history:
             x_hat, v_hat, h = self._x_hat, self._v_hat, 2.0 * dt / 3.0
             np.subtract(state.x, self._x_before, out=x_hat)      # x0 + (x0 - x-1) / 3: exact where
@@ -357,13 +377,7 @@ class BDF2(ImplicitEuler):
         x1, v1 = self._x1, self._v1
         np.multiply(v1, h, out=x1)
         x1 += x_hat                                              # the step's end, before contact
-        if books is not None:
-            # v1 - v0 = (v0 - v-1) / 3 + h F / m: this step's kick of each term is a third of the
-            # last one's and 2/3 of its force now
-            if history:
-                for name, kick in books.kicks.items():
-                    kick += self._kicks_before[name] / 3.0
-            self.dynamics.book_kick(x1, v1, t1, 2.0 / 3.0 if history else 1.0)
+        self.dynamics.stage(x1, v1, t1)
         np.copyto(self._x_before, state.x)
         np.copyto(self._v_before, state.v)
         state.x[...] = x1
@@ -375,8 +389,6 @@ class BDF2(ImplicitEuler):
         if moved.any():
             self._x_before[moved] = state.x[moved] - dt * state.v[moved]
             self._v_before[moved] = state.v[moved]
-        self._kicks_before = None if books is None else {name: kick * ~moved[..., None]
-                                                          for name, kick in books.kicks.items()}
         self._at.take(state, dt)
 
 
@@ -384,7 +396,8 @@ INTEGRATORS = {cls.name: cls for cls in (ExplicitEuler, SemiImplicitEuler, Veloc
 assert tuple(INTEGRATORS) == INTEGRATOR_NAMES, "the scene keys' list of integrators is this one"
 
 
-def make_integrator(name: str, model: Model, timers: Timers | None = None) -> Integrator:
+def make_integrator(name: str, model: Model, timers: Timers | None = None,
+                    control: Control | None = None) -> Integrator:
     """The integrator called ``name`` (a key of :data:`INTEGRATORS`), bound to ``model`` (and
-    filling ``timers``, if given, as it steps)."""
-    return INTEGRATORS[name](model, timers)
+    filling ``timers``, if given, as it steps; acted on by ``control``, if given)."""
+    return INTEGRATORS[name](model, timers, control)

@@ -8,18 +8,19 @@ here, so that the tests drive it without a window.
 - Changing a coefficient (``km``, ``kc``, ``damping``, gravity, ``dt``, the integrator) builds
   the changed scene's model and keeps the state: the run goes on from where it was. Reset is a
   new state of the scene as it was opened.
-- The hand pulls the point it holds towards the cursor by a stiff, damped spring: a force term
-  of the model while a point is held, so that every integrator (the implicit one too) and the
-  guard see it, and no term at all otherwise. A fixed point is carried instead.
+- The hand pulls the point it holds towards the cursor by a stiff, damped spring: the run's
+  :class:`~sim3d.core.control.Control`, a force term of the run's dynamics (not of the model),
+  so that every integrator (the implicit one too) sees it, and taking, moving or letting go of
+  a point builds nothing. A fixed point is carried instead.
 - A right-click pins a point (the hand takes its kinetic energy) or unpins it.
 - The ledger: the energies stored now; the work done on the surface by each force that stores
   none (damping, wind, the hand), by the constraint pass and by changed sliders; and what is
   left over, the integrator's own error. Each such force's work over a step is the kinetic
   energy it gave in the integrator's own velocity update, ``dt kick . (v0 + v1) / 2`` with
-  the kick the integrator booked (:class:`~sim3d.core.model.StepBooks`: every stage of RK4,
-  the reused acceleration of velocity Verlet, a third of BDF2's last kick): exact for every
-  explicit method, and for the implicit ones to their tolerance, so that the ledger adds no
-  error of its own.
+  the kick the books heard from the step (:class:`~sim3d.core.ledger.StepBooks`: every stage
+  of RK4, the reused acceleration of velocity Verlet, a third of BDF2's last kick): exact for
+  every explicit method, and for the implicit ones to their tolerance, so that the ledger adds
+  no error of its own.
 - A step in which the constraint pass acts is charged to it whole: its work and the step's
   own mismatch, for the two cannot be told apart there (a point resting on the floor sinks
   ``g dt^2`` into it each step and is put back).
@@ -29,15 +30,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .control import Control, Hand
 from .errors import BlowUpError
 from .integrators import make_integrator
+from .ledger import StepBooks
 from .scene import Scene
 from .simulate import CHECK_EVERY, Guard, build_model
 from .springs import SpringGeometry
 from .stability import STABILITY_CONSTANT, stability
 from .surface import Surface
 
-__all__ = ["Hand", "LiveRun", "Pull"]
+__all__ = ["LiveRun"]
 
 #: How stiff the hand's spring is for explicit integrators: its own ``omega dt``, far inside
 #: every explicit method's stability limit (2 for the symplectic ones).
@@ -55,58 +58,6 @@ HAND_OVER_SPRINGS = 20.0
 #: constraint pass, the springs that yield and break (what they took, as negative work) and
 #: the sliders.
 WORKS = ("damping", "wind", "mouse", "contact", "plastic flow", "fracture", "sliders")
-
-
-@dataclass
-class Hand:
-    """The mouse's hold on a point: the point (i, j) or None, the cursor [m] (a dim vector),
-    and the stiffness [N/m] and damping [kg/s] of the spring that pulls the point there."""
-
-    point: tuple[int, int] | None = None
-    target: np.ndarray | None = None
-    stiffness: float = 0.0
-    damping: float = 0.0
-
-
-class Pull:
-    """The hand's spring, ``F = k (target - x) - c v`` on the one point it holds: a force term."""
-
-    name = "mouse"
-    compiled_twin = None        # its own numpy code, on either backend
-    energy_name = None          # the hand does work on the surface: it stores none of its own
-    uses_springs = False
-    uses_velocity = True
-    feeds_energy = True
-    analytic_derivative = True
-
-    def __init__(self, surface: Surface, hand: Hand):
-        self.surface, self.hand = surface, hand
-
-    def workspace(self):
-        return None
-
-    def add_force(self, F, x, v, t, springs, work):
-        hand = self.hand
-        if hand.point is not None:
-            F[hand.point] += hand.stiffness * (hand.target - x[hand.point]) - hand.damping * v[hand.point]
-
-    def energy(self, x, v, springs) -> float:
-        return 0.0
-
-    def add_derivative(self, out, dx, dv, x, v, t, springs):
-        hand = self.hand
-        if hand.point is not None:
-            out[hand.point] -= hand.stiffness * dx[hand.point] + hand.damping * dv[hand.point]
-
-    def add_diagonal(self, stiffness, damping):
-        hand = self.hand
-        if hand.point is not None:
-            k = hand.point[0] * self.surface.cols + hand.point[1]
-            stiffness[k] += hand.stiffness
-            damping[k] += hand.damping
-
-    def energy_scale(self, size: float) -> float:
-        return 0.0
 
 
 @dataclass
@@ -136,7 +87,7 @@ class LiveRun:
 
     def reset(self) -> None:
         """A new run of the scene as it was opened: new state, new ledger, nothing held."""
-        self.scene, self.hand, self.state = self.opened, Hand(), None
+        self.scene, self.control, self.state = self.opened, Control(), None
         self._build()
         self.state = self.model.initial_state()
         self.guard = Guard(self.model, self.scene, self.state, explained=True)     # guards the new state
@@ -148,7 +99,7 @@ class LiveRun:
     def step(self, count: int = 1) -> int:
         """Take up to ``count`` steps of ``dt``; returns how many were taken (fewer if the run
         blew up: it is then stopped, with the guard's message in :attr:`blow_up`)."""
-        books, state, work, dt = self.integrator.dynamics.books, self.state, self.ledger.work, self.scene.dt
+        books, state, work, dt = self.books, self.state, self.ledger.work, self.scene.dt
         constrained = state.world is not None or state.contact is not None
         taken = 0
         with np.errstate(over="ignore", invalid="ignore"):
@@ -158,6 +109,7 @@ class LiveRun:
                 books.start()
                 v0 = state.v.copy() if books.kicks else None      # no force to book: no copy
                 self.integrator.step(state, dt)
+                books.close(state)
                 kicked = 0.0
                 if books.kicks:
                     mean_v = 0.5 * (v0 + (books.v_free if books.constrained else state.v))
@@ -221,8 +173,8 @@ class LiveRun:
 
     def grab(self, point: tuple[int, int], target) -> None:
         """Hold ``point`` (i, j), pulled towards ``target`` [m] (a fixed point is carried there)."""
-        self.hand = Hand(tuple(int(k) for k in point), np.array(target, float))
-        self._build()
+        self.control.hand = Hand(tuple(int(k) for k in point), np.array(target, float))
+        self._hold()
         self.move(target)
 
     def move(self, target) -> None:
@@ -242,8 +194,8 @@ class LiveRun:
     def release(self) -> None:
         """Let go of the point held."""
         if self.hand.point is not None:
-            self.hand = Hand()
-            self._build()
+            self.control.hand = Hand()
+            self.integrator.forget()
             self._energy = None
 
     def toggle_pin(self, point: tuple[int, int]) -> None:
@@ -308,21 +260,23 @@ class LiveRun:
     def surface(self) -> Surface:
         return self.model.surface
 
+    @property
+    def hand(self) -> Hand:
+        """The mouse's hold on a point (the run's control)."""
+        return self.control.hand
+
     # -- inside ------------------------------------------------------------------------------
 
     def _build(self) -> None:
-        """The model of the current scene (with the hand's spring while a point is held), its
-        integrator, which keeps the books, and the guard of the state, which stays."""
-        hand = self.hand
-        model = build_model(self.scene, self._world, self._forces)
-        if self._stable_for != self._stability_key():      # of the scene, without the hand
+        """The model of the current scene, its integrator acted on by the run's control, the
+        books that listen to it, and the guard of the state, which stays."""
+        model = self.model = build_model(self.scene, self._world, self._forces)
+        if self._stable_for != self._stability_key():
             self._stable_for, self._stability = self._stability_key(), stability(model)
-        if hand.point is not None:
-            self._hold(model)
-            model = build_model(self.scene, self._world, forces=(*self._forces, lambda surface: Pull(surface, hand)))
-        self.model = model
-        self.integrator = make_integrator(self.scene.integrator, model)
-        self.integrator.dynamics.keep_books()
+        if self.hand.point is not None:
+            self._hold()            # a new dt or integrator: a hand as stiff as they allow
+        self.integrator = make_integrator(self.scene.integrator, model, control=self.control)
+        self.books = StepBooks(self.integrator)
         self._geometry = SpringGeometry(model.surface)
         if self.state is not None:
             self.guard = Guard(model, self.scene, self.state, explained=True)
@@ -331,11 +285,11 @@ class LiveRun:
         s = self.scene
         return s.km, s.kc, s.damping, s.gravity, s.fixed
 
-    def _hold(self, model) -> None:
-        """Set the hand's spring for the point held (``model``: without it): stiff, yet stable
-        for the integrator. It is as stiff as the scene's own dt allows, and softer at a larger
-        dt, but no stiffer at a smaller one: so that a smaller dt resolves the same hand better."""
-        hand = self.hand
+    def _hold(self) -> None:
+        """Set the hand's spring for the point held: stiff, yet stable for the integrator. It is
+        as stiff as the scene's own dt allows, and softer at a larger dt, but no stiffer at a
+        smaller one: so that a smaller dt resolves the same hand better."""
+        hand, model = self.hand, self.model
         i, j = hand.point
         mass = model.surface.mass[i, j]
         stiffness = mass * (HAND_OMEGA_DT / max(self.scene.dt, self.opened.dt)) ** 2

@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .constraints import Contacts, ContactState, inverse_mass
+from .control import Control
 from .forces import Curvature, Damping, Elasticity, ForceTerm, Gravity
 from .grid import as_vector_field, vector_field
 from .inelastic import Inelastic
@@ -32,7 +33,7 @@ from .springs import SpringGeometry, SpringState
 from .surface import Surface
 from .updates import NUMPY_UPDATES
 
-__all__ = ["Dynamics", "Model", "State", "StepBooks"]
+__all__ = ["Dynamics", "Model", "State"]
 
 _UNTIMED = contextlib.nullcontext()
 
@@ -152,9 +153,10 @@ class Model:
         springs = self.inelastic.start() if self.inelastic is not None else None
         return State(0.0, x, v, world, contact, springs)
 
-    def dynamics(self, timers: Timers | None = None) -> "Dynamics":
-        """The model in motion, with buffers of its own (and ``timers``, to profile a run)."""
-        return Dynamics(self, timers)
+    def dynamics(self, timers: Timers | None = None, control: Control | None = None) -> "Dynamics":
+        """The model in motion, with buffers of its own (and ``timers``, to profile a run;
+        ``control``, a user's input from outside, :mod:`sim3d.core.control`)."""
+        return Dynamics(self, timers, control)
 
     def force(self, x: np.ndarray, v: np.ndarray | None = None, t: float = 0.0) -> np.ndarray:
         """The sum of the force terms [N] at any (rows, cols, dim) positions and velocities, as a
@@ -235,26 +237,30 @@ class Model:
 class Dynamics:
     """A model in motion for one run: forces, accelerations, their derivative and the
     constraints, with the run's own buffers; ``timers`` (a :class:`~sim3d.core.profile.Timers`),
-    if given, add up the time each part takes."""
+    if given, add up the time each part takes; ``control`` (a :class:`~sim3d.core.control.Control`),
+    if given, acts through force terms of its own, after the model's (:attr:`terms`)."""
 
-    def __init__(self, model: Model, timers: Timers | None = None):
-        self.model, self.timers = model, timers
+    def __init__(self, model: Model, timers: Timers | None = None, control: Control | None = None):
+        self.model, self.timers, self.control = model, timers, control
+        #: the model's force terms, then the control's
+        self.terms = model.terms + (control.forces(model.surface) if control is not None else ())
         self.springs = SpringGeometry(model.surface)
         #: the springs of the state being stepped, where they yield or break (see :meth:`begin`)
         self.run_springs: SpringState | None = None
         #: whether the last step's end changed a spring (it yielded or broke)
         self.springs_changed = False
-        #: what each step did, for an energy ledger (see :meth:`keep_books`), or None
-        self.books: StepBooks | None = None
-        self._unstored = [n for n, term in enumerate(model.terms) if not term.energy_name]
-        self.work = [term.workspace() for term in model.terms]
-        self._terms = list(zip(model.terms, self.work))
-        self._needs_springs = any(term.uses_springs for term in model.terms)
+        #: who listens to the steps (an energy ledger's books, :mod:`sim3d.core.ledger`), or
+        #: None: it hears each stage of a step's velocity change and the constraint pass
+        self.listener = None
+        self._unstored = [n for n, term in enumerate(self.terms) if not term.energy_name]
+        self.work = [term.workspace() for term in self.terms]
+        self._terms = list(zip(self.terms, self.work))
+        self._needs_springs = any(term.uses_springs for term in self.terms)
         compiled = model.compiled
         self._compiled_buffers = compiled.buffers() if compiled is not None else None
         self._force = vector_field(*model.surface.positions.shape) if compiled is not None else None
         #: the terms the compiled resultant leaves to their own code (all of them on numpy)
-        self._uncompiled = [n for n in range(len(model.terms)) if compiled is None or n not in compiled.indices]
+        self._uncompiled = [n for n in range(len(self.terms)) if compiled is None or n not in compiled.indices]
         #: whether the paper's step can be taken inside the compiled pass (when no books are kept)
         self._fusable = compiled is not None and not self._uncompiled and timers is None and compiled.fusable
         #: a (rows, cols, dim) buffer of the run's, for the step's forces and accelerations
@@ -309,11 +315,17 @@ class Dynamics:
         return out
 
     @property
+    def velocity_dependent(self) -> bool:
+        """Whether some force depends on the velocity now (the model's, or the control's while
+        it acts: a hand's damping)."""
+        return self.model.velocity_dependent or (self.control is not None and self.control.acting)
+
+    @property
     def fusable(self) -> bool:
         """Whether the paper's step can be taken inside the compiled force pass itself
         (:meth:`forces_then_step`): on the numba backend, with every term compiled, a grid's
-        surface, and no books or timers kept."""
-        return self._fusable and self.books is None
+        surface, and no listener or timers."""
+        return self._fusable and self.listener is None
 
     def forces_then_step(self, state: State, dt: float) -> None:
         """The forces and the paper's step, ``v += a dt; x += v dt``, in one compiled pass (where
@@ -325,68 +337,41 @@ class Dynamics:
         """The timer called ``name``, or a context that does nothing when the run is not timed."""
         return _UNTIMED if self.timers is None else self.timers[name]
 
-    def acceleration(self, x: np.ndarray, v: np.ndarray, out: np.ndarray, t: float = 0.0,
-                     kick: float | None = None) -> np.ndarray:
-        """``a = F / m`` [m/s^2] into ``out``; zero at fixed points (their constraint force).
-        kick: the weight of this acceleration in the step's velocity change (``dv = dt sum of
-        kick a``), for the books, if kept (:meth:`keep_books`)."""
+    def acceleration(self, x: np.ndarray, v: np.ndarray, out: np.ndarray, t: float = 0.0) -> np.ndarray:
+        """``a = F / m`` [m/s^2] into ``out``, zero at fixed points (their constraint force): a
+        stage of the step's velocity change (:meth:`stage`)."""
         self.resultant(x, v, out, t)
         out *= self.model.inverse_mass
-        if kick is not None and self.books is not None:
-            self.book_kick(x, v, t, kick)
+        self.stage(x, v, t)
         return out
 
-    def keep_books(self) -> "StepBooks":
-        """From now on, keep the books of each step (a live window's energy ledger asks)."""
-        self.books = StepBooks([self.model.terms[n].name for n in self._unstored], self.model.surface)
-        return self.books
+    def stage(self, x: np.ndarray, v: np.ndarray, t: float) -> None:
+        """The step's velocity change uses the forces at (x, v, t): the listener, if any, hears it."""
+        if self.listener is not None:
+            self.listener.stage(x, v, t)
 
-    def book_kick(self, x: np.ndarray, v: np.ndarray, t: float, weight: float) -> None:
-        """Add ``weight`` times the force of each term that stores no energy at (x, v, t) to the
-        books' kicks (an integrator whose velocity change uses that force with that weight)."""
-        if self.books is None:
-            return
-        for n, last, kick in zip(self._unstored, self.books.last.values(), self.books.kicks.values()):
-            self._sum([n], x, v, last, t, self.springs)
-            kick += weight * last
-
-    def repeat_kick(self, weight: float) -> None:
-        """Add ``weight`` times the forces last booked again (an integrator that reuses the
-        acceleration it computed at the end of the last step)."""
-        if self.books is None:
-            return
-        for last, kick in zip(self.books.last.values(), self.books.kicks.values()):
-            kick += weight * last
+    def force_of(self, n: int, x: np.ndarray, v: np.ndarray, t: float, out: np.ndarray) -> np.ndarray:
+        """The force of term ``n`` of :attr:`terms` alone at (x, v, t) into ``out`` [N]."""
+        return self._sum([n], x, v, out, t, self.springs)
 
     def constrain(self, state: State, dt: float) -> None:
         """Apply the position constraints (contact) at the end of a step of ``dt`` [s], after
         moving the run's rigid bodies over the same step."""
-        books = self.books if state.world is not None or state.contact is not None else None
-        if books is not None:
-            books.v_free[...] = state.v
-            before = sum(self.model.energies_of(state, self.springs).values())
+        listener = self.listener if state.world is not None or state.contact is not None else None
+        if listener is not None:
+            listener.before_constraints(state)
         if state.world is not None:
             with self._timer("rigid bodies"):
                 state.world.advance(dt)
         if state.contact is not None:
             with self._timer("contact"):
                 self.model.contacts.apply(state.x, state.v, dt, state.t, state.contact)
-        if books is not None:
-            books.energy = sum(self.model.energies_of(state, self.springs).values())
-            books.constraint_work = books.energy - before
-            books.constrained = True
-        if state.springs is not None:
+        if listener is not None:
+            listener.after_constraints(state)
+        if state.springs is not None:       # the springs yield and break where the step left them
             with self._timer("yield and fracture"):
-                self._yield_and_break(state, books)
-
-    def _yield_and_break(self, state: State, books: "StepBooks | None") -> None:
-        """Let the springs yield and break where the step left them; the energy they took is
-        the run's (``state.springs``), and the books' energy after the step is without it."""
-        springs = state.springs
-        taken = springs.plastic + springs.fracture
-        self.springs_changed = self.model.inelastic.update(springs, self.springs.measure(state.x, springs))
-        if self.springs_changed and books is not None:
-            books.energy -= springs.plastic + springs.fracture - taken
+                self.springs_changed = self.model.inelastic.update(state.springs,
+                                                                   self.springs.measure(state.x, state.springs))
 
     def derivative(self, x: np.ndarray, v: np.ndarray, t: float, analytic: bool = False):
         """``apply(dx, dv, out)``: the directional derivative ``dF/dx dx + dF/dv dv`` [N] of the
@@ -399,9 +384,9 @@ class Dynamics:
         The stability bound's power iteration uses it (every term differenced); the implicit
         step and the static solve factor the springs' Hessian instead (:mod:`.hessian`).
         ``x`` and ``v`` are read when it is applied: keep them as they are while it is used."""
-        model, s = self.model, self.model.surface
-        exact = [n for n, term in enumerate(model.terms) if analytic and term.analytic_derivative]
-        differenced = [n for n in range(len(model.terms)) if n not in exact]
+        s = self.model.surface
+        exact = [n for n, term in enumerate(self.terms) if analytic and term.analytic_derivative]
+        differenced = [n for n in range(len(self.terms)) if n not in exact]
         springs = self.measure(x, SpringGeometry(s)) if self._needs_springs and exact else None
         if differenced:
             shifted, plus, minus = (vector_field(s.rows, s.cols, s.dim) for _ in range(3))
@@ -410,7 +395,7 @@ class Dynamics:
         def apply(dx, dv, out):
             out.fill(0.0)
             for n in exact:
-                model.terms[n].add_derivative(out, dx, dv, x, v, t, springs)
+                self.terms[n].add_derivative(out, dx, dv, x, v, t, springs)
             if differenced:
                 h = 1e-6 * self.spacing / max(float(np.abs(dx).max()), 1e-300)
                 np.add(x, h * dx, out=shifted)
@@ -425,30 +410,3 @@ class Dynamics:
             return out
 
         return apply
-
-
-class StepBooks:
-    """What one step did, for an energy ledger (kept only when asked, :meth:`Dynamics.keep_books`).
-
-    kicks: for each force term that stores no energy (damping, wind, a hand's pull), by name,
-        the sum over the step's force evaluations of its weight in the velocity change times
-        the force [N]: the step changes the velocity by ``dt (sum of the kicks of every
-        term) / m``, so ``dt kick . (v0 + v1) / 2`` is exactly the kinetic energy that term gave;
-    v_free: the velocities before the constraints acted (v1 there);
-    constrained: whether a constraint pass ran this step; constraint_work: the energy it
-        changed [J]; energy: the total energy after it [J];
-    last: the forces of the last evaluation booked (an integrator may reuse them).
-    """
-
-    def __init__(self, names: list[str], surface):
-        shape = (surface.rows, surface.cols, surface.dim)
-        self.kicks = {name: vector_field(*shape) for name in names}
-        self.last = {name: vector_field(*shape) for name in names}
-        self.v_free = vector_field(*shape)
-        self.start()
-
-    def start(self) -> None:
-        """A new step: nothing kicked, no constraint pass yet."""
-        for kick in self.kicks.values():
-            kick.fill(0.0)
-        self.constrained, self.constraint_work, self.energy = False, 0.0, 0.0

@@ -9,6 +9,9 @@ of ``integrator = "semi-implicit-euler"`` (the default) goes through, on both ba
   elasticity, curvature, damping, a box's gas) and the front ends' (wind). On the numba
   backend the terms that have a compiled twin (``describe`` lists them) are summed by
   :func:`sim3d.core.kernels.surface_forces`, the others by their own numpy code;
+- a run's control (the live window's hand, :mod:`sim3d.core.control`) acts through force terms
+  of the run's dynamics, after the model's; an energy ledger hears the forces through one hook,
+  :meth:`Dynamics.stage <sim3d.core.model.Dynamics.stage>`;
 - the update is :meth:`sim3d.core.updates.NumpyUpdates.kick_drift` (numpy) or
   :func:`sim3d.core.kernels.advance` (numba), each written once;
 - where every term is compiled and nothing is being watched (no ledger, no timers), the whole
@@ -36,7 +39,7 @@ def step(dynamics: Dynamics, state: State, dt: float) -> None:
         a = dynamics.scratch                      # one (rows, cols, dim) buffer of the run's
         dynamics.resultant(state.x, state.v, a, state.t)      # F: the sum of every force term
         a *= model.inverse_mass                   # a = F / m; 0 at a fixed point (its constraint)
-        dynamics.book_kick(state.x, state.v, state.t, 1.0)    # an energy ledger's share, if one listens
+        dynamics.stage(state.x, state.v, state.t)    # the forces v changes by: an energy ledger hears them
         model.updates.kick_drift(state.x, state.v, a, dt)     # v += a dt; x += v dt
     state.tick(dt)                                # the clock: t += dt
     dynamics.constrain(state, dt)                 # contact and friction with the solids (and with
