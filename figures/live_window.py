@@ -19,8 +19,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 import sim2d
-from sim3d.core.live import LiveRun
-from sim3d.core.viewer import FRAME_SECONDS, Viewer
+from sim3d.apps.live import LiveRun
+from sim3d.apps.viewer import FRAME_SECONDS, Viewer
 
 HERE = Path(__file__).resolve().parent
 

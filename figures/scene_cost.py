@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 
 import sim3d
-from sim3d.core import render
+from sim3d.apps import render
 from sim3d.core.profile import Timers, force_seconds
 from sim3d.core.simulate import build_model
 

@@ -20,8 +20,8 @@ from matplotlib.figure import Figure
 
 import sim2d
 import sim3d
+from sim3d.apps.modeller import Design, Modeller
 from sim3d.core.grid import spring_families
-from sim3d.core.modeller import Design, Modeller
 from sim3d.core.trajectory import spring_arrays
 
 HERE = Path(__file__).resolve().parent

@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sim3d.core.bench import machine
+from sim3d.apps.bench import machine
 from sim3d.core.integrators import make_integrator
 from sim3d.core.model import Model
 from sim3d.core.surface import Surface, grid_positions

@@ -1,5 +1,5 @@
 """Work-precision diagrams: wall time of a whole run against its error, one curve per
-integrator over a ladder of dt, for three scenes (see sim3d.core.bench for how error is measured).
+integrator over a ladder of dt, for three scenes (see sim3d.apps.bench for how error is measured).
 
 Writes, next to this script: ``work_precision.png`` (log-log, one panel per scene) and
 ``work_precision.md`` (the same numbers as tables, with the machine noted).
@@ -23,8 +23,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 import sim2d  # noqa: E402
 import sim3d  # noqa: E402
+from sim3d.apps.bench import format_table, ladder, machine, work_precision  # noqa: E402
 from sim3d.core.atomic import atomic_path  # noqa: E402
-from sim3d.core.bench import format_table, ladder, machine, work_precision  # noqa: E402
 from sim3d.core.integrators import INTEGRATORS  # noqa: E402
 
 HERE = Path(__file__).resolve().parent

@@ -2,7 +2,7 @@
 
 import sys
 
-from sim3d.core.cli import main as _main
+from sim3d.apps.cli import main as _main
 
 from .frontend import FRONT_END
 

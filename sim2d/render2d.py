@@ -1,6 +1,6 @@
 """2D pictures: the surface as its springs and points, obstacles as filled shapes.
 
-The 2D front end's drawing module (see :mod:`sim3d.core.render`). Structural springs (rows
+The 2D front end's drawing module (see :mod:`sim3d.apps.render`). Structural springs (rows
 and columns) are dark, shear springs (diagonals) light, mass points are dots and fixed points
 red triangles, like a net pinned to a board; a spring that broke is not drawn. Rigid bodies
 are drawn from their scene tables and moved to each sample's pose: static ones grey,
@@ -13,9 +13,9 @@ import numpy as np
 from matplotlib.collections import LineCollection
 from matplotlib.patches import Polygon
 
+from sim3d.apps.render import grown_limits, padded, surface_points
 from sim3d.core.grid import spring_families
 from sim3d.core.obstacles import HalfPlane
-from sim3d.core.render import grown_limits, padded, surface_points
 from sim3d.core.trajectory import spring_arrays
 
 from .shapes import rotation
@@ -132,7 +132,7 @@ class BodyDrawing:
 
 
 class Live:
-    """The live window's drawing of a 2D surface (see :mod:`sim3d.core.viewer`): springs
+    """The live window's drawing of a 2D surface (see :mod:`sim3d.apps.viewer`): springs
     coloured by strain, points, pins, solids, and rigid bodies where they are now."""
 
     def __init__(self, ax, scene, limits, poses, band_colours):

@@ -49,45 +49,45 @@ def load_trajectory(path) -> Trajectory:
 
 
 def save_png(trajectory, path, times=None, **options):
-    """Panels of the run at ``times`` [s], side by side (see :func:`sim3d.core.render.save_png`)."""
-    from .core import render  # matplotlib loads only when a picture is drawn
+    """Panels of the run at ``times`` [s], side by side (see :func:`sim3d.apps.render.save_png`)."""
+    from .apps import render  # matplotlib loads only when a picture is drawn
     render.save_png(trajectory, path, times, **options)
 
 
 def save_gif(trajectory, path, **options):
-    """An animated GIF of the run (see :func:`sim3d.core.render.save_gif`)."""
-    from .core import render  # matplotlib loads only when a picture is drawn
+    """An animated GIF of the run (see :func:`sim3d.apps.render.save_gif`)."""
+    from .apps import render  # matplotlib loads only when a picture is drawn
     return render.save_gif(trajectory, path, **options)
 
 
 def show(trajectory, **options):
-    """The run as an inline animation in a notebook (see :func:`sim3d.core.render.show`)."""
-    from .core import render  # matplotlib loads only when a picture is drawn
+    """The run as an inline animation in a notebook (see :func:`sim3d.apps.render.show`)."""
+    from .apps import render  # matplotlib loads only when a picture is drawn
     return render.show(trajectory, **options)
 
 
 def compare(trajectories, **options):
-    """Several runs side by side in one animation (see :func:`sim3d.core.render.compare`)."""
-    from .core import render  # matplotlib loads only when a picture is drawn
+    """Several runs side by side in one animation (see :func:`sim3d.apps.render.compare`)."""
+    from .apps import render  # matplotlib loads only when a picture is drawn
     return render.compare(trajectories, **options)
 
 
 def plot_energy(trajectory, **options):
     """A picture of the run's energies over time, which a notebook shows inline; its
-    ``figure`` is the matplotlib figure (see :func:`sim3d.core.render.energy_figure`)."""
-    from .core import render  # matplotlib loads only when a picture is drawn
+    ``figure`` is the matplotlib figure (see :func:`sim3d.apps.render.energy_figure`)."""
+    from .apps import render  # matplotlib loads only when a picture is drawn
     return render.Picture(render.energy_figure(trajectory, **options))
 
 
 def view(scene, *, frames=None, screenshot=None, block=True, world=None):
     """Open the live window on a scene (a :class:`Scene`, or a name or path as for
     :func:`load_scene`): play, pause, drag points, change km, kc, damping, gravity, dt and the
-    integrator as it runs (see :mod:`sim3d.core.viewer`). Returns the
-    :class:`~sim3d.core.viewer.Viewer` once the window is closed (at once with ``block=False``,
+    integrator as it runs (see :mod:`sim3d.apps.viewer`). Returns the
+    :class:`~sim3d.apps.viewer.Viewer` once the window is closed (at once with ``block=False``,
     as in a notebook with an interactive backend); ``frames``: close after that many;
     ``screenshot``: a PNG of the window as last drawn; ``world``: the recipe of the scene's
     moving bodies, if not the scene's own (``sim2d.view`` passes the bodies of a user's own space)."""
-    from .core.live import LiveRun
-    from .core.viewer import open_window  # matplotlib's window loads only here
+    from .apps.live import LiveRun
+    from .apps.viewer import open_window  # matplotlib's window loads only here
     scene = scene if isinstance(scene, Scene) else _scene.load_scene(scene, FRONT_END)
     return open_window(LiveRun(scene, world), frames=frames, screenshot=screenshot, block=block)

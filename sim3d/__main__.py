@@ -2,7 +2,7 @@
 
 import sys
 
-from .core.cli import main as _main
+from .apps.cli import main as _main
 from .frontend import FRONT_END
 
 

@@ -7,7 +7,7 @@ zero; it has no world of moving bodies; its pictures are drawn by :mod:`sim3d.re
 
 from pathlib import Path
 
-from .core.describe import scene_value
+from .apps.describe import scene_value
 from .core.frontend import FrontEnd
 from .solids import HALF_SPACE, SOLIDS
 from .wind import Wind

@@ -1,6 +1,6 @@
 """3D pictures: the surface as shaded quadrilaterals, solids as translucent meshes.
 
-The 3D front end's drawing module (see :mod:`sim3d.core.render`). Each cell of the grid is a
+The 3D front end's drawing module (see :mod:`sim3d.apps.render`). Each cell of the grid is a
 quad shaded by how much it faces a fixed light (both sides lit alike, as cloth is); fixed
 points are red triangles; a cell with a broken edge is not drawn. The world's ``y`` axis is
 drawn up: plot axes (x, z, y), with the z axis reversed so that the picture is not mirrored. The camera is the scene's
@@ -14,10 +14,10 @@ from matplotlib.ticker import MaxNLocator
 from mpl_toolkits.mplot3d import proj3d
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+from .apps.render import grown_limits, padded, surface_points
 from .core.closed import cells_of
 from .core.grid import spring_families
 from .core.obstacles import HalfPlane
-from .core.render import grown_limits, padded, surface_points
 from .core.trajectory import spring_arrays
 from .solids import Box, Capsule, Cylinder, Sphere, perpendicular
 
@@ -118,7 +118,7 @@ class Frame:
 
 
 class Live:
-    """The live window's drawing of a 3D surface (see :mod:`sim3d.core.viewer`): its springs
+    """The live window's drawing of a 3D surface (see :mod:`sim3d.apps.viewer`): its springs
     coloured by strain (shear springs thin), points, pins and solids. The mouse rotates the
     view; a point held is dragged in the plane through it that faces the camera."""
 

@@ -1,8 +1,12 @@
-"""The house: imports run one way, the core knows no front end, and a 3D run loads nothing 2D.
+"""The house: imports run one way, the core knows no front end and no application, and a 3D
+run loads nothing 2D.
 
-The core's modules are listed in the order they may depend on each other: each imports only
-modules before it. pymunk is imported only where 2D obstacles are adapted, matplotlib only
-where pictures are drawn, numba only where the compiled backend is.
+Three rooms: the simulator (``sim3d/core``), the applications built on it (``sim3d/apps``: the
+command line, the windows, pictures, the bench, ``describe``) and the front ends (``sim2d``,
+and the 3D one in ``sim3d``). The core's modules are listed in the order they may depend on
+each other: each imports only modules before it; the applications' likewise, after the core.
+pymunk is imported only where 2D obstacles are adapted, matplotlib only where pictures are
+drawn, numba only where the compiled backend is.
 """
 
 import ast
@@ -17,16 +21,19 @@ import sim2d
 import sim3d
 
 CORE = Path(sim3d.__file__).parent / "core"
+APPS = Path(sim3d.__file__).parent / "apps"
 
 #: The core's modules, each allowed to import only those listed before it.
 CORE_ORDER = ["errors", "keys", "point_sets", "atomic", "profile", "frontend", "scene", "grid", "surface", "closed", "springs", "trajectory",
               "forces", "kernels", "collision_kernels", "compiled", "updates", "obstacles", "compiled_contact", "self_collision", "constraints", "inelastic", "control", "model", "hessian", "nonlinear_solve",
-              "step", "integrators", "ledger", "stability", "simulate", "live", "static", "bench", "describe", "render", "viewer", "modeller", "cli"]
+              "step", "integrators", "stability", "simulate", "static"]
+#: The applications' modules, in the same way.
+APPS_ORDER = ["describe", "bench", "render", "ledger", "live", "viewer", "modeller", "cli"]
 
 
-#: The one import against that order, inside a function: a run's rich display in a notebook
+#: The one import against those orders, inside a function: a run's rich display in a notebook
 #: (Jupyter asks the object itself for it), which draws the run only when asked.
-UPWARD = {("trajectory", "render")}
+UPWARD = {("trajectory", "sim3d.apps.render")}
 
 
 def _imports(path: Path) -> set[str]:
@@ -48,25 +55,42 @@ def _core_module(path: Path) -> str:
     return path.relative_to(CORE).parts[0].removesuffix(".py")
 
 
-def test_the_list_names_every_module_of_the_core():
+def test_the_lists_name_every_module_of_the_core_and_of_the_applications():
     assert {_core_module(p) for p in CORE.glob("*") if p.name != "__init__.py" and p.suffix in (".py", "")} \
         - {"__pycache__"} == set(CORE_ORDER)
+    assert {p.stem for p in APPS.glob("*.py") if p.name != "__init__.py"} == set(APPS_ORDER)
 
 
 @pytest.mark.parametrize("path", sorted(CORE.rglob("*.py")), ids=lambda p: str(p.relative_to(CORE)))
 def test_core_modules_import_only_the_core_modules_below_them_and_no_front_end(path):
     imports = _imports(path)
     assert not {m for m in imports if m.split(".")[0] in ("sim2d", "pymunk")}
-    assert not {m for m in imports if m.startswith("sim3d.") and not m.startswith("sim3d.core")}, \
-        "the core does not import the 3D front end"
+    outside = {m for m in imports if m.startswith("sim3d.") and not m.startswith("sim3d.core")}
+    allowed = [used for me, used in UPWARD if me == _core_module(path)]
+    assert all(any(f"{used}.".startswith(f"{m}.") or m.startswith(f"{used}.") for used in allowed) for m in outside), \
+        "the core imports neither the 3D front end nor an application"
     if path.name == "__init__.py" and path.parent == CORE:
         return
     me = CORE_ORDER.index(_core_module(path))
     for module in imports:
         if module.startswith("sim3d.core."):
             used = module.split(".")[2]
-            allowed = used == CORE_ORDER[me] or CORE_ORDER.index(used) < me or (CORE_ORDER[me], used) in UPWARD
-            assert allowed, f"{path.name} imports {used}"
+            assert used == CORE_ORDER[me] or CORE_ORDER.index(used) < me, f"{path.name} imports {used}"
+
+
+@pytest.mark.parametrize("path", sorted(APPS.glob("*.py")), ids=lambda p: p.name)
+def test_the_applications_import_the_core_and_the_applications_below_them_and_no_front_end(path):
+    imports = _imports(path)
+    assert not {m for m in imports if m.split(".")[0] in ("sim2d", "pymunk")}
+    assert not {m for m in imports if m.startswith("sim3d.") and m.split(".")[1] not in ("core", "apps")}, \
+        "an application knows no front end: a scene brings its own"
+    if path.name == "__init__.py":
+        return
+    me = APPS_ORDER.index(path.stem)
+    for module in imports:
+        if module.startswith("sim3d.apps."):
+            used = module.split(".")[2]
+            assert used == path.stem or APPS_ORDER.index(used) < me, f"{path.name} imports {used}"
 
 
 def test_pymunk_is_imported_only_where_2d_obstacles_are_adapted_and_matplotlib_only_where_pictures_or_windows_are_drawn_or_read():
@@ -79,10 +103,10 @@ def test_pymunk_is_imported_only_where_2d_obstacles_are_adapted_and_matplotlib_o
         if "numba" in imports:
             assert name in ("sim3d/core/kernels.py", "sim3d/core/compiled.py", "sim3d/core/collision_kernels.py"), name
         if {"matplotlib", "mpl_toolkits"} & imports:
-            assert name in ("sim3d/core/render.py", "sim3d/core/viewer.py", "sim3d/core/modeller.py",
+            assert name in ("sim3d/apps/render.py", "sim3d/apps/viewer.py", "sim3d/apps/modeller.py",
                             "sim2d/render2d.py", "sim3d/render3d.py"), name
         if "imageio" in imports:        # pictures out, and a mask_image in
-            assert name in ("sim3d/core/render.py", "sim3d/core/viewer.py", "sim3d/core/point_sets.py"), name
+            assert name in ("sim3d/apps/render.py", "sim3d/apps/viewer.py", "sim3d/core/point_sets.py"), name
 
 
 @pytest.mark.parametrize("run", [

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import sim2d
-import sim3d.core.render
+import sim3d.apps.render
 from sim3d.core.atomic import atomic_path
 
 
@@ -45,7 +45,7 @@ def test_an_interrupted_gif_leaves_no_file(tmp_path, monkeypatch, interrupted):
         raise KeyboardInterrupt
 
     if interrupted == "encoding":
-        monkeypatch.setattr(sim3d.core.render.iio, "imwrite", fail)
+        monkeypatch.setattr(sim3d.apps.render.iio, "imwrite", fail)
     else:
         monkeypatch.setattr(Path, "write_bytes", write_half_then_fail)
     with pytest.raises(KeyboardInterrupt):

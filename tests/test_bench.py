@@ -10,7 +10,7 @@ import pytest
 
 import sim2d
 import sim2d.__main__
-from sim3d.core.bench import ladder, work_precision
+from sim3d.apps.bench import ladder, work_precision
 from sim3d.core.integrators import INTEGRATORS
 
 ROOT = Path(__file__).resolve().parents[1]

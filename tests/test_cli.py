@@ -10,9 +10,9 @@ import pytest
 
 import sim2d.__main__
 import sim3d.__main__
-import sim3d.core.cli
-from sim3d.core.cli import _energy
-from sim3d.core.render import time_decimals
+import sim3d.apps.cli
+from sim3d.apps.cli import _energy
+from sim3d.apps.render import time_decimals
 
 
 def run2d(*argv):
@@ -126,11 +126,11 @@ def test_an_output_path_that_is_a_directory_is_refused_before_the_run(tmp_path, 
 def test_outputs_are_all_written_or_none(tmp_path, monkeypatch, capsys):
     """If the last picture fails, the run's .npz and .png are not left behind either; a full
     disk is the machine's fault, not the input's: status 3."""
-    import sim3d.core.render
+    import sim3d.apps.render
 
     def fail(*args, **kwargs):
         raise OSError(28, "No space left on device", str(tmp_path / "run.gif"))
-    monkeypatch.setattr(sim3d.core.render, "save_gif", fail)
+    monkeypatch.setattr(sim3d.apps.render, "save_gif", fail)
     status = run2d("run", "paper-5x5", "--duration", "1", "--save", tmp_path / "run.npz",
                    "--png", tmp_path / "run.png", "--gif", tmp_path / "run.gif")
     assert status == 3 and "No space left on device" in capsys.readouterr().err
@@ -213,7 +213,7 @@ def test_render_draws_a_saved_run_without_simulating_it_again(tmp_path, capsys, 
     def no_simulation(*args, **kwargs):
         raise AssertionError("render simulated the scene again")
 
-    monkeypatch.setattr(sim3d.core.cli, "simulate", no_simulation)
+    monkeypatch.setattr(sim3d.apps.cli, "simulate", no_simulation)
     png, gif, energy = tmp_path / "p.png", tmp_path / "g.gif", tmp_path / "e.png"
     assert run2d("render", npz, "--png", png, "--at", "0,1", "--gif", gif, "--energy-png", energy, "--quiet") == 0
     assert iio.imread(png).shape[1] > 1.8 * iio.imread(png).shape[0], "two panels"

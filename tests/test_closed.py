@@ -300,7 +300,7 @@ def test_the_live_window_s_ledger_counts_the_gas_and_balances():
     """In the live run, the gas's energy is a stored line of the ledger: with nothing doing work
     from outside, what the ledger cannot explain is the integrator's own error, a small share
     of what the gas gave."""
-    from sim3d.core.live import LiveRun
+    from sim3d.apps.live import LiveRun
     live = LiveRun(scene(**BOX, pressure=200.0, integrator="velocity-verlet", duration=1.0))
     live.step(300)
     stored = live.energies()

@@ -190,7 +190,7 @@ def test_bad_values_are_named_in_one_line(values, message):
 def test_the_live_window_s_ledger_has_lines_for_plastic_flow_and_fracture():
     """The live run's ledger counts what the springs took as work lost, so that what it cannot
     explain stays the integrator's own error; the window draws only the springs still there."""
-    from sim3d.core.live import LiveRun
+    from sim3d.apps.live import LiveRun
     live = LiveRun(_torn_cloth(dim=3, yield_strain=0.05, integrator="velocity-verlet"))
     live.step(500)
     springs, work = live.state.springs, live.ledger.work
@@ -205,7 +205,7 @@ def test_the_live_window_s_ledger_has_lines_for_plastic_flow_and_fracture():
 def test_the_live_window_shows_strains_from_the_rest_lengths_the_springs_yielded_to():
     """The yield-strip thrown out past yield: the window's strains are from each spring's rest
     length now (at most the yield strain), not its first; a slider's new model keeps them."""
-    from sim3d.core.live import LiveRun
+    from sim3d.apps.live import LiveRun
     live = LiveRun(sim2d.load_scene(sim2d.SCENE_DIR / "yield-strip.toml"))
     live.step(300)
     springs, first = live.state.springs, live.surface.spring_rest_length
@@ -246,7 +246,7 @@ def test_a_saved_run_keeps_its_springs_and_its_pictures_draw_the_broken_ones_gon
 
 
 def test_describe_says_what_the_springs_do_past_their_elastic_range():
-    from sim3d.core.describe import describe
+    from sim3d.apps.describe import describe
     text = describe(sim3d.load_scene("tear"))
     assert "yield at a strain of 0.25 and keep the set" in text and "break past a strain of 0.5" in text
     assert "thrown" in describe(sim2d.load_scene(sim2d.SCENE_DIR / "yield-strip.toml"))
@@ -263,8 +263,8 @@ def test_a_piece_torn_off_flies_on_without_the_guard_calling_it_a_blow_up():
 
 
 def test_what_the_springs_took_is_drawn_and_counted_where_it_should_be():
+    from sim3d.apps.render import energy_figure
     from sim3d.core.errors import SimulationError
-    from sim3d.core.render import energy_figure
     from sim3d.core.simulate import memory_needed
     from sim3d.core.static import solve_static
     scene = _torn_cloth(dim=2, yield_strain=0.05)

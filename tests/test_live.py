@@ -1,4 +1,4 @@
-"""The live run behind the window (sim3d.core.live): changes that keep the state, the hand's
+"""The live run behind the window (sim3d.apps.live): changes that keep the state, the hand's
 pull, pins, the energy ledger and the guard, tested against physics without a window."""
 
 import numpy as np
@@ -6,7 +6,7 @@ import pytest
 
 import sim2d
 import sim3d
-from sim3d.core.live import LiveRun
+from sim3d.apps.live import LiveRun
 
 from helpers import one_spring_scene, period_along_x, stretch_and_let_go
 

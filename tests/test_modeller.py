@@ -1,4 +1,4 @@
-"""The modeller (sim3d.core.modeller, ``sim2d model``): a design of M[i, j] drawn with the mouse and
+"""The modeller (sim3d.apps.modeller, ``sim2d model``): a design of M[i, j] drawn with the mouse and
 saved as a scene. Driven headless through matplotlib's event API, then in real windows under a
 virtual X server, clicked through the X server as a person would (tests/xinput.py)."""
 
@@ -15,7 +15,7 @@ from matplotlib.figure import Figure
 
 import sim2d
 import sim3d
-from sim3d.core.modeller import Design, Modeller
+from sim3d.apps.modeller import Design, Modeller
 from sim3d.core.simulate import build_model
 
 from helpers import no_display_env, sim2d_command
@@ -215,7 +215,7 @@ WINDOW = """
 import json, sys
 import matplotlib.pyplot as plt
 import sim2d
-from sim3d.core.modeller import Design, open_modeller
+from sim3d.apps.modeller import Design, open_modeller
 out, where = sys.argv[1], sys.argv[2]
 modeller = open_modeller(Design.empty_grid(sim2d.FRONT_END, 6, 8, "l-shape"), out, block=False)
 plt.pause(0.5)

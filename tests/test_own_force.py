@@ -9,10 +9,10 @@ import pytest
 
 import sim2d
 import sim3d
-from sim3d.core.describe import describe
+from sim3d.apps.describe import describe
+from sim3d.apps.live import LiveRun
 from sim3d.core.forces import Elasticity
 from sim3d.core.forces.base import twin_of
-from sim3d.core.live import LiveRun
 from sim3d.core.stability import stability
 from sim3d.core.static import solve_static
 

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 import sim2d
 import sim2d.__main__
 import sim3d
-from sim3d.core.describe import describe
+from sim3d.apps.describe import describe
 from sim3d.core.point_sets import compact_points, expand_entry, mask_of_text, text_of_mask
 
 #: The issue's example: an L-shaped 20 x 20 net, its lower right 10 x 10 block cut away.

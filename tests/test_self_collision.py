@@ -18,7 +18,7 @@ from self_contact import crossings, smallest_gap, watched_run
 
 import sim2d
 import sim3d
-from sim3d.core.describe import describe
+from sim3d.apps.describe import describe
 from sim3d.core.errors import SceneError
 from sim3d.core.self_collision import triangles_of
 

@@ -1,4 +1,4 @@
-"""The live window (sim3d.core.viewer), driven headless through matplotlib's own event API:
+"""The live window (sim3d.apps.viewer), driven headless through matplotlib's own event API:
 presses, drags and releases on the canvas, slider and button clicks, key presses. Then one
 real window under a virtual X server (Xvfb), as a user would open it."""
 
@@ -13,8 +13,8 @@ from matplotlib.figure import Figure
 
 import sim2d
 import sim3d
-from sim3d.core.live import LiveRun
-from sim3d.core.viewer import MOST_POINTS_DRAWN, Viewer
+from sim3d.apps.live import LiveRun
+from sim3d.apps.viewer import MOST_POINTS_DRAWN, Viewer
 
 from helpers import no_display_env, one_spring_scene, period_along_x, sim2d_command, stretch_and_let_go
 

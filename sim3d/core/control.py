@@ -9,7 +9,7 @@ hand takes, moves and lets go of a point without a new model, and every integrat
 implicit ones too) and the stability guard see its pull as one more force term.
 
 The coefficients and the fixed points are the model's, as in Newton: a slider or a pin gives a
-new model, and the state goes on (:meth:`sim3d.core.live.LiveRun.change`).
+new model, and the state goes on (:meth:`sim3d.apps.live.LiveRun.change`).
 """
 
 from dataclasses import dataclass, field

@@ -76,7 +76,7 @@ class FrontEnd:
         the recipe being called once per run for a world of its own (see
         :class:`~sim3d.core.obstacles.RigidWorld`);
     drawing: ``drawing() -> module``, the front end's drawing module, which it imports only
-        when a picture is drawn (see :mod:`sim3d.core.render`);
+        when a picture is drawn (see :mod:`sim3d.apps.render`);
     home: the module whose ``FRONT_END`` it is: a scene or a run pickles its front end as a
         reference to it (so that runs can go to other processes).
     """

@@ -32,7 +32,7 @@ class Integrator(Protocol):
     b_i a_i``, the stages in the order the step evaluates them (through
     :meth:`Dynamics.acceleration <sim3d.core.model.Dynamics.acceleration>`, or
     :meth:`~sim3d.core.model.Dynamics.stage` where no acceleration is needed): what an energy
-    ledger needs to count each force's work as the step applies it (:mod:`sim3d.core.ledger`)."""
+    ledger needs to count each force's work as the step applies it (:mod:`sim3d.apps.ledger`)."""
 
     name: str
     summary: str

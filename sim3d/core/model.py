@@ -249,7 +249,7 @@ class Dynamics:
         self.run_springs: SpringState | None = None
         #: whether the last step's end changed a spring (it yielded or broke)
         self.springs_changed = False
-        #: who listens to the steps (an energy ledger's books, :mod:`sim3d.core.ledger`), or
+        #: who listens to the steps (an energy ledger's books, :mod:`sim3d.apps.ledger`), or
         #: None: it hears each stage of a step's velocity change and the constraint pass
         self.listener = None
         self._unstored = [n for n, term in enumerate(self.terms) if not term.energy_name]

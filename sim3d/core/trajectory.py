@@ -59,8 +59,8 @@ class Trajectory:
     springs: dict[str, np.ndarray] | None = None
 
     def _repr_html_(self) -> str:
-        """In a notebook, a run shows itself as an animation (see :func:`sim3d.core.render.show`)."""
-        from . import render  # matplotlib loads only when a picture is drawn
+        """In a notebook, a run shows itself as an animation (see :func:`sim3d.apps.render.show`)."""
+        from ..apps import render  # matplotlib loads only when a picture is drawn
         return render.show(self)._repr_html_()
 
     def sample_at(self, time: float) -> int:

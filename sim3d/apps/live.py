@@ -2,7 +2,7 @@
 
 :class:`LiveRun` owns a scene's run while it is shown: the model, the integrator, the state,
 the hand (the mouse's hold on a point) and the energy ledger. The window
-(:mod:`sim3d.core.viewer`) draws it and passes the user's actions on; everything physical is
+(:mod:`sim3d.apps.viewer`) draws it and passes the user's actions on; everything physical is
 here, so that the tests drive it without a window.
 
 - Changing a coefficient (``km``, ``kc``, ``damping``, gravity, ``dt``, the integrator) builds
@@ -17,7 +17,7 @@ here, so that the tests drive it without a window.
   none (damping, wind, the hand), by the constraint pass and by changed sliders; and what is
   left over, the integrator's own error. Each such force's work over a step is the kinetic
   energy it gave in the integrator's own velocity update, ``dt kick . (v0 + v1) / 2`` with
-  the kick the books heard from the step (:class:`~sim3d.core.ledger.StepBooks`: every stage
+  the kick the books heard from the step (:class:`~sim3d.apps.ledger.StepBooks`: every stage
   of RK4, the reused acceleration of velocity Verlet, a third of BDF2's last kick): exact for
   every explicit method, and for the implicit ones to their tolerance, so that the ledger adds
   no error of its own.
@@ -30,15 +30,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .control import Control, Hand
-from .errors import BlowUpError
-from .integrators import make_integrator
+from ..core.control import Control, Hand
+from ..core.errors import BlowUpError
+from ..core.integrators import make_integrator
+from ..core.scene import Scene
+from ..core.simulate import CHECK_EVERY, Guard, build_model
+from ..core.springs import SpringGeometry
+from ..core.stability import STABILITY_CONSTANT, stability
+from ..core.surface import Surface
 from .ledger import StepBooks
-from .scene import Scene
-from .simulate import CHECK_EVERY, Guard, build_model
-from .springs import SpringGeometry
-from .stability import STABILITY_CONSTANT, stability
-from .surface import Surface
 
 __all__ = ["LiveRun"]
 

@@ -21,18 +21,18 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from .atomic import atomic_paths
+from ..core.atomic import atomic_paths
+from ..core.errors import EnvironmentFault, SceneError, SimulationError, one_line, os_problem, shown
+from ..core.frontend import FrontEnd
+from ..core.keys import BACKEND_NAMES, INTEGRATOR_NAMES, SCENE_KEYS, markdown_table
+from ..core.profile import Timers, shares
+from ..core.scene import Scene, did_you_mean, load_scene, parse_value, scene_names
+from ..core.simulate import build_model, memory_needed, simulate
+from ..core.stability import STABILITY_CONSTANT, gershgorin, stability
+from ..core.static import solve_static
+from ..core.trajectory import load_trajectory
 from .bench import format_table, ladder, work_precision
 from .describe import describe
-from .errors import EnvironmentFault, SceneError, SimulationError, one_line, os_problem, shown
-from .frontend import FrontEnd
-from .keys import BACKEND_NAMES, INTEGRATOR_NAMES, SCENE_KEYS, markdown_table
-from .profile import Timers, shares
-from .scene import Scene, did_you_mean, load_scene, parse_value, scene_names
-from .simulate import build_model, memory_needed, simulate
-from .stability import STABILITY_CONSTANT, gershgorin, stability
-from .static import solve_static
-from .trajectory import load_trajectory
 
 __all__ = ["main"]
 

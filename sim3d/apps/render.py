@@ -18,9 +18,9 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .atomic import atomic_path, signals_held
-from .errors import one_line
-from .trajectory import Trajectory
+from ..core.atomic import atomic_path, signals_held
+from ..core.errors import one_line
+from ..core.trajectory import Trajectory
 
 __all__ = ["Animation", "Picture", "compare", "default_times", "energy_figure", "grown_limits", "padded",
            "save_energy_png", "save_gif", "save_png", "show", "surface_points", "time_decimals"]

@@ -1,6 +1,6 @@
 """The live window: a run that plays in real time, that the mouse pulls and the sliders change.
 
-The window owns nothing physical: it shows a :class:`~sim3d.core.live.LiveRun` and passes the
+The window owns nothing physical: it shows a :class:`~sim3d.apps.live.LiveRun` and passes the
 user's actions on to it (a slider builds a new model and keeps the state; reset makes a new
 state). It is built on matplotlib's own interactive backends and widgets, so it opens wherever
 matplotlib can open a window (and in a notebook with an interactive backend). Each frame:
@@ -26,12 +26,12 @@ from matplotlib.colors import BoundaryNorm, LinearSegmentedColormap
 from matplotlib.transforms import Bbox
 from matplotlib.widgets import Button, RadioButtons, Slider
 
-from .atomic import atomic_path
-from .errors import SimulationError, one_line
-from .keys import INTEGRATOR_NAMES
+from ..core.atomic import atomic_path
+from ..core.errors import SimulationError, one_line
+from ..core.keys import INTEGRATOR_NAMES
+from ..core.simulate import with_world
+from ..core.trajectory import Trajectory
 from .live import LiveRun
-from .simulate import with_world
-from .trajectory import Trajectory
 
 __all__ = ["FRAME_SECONDS", "NoDisplayError", "Viewer", "button_row", "new_window", "open_window", "save_screenshot"]
 
@@ -62,7 +62,7 @@ MOST_SHEAR_DRAWN = 40 * 40
 #: Bands of strain that the springs are coloured by (odd: the middle one is the rest length).
 STRAIN_BANDS = 11
 #: Colours of the ledger's bars; and the lines' labels (a step in which the contact pass acts
-#: is charged to it whole, the integrator's mismatch in that step too: see sim3d.core.live).
+#: is charged to it whole, the integrator's mismatch in that step too: see sim3d.apps.live).
 LEDGER_COLOURS = {"kinetic": "#d62728", "gravitational": "#2ca02c", "elastic": "#1f77b4",
                   "curvature": "#9467bd", "gas": "#17becf", "bodies": "#ff7f0e", "damping": "#8c564b",
                   "wind": "#2a7f62",

@@ -22,10 +22,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import BlowUpError
-from .integrators import INTEGRATORS
-from .scene import Scene
-from .simulate import build_model, simulate
+from ..core.errors import BlowUpError
+from ..core.integrators import INTEGRATORS
+from ..core.scene import Scene
+from ..core.simulate import build_model, simulate
 
 __all__ = ["Reference", "Row", "format_table", "ladder", "machine", "reference", "work_precision"]
 

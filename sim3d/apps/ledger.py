@@ -18,7 +18,7 @@ where the constraint pass did not move the point).
 
 import numpy as np
 
-from .grid import vector_field
+from ..core.grid import vector_field
 
 __all__ = ["StepBooks"]
 

@@ -9,19 +9,19 @@ rest lengths from the grid's spacing (:mod:`sim3d.core.surface`).
 
 Saving writes a scene file: the shape as a ``mask`` (when some point is absent), the fixed
 points as slices (``[0, "*"]``), and every other key of the scene it started from. The window
-can open the design in the live viewer (:mod:`sim3d.core.viewer`) as it is now, saved or not.
+can open the design in the live viewer (:mod:`sim3d.apps.viewer`) as it is now, saved or not.
 """
 
 import numpy as np
 from matplotlib.collections import LineCollection
 from matplotlib.ticker import FuncFormatter, MaxNLocator
 
-from .atomic import atomic_path
-from .errors import SceneError, one_line
+from ..core.atomic import atomic_path
+from ..core.errors import SceneError, one_line
+from ..core.point_sets import compact_points, text_of_mask
+from ..core.scene import Scene, parse_scene
+from ..core.surface import Surface, grid_positions
 from .live import LiveRun
-from .point_sets import compact_points, text_of_mask
-from .scene import Scene, parse_scene
-from .surface import Surface, grid_positions
 from .viewer import button_row, new_window, open_window, save_screenshot
 
 __all__ = ["MOST_POINTS", "Design", "Modeller", "open_modeller"]
@@ -297,7 +297,7 @@ def open_modeller(design: Design, path, *, screenshot=None, block: bool = True) 
     """Open the modeller's window on ``design`` (saving to ``path``) with pyplot's interactive
     backend, until it is closed; "run live" opens the live viewer beside it. ``screenshot``:
     a PNG that gets the window as it was when it closed. Raises
-    :class:`~sim3d.core.viewer.NoDisplayError`."""
+    :class:`~sim3d.apps.viewer.NoDisplayError`."""
     import matplotlib.pyplot as plt
     rows, cols = design.shape
     width = float(np.clip(0.32 * cols + 1.5, 8.0, 13.0))

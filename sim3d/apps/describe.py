@@ -7,12 +7,12 @@ the model at all.
 
 import numpy as np
 
-from .forces.base import twin_of
-from .integrators import INTEGRATORS
-from .keys import SCENE_KEYS
-from .scene import Scene
-from .simulate import build_model
-from .stability import stability
+from ..core.forces.base import twin_of
+from ..core.integrators import INTEGRATORS
+from ..core.keys import SCENE_KEYS
+from ..core.scene import Scene
+from ..core.simulate import build_model
+from ..core.stability import stability
 
 __all__ = ["describe", "scene_value"]
 
