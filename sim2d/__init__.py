@@ -22,23 +22,15 @@ a copy of them: your space is left as it was).
     -1.2
 """
 
-from sim3d import (
-    BlowUpError,
-    Scene,
-    SceneError,
-    SimulationError,
-    Trajectory,
-    compare,
-    plot_energy,
-    save_gif,
-    save_png,
-    show,
-    solve_static,
-)
-from sim3d import view as _view
+from sim3d.apps.api import compare, plot_energy, save_gif, save_png, show
+from sim3d.apps.api import view as _view
 from sim3d.core import scene as _scene
 from sim3d.core import simulate as _simulate
 from sim3d.core import trajectory as _trajectory
+from sim3d.core.errors import BlowUpError, SceneError, SimulationError
+from sim3d.core.scene import Scene
+from sim3d.core.static import solve_static
+from sim3d.core.trajectory import Trajectory
 
 from .frontend import FRONT_END
 from .rigid_scene import build_world
@@ -86,7 +78,7 @@ def simulate(scene: Scene, model=None, space=None, timers=None, progress=None) -
 def view(scene, *, space=None, frames=None, screenshot=None, block=True):
     """Open the live window on a 2D scene (a :class:`Scene`, or a name or path as for
     :func:`load_scene`), with the shapes of ``space`` (a ``pymunk.Space``) as obstacles if
-    given; the other options as for :func:`sim3d.view`."""
+    given; the other options as for :func:`sim3d.apps.api.view`."""
     scene = scene if isinstance(scene, Scene) else load_scene(scene)
     return _view(scene, frames=frames, screenshot=screenshot, block=block,
                  world=build_world(scene, space) if space is not None else None)

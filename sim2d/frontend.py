@@ -10,7 +10,6 @@ from pathlib import Path
 
 from sim3d.core.frontend import FrontEnd
 from sim3d.core.obstacles import HALF_PLANE
-from sim3d.frontend import FRONT_END as FRONT_END_3D
 
 from .rigid_scene import build_world
 from .shapes import BODIES, read_vertices
@@ -29,8 +28,6 @@ FRONT_END = FrontEnd(
     name="sim2d", dim=2, scene_dir=Path(__file__).parent / "scenes",
     obstacle_kinds=_KINDS,
     drawing=_drawing, home=__name__,
-    other_shapes=tuple(shape for shape in FRONT_END_3D.obstacle_kinds if shape not in _KINDS),
-    other_scene_dir=FRONT_END_3D.scene_dir,
     value_types={"vertices": read_vertices},
     world=build_world,
 )

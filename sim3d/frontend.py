@@ -7,7 +7,6 @@ zero; it has no world of moving bodies; its pictures are drawn by :mod:`sim3d.re
 
 from pathlib import Path
 
-from .apps.describe import scene_value
 from .core.frontend import FrontEnd
 from .solids import HALF_SPACE, SOLIDS
 from .wind import Wind
@@ -24,6 +23,7 @@ def _forces(scene, surface) -> list:
 
 
 def _describe_forces(scene) -> list[tuple[str, str]]:
+    from .apps.describe import scene_value  # what describe says, only when it is asked
     text = f"{scene_value(scene, 'wind', 'w')}, drag {scene_value(scene, 'wind_drag', 'k')}"
     if scene.wind_gust:
         text += f", gusts of {scene.wind_gust:g} x every {scene.wind_period:g} s"
@@ -49,7 +49,5 @@ FRONT_END = FrontEnd(
     name="sim3d", dim=3, scene_dir=Path(__file__).parent / "scenes",
     obstacle_kinds={kind.shape: kind for kind in (HALF_SPACE, *SOLIDS)},
     drawing=_drawing, home=__name__,
-    other_shapes=("circle", "segment", "poly"),
-    other_scene_dir=Path(__file__).parents[1] / "sim2d" / "scenes",   # sim2d's, installed beside sim3d
     forces=_forces, describe_forces=_describe_forces, check=_check,
 )

@@ -28,7 +28,7 @@ CORE_ORDER = ["errors", "keys", "point_sets", "atomic", "profile", "frontend", "
               "forces", "kernels", "collision_kernels", "compiled", "updates", "obstacles", "compiled_contact", "self_collision", "constraints", "inelastic", "control", "model", "hessian", "nonlinear_solve",
               "step", "integrators", "stability", "simulate", "static"]
 #: The applications' modules, in the same way.
-APPS_ORDER = ["describe", "bench", "render", "ledger", "live", "viewer", "modeller", "cli"]
+APPS_ORDER = ["describe", "bench", "render", "ledger", "live", "viewer", "modeller", "cli", "api"]
 
 
 #: The one import against those orders, inside a function: a run's rich display in a notebook
@@ -161,3 +161,16 @@ def test_sim3d_does_not_even_name_pymunk():
     """The 2D rigid-body engine is sim2d's business alone."""
     named = [p.name for p in Path(sim3d.__file__).parent.rglob("*.py") if "pymunk" in p.read_text().lower()]
     assert named == []
+
+
+def test_sim2d_imports_the_core_and_the_applications_and_never_the_3d_front_end():
+    root = Path(sim2d.__file__).parent
+    for path in sorted(root.glob("*.py")):
+        outside = {m for m in _imports(path) if m.startswith("sim3d") and m.split(".")[:2] not in
+                   (["sim3d", "core"], ["sim3d", "apps"])}
+        assert not outside, (path.name, outside)
+    code = ("import sys, sim2d\nsim2d.simulate(sim2d.load_scene('drape-ball').replace(duration=0.01))\n"
+            "print(sorted(m for m in sys.modules if m.startswith('sim3d.') and m.split('.')[1] not in ('core', 'apps')))")
+    result = subprocess.run([sys.executable, "-P", "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "[]", "import sim2d loads no sim3d module outside the core and the applications"

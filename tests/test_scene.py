@@ -204,8 +204,10 @@ def test_the_docs_table_of_scene_keys_is_the_codes():
     assert markdown_table() in KEYS_PAGE.read_text(), "paste the output of `sim2d keys` into docs/scene-files.md"
 
 
-def test_each_front_end_knows_the_other_ones_shapes_by_name():
+def test_each_front_end_finds_the_others_installed_and_names_their_shapes():
     """So that a 3D solid in a 2D scene (and the other way round) is named as such."""
-    shapes2d, shapes3d = set(sim2d.FRONT_END.obstacle_kinds), set(sim3d.FRONT_END.obstacle_kinds)
-    assert set(sim3d.FRONT_END.other_shapes) == shapes2d - shapes3d
-    assert set(sim2d.FRONT_END.other_shapes) == shapes3d - shapes2d
+    assert sim2d.FRONT_END.others() == [sim3d.FRONT_END] and sim3d.FRONT_END.others() == [sim2d.FRONT_END]
+    with pytest.raises(sim2d.SceneError, match="'sphere' is a 3D obstacle, not a 2D one"):
+        sim2d.parse_scene({"rows": 3, "cols": 3, "obstacles": [{"shape": "sphere", "center": [0, 0, 0], "radius": 1}]})
+    with pytest.raises(sim3d.SceneError, match="'circle' is a 2D obstacle, not a 3D one"):
+        sim3d.parse_scene({"rows": 3, "cols": 3, "dim": 3, "obstacles": [{"shape": "circle", "radius": 1}]})

@@ -5,17 +5,27 @@ functions that need one (parsing a scene, building a model, drawing), and a pars
 :class:`~sim3d.core.scene.Scene` carries the front end that parsed it, so that
 ``sim3d.simulate(sim2d.load_scene("drape-ball"))`` builds the scene's rigid bodies without
 any global registry being filled on import.
+
+Only to tell a user who gave one front end a scene or a shape of another which command to use
+does the core look the others up: the installed packages name their front ends as entry
+points of the group :data:`ENTRY_POINTS` (``pyproject.toml``), loaded when such a message is
+written (:func:`front_ends`).
 """
 
 import importlib
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from importlib.metadata import entry_points
 from pathlib import Path
 from typing import Any
 
 from .keys import Key
 
-__all__ = ["FrontEnd", "ObstacleKind", "no_check", "no_forces", "no_forces_described", "no_world"]
+__all__ = ["ENTRY_POINTS", "FrontEnd", "ObstacleKind", "front_ends", "no_check", "no_forces", "no_forces_described",
+           "no_world"]
+
+#: The entry-point group in which installed packages name their front ends.
+ENTRY_POINTS = "deformable_surfaces.front_ends"
 
 
 def no_forces(scene, surface) -> list:
@@ -64,8 +74,6 @@ class FrontEnd:
     """A front end: its name (the command), its dimension and shipped scenes, and what it adds.
 
     obstacle_kinds: its shapes of obstacle, by name;
-    other_shapes, other_scene_dir: the other front end's shapes and shipped scenes, to tell a
-        user who gave one of them which command to use;
     value_types: readers of key types of its own, ``{type: read(reader, key, value)}``;
     forces: the force terms it adds to a scene's model, ``forces(scene, surface) -> [terms]``,
         and ``describe_forces(scene) -> [(name, text)]`` what ``describe`` says of each (off
@@ -87,8 +95,6 @@ class FrontEnd:
     obstacle_kinds: dict[str, ObstacleKind]
     drawing: Callable
     home: str
-    other_shapes: tuple[str, ...] = ()
-    other_scene_dir: Path | None = None
     value_types: dict[str, Callable] = field(default_factory=dict)
     forces: Callable = no_forces
     describe_forces: Callable = no_forces_described
@@ -98,9 +104,19 @@ class FrontEnd:
     def __reduce__(self):
         return _front_end_of, (self.home,)
 
-    def other(self) -> str:
-        """The command for scenes of the other dimension."""
-        return "sim3d" if self.dim == 2 else "sim2d"
+    def others(self) -> list["FrontEnd"]:
+        """The other installed front ends (see :func:`front_ends`)."""
+        return [front_end for front_end in front_ends() if front_end.name != self.name]
+
+    def command_for(self, dim: int) -> str:
+        """The command (a front end's name) for scenes of dimension ``dim``."""
+        names = [front_end.name for front_end in self.others() if front_end.dim == dim]
+        return names[0] if names else f"a {dim}D front end"
+
+
+def front_ends() -> list[FrontEnd]:
+    """Every installed front end, as the packages name them (:data:`ENTRY_POINTS`)."""
+    return [point.load() for point in sorted(entry_points(group=ENTRY_POINTS), key=lambda point: point.name)]
 
 
 def _front_end_of(home: str) -> FrontEnd:

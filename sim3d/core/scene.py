@@ -443,7 +443,7 @@ def parse_scene(data: dict, source: str, front_end: FrontEnd, folder: Path | Non
         if dim not in key.dims and name in data and _plain(scene[name]) != key.default_for(dim):
             r.fail(name, key.why)
     if dim != front_end.dim:
-        r.fail("dim", f"is {dim}: this is a {dim}D scene, run it with {front_end.other()}")
+        r.fail("dim", f"is {dim}: this is a {dim}D scene, run it with {front_end.command_for(dim)}")
     scene.update(rows=rows, cols=cols, mask_image=data.get("mask_image"), layers=layers)
     for name in ("surface", "layers"):
         if dim not in SCENE_KEYS[name].dims and name in data and data[name] != SCENE_KEYS[name].default_for(dim):
@@ -575,9 +575,10 @@ def _obstacles(r: Reader, tables) -> tuple:
         if not isinstance(shape, str):
             o.fail("shape", f"must be a string, got {shown(shape)}")
         if shape not in kinds:
-            if shape in r.front_end.other_shapes:
-                o.fail("shape", f"{shown(shape)} is a {5 - dim}D obstacle, not a {dim}D one "
-                                f"({dim}D shapes: {', '.join(kinds)})")
+            for other in r.front_end.others():
+                if shape in other.obstacle_kinds:
+                    o.fail("shape", f"{shown(shape)} is a {other.dim}D obstacle, not a {dim}D one "
+                                    f"({dim}D shapes: {', '.join(kinds)})")
             o.fail("shape", f"must be one of {', '.join(kinds)}, got {shown(shape)}")
         kind = kinds[shape]
         keys = {key.name: key for key in (*kind.keys, FRICTION)}
@@ -605,9 +606,9 @@ def load_scene(scene: str | Path, front_end: FrontEnd) -> Scene:
     if not path.is_file() and path.suffix != ".toml":
         shipped = Path(front_end.scene_dir) / f"{scene}.toml"
         if not shipped.is_file():
-            other = front_end.other_scene_dir
-            if other is not None and (Path(other) / f"{scene}.toml").is_file():
-                raise SceneError(f"{scene}: is a shipped {5 - front_end.dim}D scene: run it with {front_end.other()}")
+            for other in front_end.others():
+                if (Path(other.scene_dir) / f"{scene}.toml").is_file():
+                    raise SceneError(f"{scene}: is a shipped {other.dim}D scene: run it with {other.name}")
             names = ", ".join(scene_names(front_end.scene_dir)) or "none"
             raise SceneError(f"{scene}: no such scene file or shipped scene (shipped: {names})")
         path = shipped
