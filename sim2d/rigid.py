@@ -23,17 +23,16 @@ import numpy as np
 import pymunk
 
 from sim3d.core.errors import SceneError
+from sim3d.core.obstacles import SKIN
 
 from .shapes import CircleBody, PolyBody, SegmentBody, cross, rotation
 
 __all__ = ["BODY_TYPE_NAMES", "CoupledShapeObstacle", "MovingShapeObstacle", "PymunkWorld", "ShapeObstacle",
            "shape_obstacle"]
 
-#: A point the contact puts on a shape is left this far outside it [m], on the side it came
-#: from, so that the next step's test starts unambiguously outside, even on a wall of radius
-#: 0, whatever the round-off: SKIN for shapes a metre across or more, less for smaller ones
-#: (down to a thousandth of it, for a millimetre), never so much that it shows.
-SKIN = 1e-9
+#: A shape's skin (:data:`~sim3d.core.obstacles.SKIN`, left outside a shape even on a wall of
+#: radius 0) is SKIN for shapes a metre across or more, less for smaller ones (down to a
+#: thousandth of it, for a millimetre), never so much that it shows.
 
 #: The largest turn [rad] of a body over which a point's motion relative to it is taken as
 #: straight: in the body's frame a point's path is an arc, which the straight chord cuts

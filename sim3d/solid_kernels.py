@@ -22,12 +22,13 @@ import numpy as np
 
 from .core.compiled_contact import BLOCK, CHUNKS, ENTERED, INSIDE, NONE, CompiledPasses
 from .core.kernels import njit, prange
-from .core.obstacles import HalfPlane
-from .solids import SKIN, Box, Capsule, Sphere, perpendicular
+from .core.obstacles import SKIN, HalfPlane
 
 __all__ = ["SolidRecord", "compiled_passes", "first_pass_parallel", "first_pass_serial", "settle_all"]
 
 HALF_PLANE, SPHERE, CAPSULE, BOX, CYLINDER = range(5)
+#: the kinds by the names :func:`sim3d.solids.kernel_numbers` gives them
+_KINDS = {"half-plane": HALF_PLANE, "sphere": SPHERE, "capsule": CAPSULE, "box": BOX, "cylinder": CYLINDER}
 # a solid's numbers: its kind, friction and skin, then its own from _P on
 _KIND, _FRICTION, _SKIN, _P = 0, 1, 2, 3
 _WIDTH = _P + 16
@@ -41,23 +42,6 @@ _kernel = njit(cache=True, error_model="numpy")
 _inline = njit(cache=True, error_model="numpy", inline="always")
 
 
-def _params(solid) -> tuple[int, list]:
-    """A solid's kind and its own numbers: a half-plane's point and normal; a sphere's centre and
-    radius; a capsule's ends, radius and fallback normal; a box's centre, half size and axes
-    (row by row); a cylinder's centre, axis, radius, half height and fallback radial direction."""
-    if isinstance(solid, HalfPlane):
-        return HALF_PLANE, [*solid.point, *solid.normal]
-    if isinstance(solid, Sphere):
-        return SPHERE, [*solid.center, solid.radius]
-    if isinstance(solid, Capsule):
-        axis = solid.end - solid.start
-        fallback = perpendicular(axis / np.linalg.norm(axis)) if axis.any() else np.array(_UP)
-        return CAPSULE, [*solid.start, *solid.end, solid.radius, *fallback]
-    if isinstance(solid, Box):
-        return BOX, [*solid.center, *(solid.size / 2), *solid.axes.reshape(-1)]
-    return CYLINDER, [*solid.center, *solid.axis, solid.radius, solid.height / 2, *perpendicular(solid.axis)]
-
-
 class SolidRecord:
     """A 3D solid's numbers for the kernels (a :class:`sim3d.core.compiled_contact.Record`): it
     never moves, so they never change; its box is unbounded for a half-plane."""
@@ -65,8 +49,9 @@ class SolidRecord:
     POSITIONS = (0,)
     version, moving = 0, False
 
-    def __init__(self, solid):
-        kind, params = _params(solid)
+    def __init__(self, solid, numbers_of):
+        name, params = numbers_of(solid)
+        kind = _KINDS[name]
         self.numbers = np.zeros(_WIDTH)
         self.numbers[[_KIND, _FRICTION, _SKIN]] = kind, solid.friction, 0.0 if kind == HALF_PLANE else SKIN
         self.numbers[_P:_P + len(params)] = params
@@ -75,11 +60,12 @@ class SolidRecord:
                     else np.concatenate(solid.bounds()))
 
 
-def compiled_passes(obstacles, order) -> CompiledPasses | None:
-    """The contact passes of one run against 3D solids, compiled (None if one is not 3D)."""
+def compiled_passes(obstacles, order, numbers_of) -> CompiledPasses | None:
+    """The contact passes of one run against 3D solids, compiled (None if one is not 3D);
+    ``numbers_of(solid)``: its kind's name and its numbers (:func:`sim3d.solids.kernel_numbers`)."""
     if any(isinstance(o, HalfPlane) and o.normal.size != 3 for o in obstacles):
         return None
-    records = {id(solid): SolidRecord(solid) for solid in obstacles}     # they never change
+    records = {id(solid): SolidRecord(solid, numbers_of) for solid in obstacles}     # they never change
     return CompiledPasses(obstacles, order, lambda solid: records[id(solid)],
                           (first_pass_serial, first_pass_parallel, settle_all))
 

@@ -23,14 +23,11 @@ import numpy as np
 
 from .core.frontend import ObstacleKind
 from .core.keys import FRICTION, REQUIRED, Key
-from .core.obstacles import HALF_PLANE, HalfPlane, unit
+from .core.obstacles import HALF_PLANE, SKIN, HalfPlane, unit
 
-__all__ = ["HALF_SPACE", "SKIN", "SOLIDS", "Box", "Capsule", "Cylinder", "HalfSpace", "Sphere", "perpendicular",
-           "rotation"]
+__all__ = ["HALF_SPACE", "SOLIDS", "Box", "Capsule", "Cylinder", "HalfSpace", "Sphere", "kernel_numbers",
+           "perpendicular", "rotation"]
 
-#: A point the contact puts on a solid is left this far outside it [m], on the side it came
-#: from, so that the next step's path starts unambiguously outside whatever the round-off.
-SKIN = 1e-9
 #: The solids' keys that have a default, which the typed tables' fields take.
 _ANGLES = Key("angles", "vector", "deg", [0.0, 0.0, 0.0], "rotation about x, then y, then z")
 _AXIS = Key("axis", "direction", "", [0.0, 1.0, 0.0], "direction of the axis (normalised)")
@@ -114,7 +111,25 @@ def _entering(t, start_outside):
 def _compiled_passes(obstacles, order):
     """The contact passes of one run against 3D solids, compiled (:mod:`sim3d.solid_kernels`)."""
     from . import solid_kernels  # numba is imported only by the compiled backend
-    return solid_kernels.compiled_passes(obstacles, order)
+    return solid_kernels.compiled_passes(obstacles, order, kernel_numbers)
+
+
+def kernel_numbers(solid) -> tuple[str, list]:
+    """A solid's kind and its own numbers, as the kernels read them: a half-plane's point and
+    normal; a sphere's centre and radius; a capsule's ends, radius and fallback normal; a box's
+    centre, half size and axes (row by row); a cylinder's centre, axis, radius, half height and
+    fallback radial direction."""
+    if isinstance(solid, HalfPlane):
+        return "half-plane", [*solid.point, *solid.normal]
+    if isinstance(solid, Sphere):
+        return "sphere", [*solid.center, solid.radius]
+    if isinstance(solid, Capsule):
+        axis = solid.end - solid.start
+        fallback = perpendicular(axis / np.linalg.norm(axis)) if axis.any() else _UP
+        return "capsule", [*solid.start, *solid.end, solid.radius, *fallback]
+    if isinstance(solid, Box):
+        return "box", [*solid.center, *(solid.size / 2), *solid.axes.reshape(-1)]
+    return "cylinder", [*solid.center, *solid.axis, solid.radius, solid.height / 2, *perpendicular(solid.axis)]
 
 
 class _Swept:

@@ -174,3 +174,15 @@ def test_sim2d_imports_the_core_and_the_applications_and_never_the_3d_front_end(
     result = subprocess.run([sys.executable, "-P", "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "[]", "import sim2d loads no sim3d module outside the core and the applications"
+
+
+def test_no_two_modules_import_each_other():
+    """A module's imports run one way (the core's and the applications' by their lists above;
+    here every package's, the front ends' too): the compiled solids take the solids' numbers
+    from the solids, and do not import them."""
+    root = CORE.parents[1]
+    modules = {".".join(p.relative_to(root).with_suffix("").parts): p for p in root.glob("sim*/**/*.py")}
+    imports = {name: {m for m in _imports(path) if m in modules} for name, path in modules.items()}
+    both = {(a, b) for a in imports for b in imports[a] if a < b and a in imports.get(b, ())}
+    upward = {tuple(sorted((f"sim3d.core.{me}", used))) for me, used in UPWARD}
+    assert both == upward, "but a run's notebook display, drawn by the applications' render"

@@ -38,8 +38,13 @@ import numpy as np
 from .frontend import ObstacleKind
 from .keys import FRICTION, REQUIRED, Key
 
-__all__ = ["HALF_PLANE", "CompiledObstacle", "CompiledSweptObstacle", "CoupledObstacle", "HalfPlane", "MovingObstacle",
-           "Obstacle", "RigidBody", "RigidWorld", "SweptObstacle", "unit"]
+__all__ = ["HALF_PLANE", "SKIN", "CompiledObstacle", "CompiledSweptObstacle", "CoupledObstacle", "HalfPlane",
+           "MovingObstacle", "Obstacle", "RigidBody", "RigidWorld", "SweptObstacle", "unit"]
+
+#: A point the contact puts on a solid is left this far outside it [m], on the side it came
+#: from, so that the next step's test starts unambiguously outside whatever the round-off (a
+#: 2D shape smaller than a metre leaves less, :mod:`sim2d.rigid`).
+SKIN = 1e-9
 
 
 @runtime_checkable
