@@ -16,9 +16,9 @@ from pathlib import Path
 import numpy as np
 
 import sim3d
-from sim3d.core.closed import cells_of
-from sim3d.core.forces.pressure import enclosed_volume
+from sim3d.closed import cells_of
 from sim3d.core.grid import as_vector_field
+from sim3d.pressure import enclosed_volume
 
 HERE = Path(__file__).resolve().parent
 

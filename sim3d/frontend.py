@@ -1,13 +1,18 @@
 """The 3D front end: what ``sim3d`` adds to the dimension-free core (:mod:`sim3d.core`).
 
 Its obstacles are the half-plane and the analytic solids of :mod:`sim3d.solids`, which never
-move; its added force is the wind (:mod:`sim3d.wind`), built when a scene's ``wind`` is not
-zero; it has no world of moving bodies; its pictures are drawn by :mod:`sim3d.render3d`.
+move; its surfaces are sheets and the closed tube and box (:mod:`sim3d.closed`); its added
+forces are the wind (:mod:`sim3d.wind`), built when a scene's ``wind`` is not zero, and the gas
+inside a box (:mod:`sim3d.pressure`); its surfaces may collide with themselves
+(:mod:`sim3d.self_collision`); it has no world of moving bodies; its pictures are drawn by
+:mod:`sim3d.render3d`.
 """
 
 from pathlib import Path
 
+from .closed import cells_of, surface_of
 from .core.frontend import FrontEnd
+from .pressure import Pressure
 from .solids import HALF_SPACE, SOLIDS
 from .wind import Wind
 
@@ -15,11 +20,22 @@ __all__ = ["FRONT_END"]
 
 
 def _forces(scene, surface) -> list:
-    """The wind, where the scene has one."""
+    """The wind, where the scene has one; the gas inside a box, where it has a pressure."""
+    forces = []
     if any(scene.wind) and scene.wind_drag > 0:
-        return [Wind(scene.wind, surface.present, gust=scene.wind_gust, period=scene.wind_period,
-                     drag=scene.wind_drag)]
-    return []
+        forces.append(Wind(scene.wind, surface.present, gust=scene.wind_gust, period=scene.wind_period,
+                           drag=scene.wind_drag))
+    if scene.pressure:
+        forces.append(Pressure(surface, cells_of(scene), scene.pressure))
+    return forces
+
+
+def _self_contact(scene, surface):
+    """Self-collision, where the scene asks for it."""
+    if not scene.self_collision:
+        return None
+    from .self_collision import SelfCollision  # numba is imported only when asked for
+    return SelfCollision(surface, scene.layer_thickness, scene.self_friction)
 
 
 def _describe_forces(scene) -> list[tuple[str, str]]:
@@ -49,5 +65,5 @@ FRONT_END = FrontEnd(
     name="sim3d", dim=3, scene_dir=Path(__file__).parent / "scenes",
     obstacle_kinds={kind.shape: kind for kind in (HALF_SPACE, *SOLIDS)},
     drawing=_drawing, home=__name__,
-    forces=_forces, describe_forces=_describe_forces, check=_check,
+    forces=_forces, describe_forces=_describe_forces, check=_check, surface=surface_of, self_contact=_self_contact,
 )

@@ -15,7 +15,7 @@ from mpl_toolkits.mplot3d import proj3d
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
 from .apps.render import grown_limits, padded, surface_points
-from .core.closed import cells_of
+from .closed import cells_of
 from .core.grid import spring_families
 from .core.obstacles import HalfPlane
 from .core.trajectory import spring_arrays

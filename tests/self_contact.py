@@ -5,7 +5,7 @@ the signed volume between samples)."""
 
 import numpy as np
 
-from sim3d.core.self_collision import triangles_of
+from sim3d.self_collision import triangles_of
 
 
 def _signed_volume(p, a, b, c):

@@ -24,8 +24,8 @@ CORE = Path(sim3d.__file__).parent / "core"
 APPS = Path(sim3d.__file__).parent / "apps"
 
 #: The core's modules, each allowed to import only those listed before it.
-CORE_ORDER = ["errors", "keys", "point_sets", "atomic", "profile", "frontend", "scene", "grid", "surface", "closed", "springs", "trajectory",
-              "forces", "kernels", "collision_kernels", "compiled", "updates", "obstacles", "compiled_contact", "self_collision", "constraints", "inelastic", "control", "model", "hessian", "nonlinear_solve",
+CORE_ORDER = ["errors", "keys", "point_sets", "atomic", "profile", "frontend", "scene", "grid", "surface", "springs", "trajectory",
+              "forces", "kernels", "compiled", "updates", "obstacles", "compiled_contact", "constraints", "inelastic", "control", "model", "hessian", "nonlinear_solve",
               "step", "integrators", "stability", "simulate", "static"]
 #: The applications' modules, in the same way.
 APPS_ORDER = ["describe", "bench", "render", "ledger", "live", "viewer", "modeller", "cli", "api"]
@@ -101,7 +101,7 @@ def test_pymunk_is_imported_only_where_2d_obstacles_are_adapted_and_matplotlib_o
         if "pymunk" in imports:
             assert name in ("sim2d/rigid.py", "sim2d/rigid_scene.py", "sim2d/__init__.py"), name
         if "numba" in imports:
-            assert name in ("sim3d/core/kernels.py", "sim3d/core/compiled.py", "sim3d/core/collision_kernels.py"), name
+            assert name in ("sim3d/core/kernels.py", "sim3d/core/compiled.py", "sim3d/collision_kernels.py"), name
         if {"matplotlib", "mpl_toolkits"} & imports:
             assert name in ("sim3d/apps/render.py", "sim3d/apps/viewer.py", "sim3d/apps/modeller.py",
                             "sim2d/render2d.py", "sim3d/render3d.py"), name

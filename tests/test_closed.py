@@ -1,4 +1,4 @@
-"""Closed objects made of faces (sim3d.core.closed, sim3d.core.forces.pressure): a tube whose
+"""Closed objects made of faces (sim3d.closed, sim3d.pressure): a tube whose
 columns wrap round, a box of six faces stitched at their edges, and the gas inside a box.
 
 Against physics: every spring and angular spring starts at rest; the forces are minus the
@@ -14,12 +14,12 @@ import numpy as np
 import pytest
 
 import sim3d
-from sim3d.core.closed import box_cells, cells_of, tube_cells
+from sim3d.closed import box_cells, cells_of, tube_cells
 from sim3d.core.errors import SceneError
-from sim3d.core.forces.pressure import Pressure, enclosed_volume
 from sim3d.core.grid import as_vector_field, vector_field
 from sim3d.core.simulate import build_model
 from sim3d.core.static import solve_static
+from sim3d.pressure import Pressure, enclosed_volume
 
 
 def scene(**values):

@@ -20,7 +20,7 @@ import sim2d
 import sim3d
 from sim3d.apps.describe import describe
 from sim3d.core.errors import SceneError
-from sim3d.core.self_collision import triangles_of
+from sim3d.self_collision import triangles_of
 
 FLOOR = {"shape": "half-plane", "point": [0.0, 0.0, 0.0], "normal": [0.0, 1.0, 0.0], "friction": 1.0}
 #: 3 degrees off the vertical, so that a sheet dropped upright buckles one way
@@ -87,8 +87,8 @@ def test_the_lists_kept_from_step_to_step_find_what_a_new_search_finds():
     of a step looks again only where points moved (PairList, Detections): every detection of
     a folding sheet is compared with a search from scratch, by a second SelfCollision."""
     from sim3d.core.integrators import make_integrator
-    from sim3d.core.self_collision import SelfCollision
     from sim3d.core.simulate import build_model
+    from sim3d.self_collision import SelfCollision
 
     scene = _cloth(**SCENES["sheet folding on the floor"])
     model = build_model(scene)
@@ -126,7 +126,7 @@ def test_the_lists_kept_from_step_to_step_find_what_a_new_search_finds():
 
 
 def test_the_contact_impulses_keep_momentum_and_only_take_kinetic_energy():
-    from sim3d.core import collision_kernels as kernels
+    from sim3d import collision_kernels as kernels
 
     rng = np.random.default_rng(1)
     n, m, k = 40, 30, 60
@@ -147,7 +147,7 @@ def test_the_contact_impulses_keep_momentum_and_only_take_kinetic_energy():
 
 
 def test_a_point_stopped_on_a_moving_triangle_takes_its_velocity_and_friction_slows_sliding():
-    from sim3d.core import collision_kernels as kernels
+    from sim3d import collision_kernels as kernels
 
     x = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.25, 0.001, 0.25]])
     triangles, pairs = np.array([[0, 1, 2]], np.int64), np.array([[3, 0]], np.int64)

@@ -19,7 +19,6 @@ import numpy as np
 
 from . import kernels
 from .forces.base import twin_of
-from .forces.pressure import MIN_VOLUME_FRACTION
 from .grid import SPRING_OFFSETS, planes
 from .springs import SpringState
 from .surface import MIN_LENGTH_FRACTION, Surface
@@ -77,7 +76,7 @@ class CompiledForces:
         self.spring_terms, self.angle_terms = "elasticity" in by_twin, "curvature" in by_twin
         gas = by_twin.get("gas")
         #: a box's gas: its quadrilaterals, p0 V0 [J] and the least volume it is given [m^3], or None
-        self.gas = (gas.cells, gas.p0 * gas.v0, MIN_VOLUME_FRACTION * gas.v0) if gas is not None else None
+        self.gas = (gas.cells, gas.p0 * gas.v0, gas.least_volume) if gas is not None else None
         #: the kernels' tables of the springs as built (a run whose springs change has its own)
         self.surface_tables = kernels.SurfaceTables(self.weight, self.damping, self.spring_k, self.rest,
                                                     self.min_length, self.angle_k, self.uses_angles)

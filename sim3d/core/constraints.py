@@ -73,7 +73,7 @@ class ContactState:
     together: the compiled passes against all of them, where they can all be taken so (they
     are of one kind, none is on a free body, and their front end's kernels take them), else None;
     self_contact: the run's self-collision memory (a
-    :class:`~sim3d.core.self_collision.SelfContactMemory`), or None.
+    :class:`~sim3d.self_collision.SelfContactMemory`), or None.
     """
 
     obstacles: list
@@ -124,7 +124,7 @@ class Contacts:
 
     Each obstacle is asked first which points it ``contains``, and a swept one only about the
     points whose path over the step meets its ``bounds``: a solid that the cloth barely
-    touches costs little. With self-collision (:mod:`sim3d.core.self_collision`), the surface
+    touches costs little. With self-collision (:mod:`sim3d.self_collision`), the surface
     is then kept out of itself, last.
     """
 
@@ -132,7 +132,7 @@ class Contacts:
 
     def __init__(self, surface: Surface, solids, self_collision=None, compiled: bool = False):
         """solids: the obstacles that never move; moving ones come with each run's world;
-        self_collision: a :class:`~sim3d.core.self_collision.SelfCollision`, or None;
+        self_collision: a :class:`~sim3d.self_collision.SelfCollision`, or None;
         compiled: whether obstacles that can are swept in one compiled call (the numba backend)."""
         self.solids = list(solids)
         self.compiled = compiled

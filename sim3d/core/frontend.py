@@ -22,7 +22,7 @@ from typing import Any
 from .keys import Key
 
 __all__ = ["ENTRY_POINTS", "FrontEnd", "ObstacleKind", "front_ends", "no_check", "no_forces", "no_forces_described",
-           "no_world"]
+           "no_self_contact", "no_world"]
 
 #: The entry-point group in which installed packages name their front ends.
 ENTRY_POINTS = "deformable_surfaces.front_ends"
@@ -44,6 +44,11 @@ def no_check(reader, values) -> None:
 
 def no_world(scene):
     """A front end with no world of moving bodies."""
+    return None
+
+
+def no_self_contact(scene, surface):
+    """A front end whose surfaces do not collide with themselves."""
     return None
 
 
@@ -83,6 +88,12 @@ class FrontEnd:
     world: a recipe for the moving bodies of a scene, ``world(scene) -> recipe or None``,
         the recipe being called once per run for a world of its own (see
         :class:`~sim3d.core.obstacles.RigidWorld`);
+    surface: the initial positions and listed springs of its surfaces that are not a sheet,
+        ``surface(scene) -> (positions, families or None)`` (the 3D tube and box,
+        :mod:`sim3d.closed`), or None: its surfaces are all the grid's sheets;
+    self_contact: the surface's contact with itself, ``self_contact(scene, surface) -> object
+        or None`` (:class:`~sim3d.core.constraints.Contacts` takes it: 3D self-collision,
+        :mod:`sim3d.self_collision`);
     drawing: ``drawing() -> module``, the front end's drawing module, which it imports only
         when a picture is drawn (see :mod:`sim3d.apps.render`);
     home: the module whose ``FRONT_END`` it is: a scene or a run pickles its front end as a
@@ -100,6 +111,8 @@ class FrontEnd:
     describe_forces: Callable = no_forces_described
     check: Callable = no_check
     world: Callable = no_world
+    surface: Callable | None = None
+    self_contact: Callable = no_self_contact
 
     def __reduce__(self):
         return _front_end_of, (self.home,)

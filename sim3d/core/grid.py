@@ -89,7 +89,7 @@ class SpringFamily:
 @dataclass(frozen=True, eq=False)
 class ExplicitFamily:
     """Springs and angular springs listed one by one, in flat point indices: a closed
-    surface's (:mod:`sim3d.core.closed`), whose seams no shift of the grid describes.
+    surface's (:mod:`sim3d.closed`), whose seams no shift of the grid describes.
 
     diagonal: whether its springs are a face's diagonals (pictures draw them thin);
     start, end: spring k joins start[k] and end[k];

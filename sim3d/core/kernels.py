@@ -358,7 +358,7 @@ def _quadrilateral(x, cells, q):
 
 @njit(cache=True)
 def gas_pressure(F, x, cells, p0v0, least):
-    """Add the push of a box's gas (:class:`~sim3d.core.forces.pressure.Pressure`) into ``F``
+    """Add the push of a box's gas (:class:`~sim3d.pressure.Pressure`) into ``F``
     (3, n): the volume the quadrilaterals ``cells`` (q, 4) enclose, each cut into four
     triangles about its centroid, then ``P dV/dx`` with ``P = p0 V0 / max(V, least)``."""
     volume = 0.0

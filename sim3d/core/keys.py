@@ -63,7 +63,7 @@ _ZEROS = {2: [0.0, 0.0], 3: [0.0, 0.0, 0.0]}
 _NO_NORMAL = "needs dim = 3: a 2D surface has no normal for the wind to push on"
 _FLAT = "needs dim = 3: a 2D net lies in its own plane, with no layers to fold onto each other"
 _SOLID = "needs dim = 3: a tube or a box is a 3D object"
-#: The kinds of surface (:mod:`sim3d.core.closed` makes the tube and the box).
+#: The kinds of surface (:mod:`sim3d.closed` makes the tube and the box).
 SURFACE_KINDS = ("sheet", "tube", "box")
 #: Self-collision's thickness when a scene does not give one, as a fraction of the spacing:
 #: thick enough for the spatial hash's cells to stay small, thin enough that a point is never

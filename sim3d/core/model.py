@@ -80,7 +80,8 @@ class Model:
         or a (rows, cols, dim) array (default: at rest); ``forces``: more terms (a front end's, such as wind);
         ``obstacles``: solids that never move; ``world``: a recipe that makes each run a
         :class:`~sim3d.core.obstacles.RigidWorld` of its own (or None); ``self_collision``:
-        (thickness [m], friction) to keep the surface out of itself (3D), or None; ``backend``: "numpy"
+        the surface's contact with itself, made by its front end (3D:
+        :class:`~sim3d.self_collision.SelfCollision`), or None; ``backend``: "numpy"
         (the reference) or "numba" (the same forces and updates, compiled)."""
         self.surface = surface
         if gravity is None:
@@ -114,9 +115,6 @@ class Model:
             self.updates = UPDATES
         elif backend != "numpy":
             raise ValueError(f"backend must be 'numpy' or 'numba', got {backend!r}")
-        if self_collision is not None:
-            from .self_collision import SelfCollision  # numba is imported only when asked for
-            self_collision = SelfCollision(surface, *self_collision)
         self.contacts = (Contacts(surface, obstacles, self_collision, compiled=backend == "numba")
                          if obstacles or world is not None or self_collision is not None else None)
         #: yield and fracture of the Hooke springs, or None (the scene has neither)

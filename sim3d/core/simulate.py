@@ -11,16 +11,14 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .closed import cells_of, surface_of
 from .errors import BlowUpError, SceneError
-from .forces.pressure import Pressure
 from .integrators import make_integrator
 from .model import Model, State
 from .profile import Timers
 from .scene import Scene, table_of
 from .springs import SpringGeometry
 from .stability import gershgorin, stability
-from .surface import Surface
+from .surface import Surface, grid_positions
 from .trajectory import LOSSES, Trajectory
 
 __all__ = ["MAX_STRETCH", "Guard", "build_model", "memory_needed", "simulate", "with_world"]
@@ -45,16 +43,18 @@ def build_model(scene: Scene, world=None, forces=()) -> Model:
     world: that recipe, if made already (default: the scene's front end makes it); forces:
     functions of the surface that make more force terms (a live window's hand).
     """
-    x0, explicit = surface_of(scene)
+    front_end = scene.front_end
+    if front_end.surface is not None:
+        x0, explicit = front_end.surface(scene)
+    else:
+        x0, explicit = grid_positions(scene.rows, scene.cols, scene.spacing, scene.origin, scene.row_dir,
+                                      scene.col_dir), None
     present, fixed = scene.point_masks()
     surface = Surface(x0, scene.mass, fixed, present, explicit=explicit)
-    front_end = scene.front_end
     terms = tuple(front_end.forces(scene, surface)) + tuple(make(surface) for make in forces)
-    if scene.pressure:
-        terms += (Pressure(surface, cells_of(scene), scene.pressure),)
     model = Model(surface, km=scene.km, kc=scene.kc, damping=scene.damping, gravity=scene.gravity, forces=terms,
                   obstacles=scene.solids(), world=world if world is not None else front_end.world(scene),
-                  self_collision=(scene.layer_thickness, scene.self_friction) if scene.self_collision else None,
+                  self_collision=front_end.self_contact(scene, surface),
                   backend=scene.backend, yield_strain=scene.yield_strain, break_strain=scene.break_strain,
                   velocity=scene.velocity)
     _check_representable(model, scene)

@@ -24,7 +24,7 @@ from .scene import Scene, parse_scene
 __all__ = ["ENERGY_KINDS", "LOSSES", "Trajectory", "load_trajectory", "spring_arrays"]
 
 #: The surface's kinetic, gravitational, elastic and curvature energy, the gas's inside a box
-#: (:mod:`sim3d.core.forces.pressure`), and the rigid bodies' (kinetic and gravitational, of
+#: (:mod:`sim3d.pressure`), and the rigid bodies' (kinetic and gravitational, of
 #: dynamic ones; 0 without).
 ENERGY_KINDS = ("kinetic", "gravitational", "elastic", "curvature", "gas", "bodies")
 #: What springs that yield and break have taken so far [J]: plastic flow's heat, and the

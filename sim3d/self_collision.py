@@ -4,7 +4,7 @@ its own triangles, at least ``thickness`` away, and never pass through one.
 The surface is cut into triangles (two a grid cell, one where a cell has three points). At
 the end of every step, after the obstacles' pass, each point's path from the step's start to
 its end is tested against the triangles that may come near it (compiled:
-:mod:`sim3d.core.collision_kernels`). Which those are is found by a spatial hash, once for
+:mod:`sim3d.collision_kernels`). Which those are is found by a spatial hash, once for
 many steps: the pairs within a margin are listed with their distances, and a step looks only
 at those whose distance, less what their points have moved since, is still within reach
 (:class:`PairList`); a later round looks again only at the pairs whose points the last one
@@ -254,7 +254,7 @@ class PairList:
     at most. The pairs that may touch are those listed within a reach; the list holds while
     that reach stays within ``margin`` (every pair not listed was further). Each pair is
     judged by how far its own point and corners moved (see
-    :func:`~sim3d.core.collision_kernels.classify`)."""
+    :func:`~sim3d.collision_kernels.classify`)."""
 
     def __init__(self, pairs: np.ndarray, distance: np.ndarray, at: np.ndarray, margin: float):
         self.pairs, self.distance, self.at, self.margin = pairs, distance, at.copy(), margin

@@ -1,4 +1,4 @@
-"""Compiled kernels of self-collision (:mod:`sim3d.core.self_collision`): which points come
+"""Compiled kernels of self-collision (:mod:`sim3d.self_collision`): which points come
 near which triangles of the surface over a step, and the contact response between them.
 
 Points and triangles are (n, 3) and (m, 3) arrays: positions ``x0`` at the step's start and
@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from .kernels import njit, prange  # importing kernels sets numba up, with signals held
+from .core.kernels import njit, prange  # importing kernels sets numba up, with signals held
 
 __all__ = ["candidates", "classify", "compact", "movement", "pair_distances", "respond", "triangle_boxes"]
 
@@ -358,7 +358,7 @@ def classify(x0, x1, triangles, pairs, listed, moved, distance_within, start_wit
     ``start_within``: for the others, their distance at the end). A pair whose ``listed``
     distance (k,), less what its point and its triangle's corners have ``moved`` (n,) since,
     is beyond both ``distance_within`` and how far they can have moved relative to each other
-    is known not to touch (see :class:`~sim3d.core.self_collision.PairList`) and is NONE. A
+    is known not to touch (see :class:`~sim3d.self_collision.PairList`) and is NONE. A
     triangle with a corner next to the point in the grid (``place``: each point's row and
     column) counts only if the point crosses it: near a fold, the cloth's own springs keep
     such neighbours apart. Only

@@ -22,9 +22,9 @@ rest bend are the initial shape's (:class:`~sim3d.core.surface.Surface`).
 
 import numpy as np
 
-from .grid import SPRING_OFFSETS, ExplicitFamily
-from .point_sets import box_points
-from .surface import grid_positions
+from .core.grid import SPRING_OFFSETS, ExplicitFamily
+from .core.point_sets import box_points
+from .core.surface import grid_positions
 
 __all__ = ["box", "box_cells", "cells_of", "surface_of", "tube", "tube_cells"]
 
@@ -159,7 +159,7 @@ def _opposites(p, on_faces, size):
 
 def box_cells(rows: int, cols: int, layers: int) -> np.ndarray:
     """The box's quadrilaterals (n, 4), flat corner indices, ordered so that the right-hand rule
-    gives the outward normal (a positive volume, :mod:`sim3d.core.forces.pressure`)."""
+    gives the outward normal (a positive volume, :mod:`sim3d.pressure`)."""
     size, index = _box_nodes(rows, cols, layers)
     cells = []
     for axis, side, (s, t) in _faces(size):

@@ -1,6 +1,6 @@
 """The gas inside a closed surface (the paper's section 7, "objetos tri-dimensionais compostos por faces").
 
-A box (:mod:`sim3d.core.closed`) holds a gas at a pressure ``p0`` [Pa] over the outside's at
+A box (:mod:`sim3d.closed`) holds a gas at a pressure ``p0`` [Pa] over the outside's at
 the start, in a volume ``V0``; the gas is isothermal and ``P V`` is constant, so the pressure
 is ``P = p0 V0 / V`` whatever the box's volume ``V`` becomes (Boyle's law). Ours, where the
 paper is silent: nothing pushes from outside, so this is a gas in a vacuum. With air at ``pa``
@@ -17,7 +17,7 @@ four triangles about its centroid (no diagonal is preferred, so a box keeps its 
 
 import numpy as np
 
-from ..grid import planes, scatter_add
+from .core.grid import planes, scatter_add
 
 __all__ = ["Pressure", "enclosed_volume"]
 
@@ -64,6 +64,8 @@ class Pressure:
         self.v0 = enclosed_volume(surface.positions, self.cells)
         if self.v0 <= 0:
             raise ValueError(f"the closed surface encloses no volume ({self.v0:g} m^3): its faces turn inward")
+        #: the least volume [m^3] the gas is given (its push stops growing below it)
+        self.least_volume = MIN_VOLUME_FRACTION * self.v0
 
     def volume(self, x) -> float:
         return enclosed_volume(x, self.cells)
