@@ -35,7 +35,7 @@ def _self_contact(scene, surface):
     if not scene.self_collision:
         return None
     from .self_collision import SelfCollision  # numba is imported only when asked for
-    return SelfCollision(surface, scene.layer_thickness, scene.self_friction)
+    return SelfCollision(surface, scene.layer_thickness, scene.self_friction, scene.backend)
 
 
 def _describe_forces(scene) -> list[tuple[str, str]]:

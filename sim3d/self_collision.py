@@ -3,8 +3,9 @@ its own triangles, at least ``thickness`` away, and never pass through one.
 
 The surface is cut into triangles (two a grid cell, one where a cell has three points). At
 the end of every step, after the obstacles' pass, each point's path from the step's start to
-its end is tested against the triangles that may come near it (compiled:
-:mod:`sim3d.collision_kernels`). Which those are is found by a spatial hash, once for
+its end is tested against the triangles that may come near it (compiled,
+:mod:`sim3d.collision_kernels`, or on the numpy backend their readable twin,
+:mod:`sim3d.collision_numpy`: the same numbers, bit for bit). Which those are is found by a spatial hash, once for
 many steps: the pairs within a margin are listed with their distances, and a step looks only
 at those whose distance, less what their points have moved since, is still within reach
 (:class:`PairList`); a later round looks again only at the pairs whose points the last one
@@ -28,7 +29,7 @@ dozen steps.
 Points that an obstacle that never moves placed this step (the floor under a folded cloth)
 and fixed points do not yield: the layer on them does. The start of a step is never crossed,
 so no step ends with a point through the surface. Only a scene that asks for it pays for it:
-numba is imported when the first SelfCollision is made.
+numba is imported when the first compiled SelfCollision is made.
 """
 
 import numpy as np
@@ -73,15 +74,16 @@ def triangles_of(present: np.ndarray) -> np.ndarray:
 class SelfCollision:
     """Keeps a 3D surface's points out of its own triangles (see the module's docstring).
 
-    thickness [m]: the gap left between layers; friction: the Coulomb coefficient between them.
+    thickness [m]: the gap left between layers; friction: the Coulomb coefficient between them;
+    backend: "numba" (the compiled kernels) or "numpy" (their twin).
     """
 
     name = "self-collision"
 
-    def __init__(self, surface, thickness: float, friction: float = 0.0):
+    def __init__(self, surface, thickness: float, friction: float = 0.0, backend: str = "numba"):
         if surface.dim != 3:
             raise ValueError("self-collision needs a 3D surface")
-        self._kernels = _compiled()        # numba, only for a scene that asks
+        self._kernels = _kernels(backend)  # numba, only for a scene that asks
         self.thickness, self.friction = float(thickness), float(friction)
         rows, cols = np.divmod(np.arange(surface.rows * surface.cols), surface.cols)
         self.place = np.column_stack([rows, cols]).astype(np.int64)       # each point's row and column
@@ -129,7 +131,7 @@ class SelfCollision:
         pairs = self._candidates(at, at, memory, LIST_ROOM * self.thickness)
         distance = self._kernels.pair_distances(at, self.triangles, pairs)
         near = distance <= margin
-        return PairList(pairs[near], distance[near], at, margin)
+        return PairList(pairs[near], distance[near], at, margin, self._kernels.movement)
 
     def _detect(self, x0, x1, memory, listed=None):
         """(pairs, kind, bary, normal, gap, start_gap) of every point and triangle that touch
@@ -254,19 +256,23 @@ class PairList:
     at most. The pairs that may touch are those listed within a reach; the list holds while
     that reach stays within ``margin`` (every pair not listed was further). Each pair is
     judged by how far its own point and corners moved (see
-    :func:`~sim3d.collision_kernels.classify`)."""
+    :func:`~sim3d.collision_kernels.classify`). ``movement``: the kernel that measures the moves."""
 
-    def __init__(self, pairs: np.ndarray, distance: np.ndarray, at: np.ndarray, margin: float):
+    def __init__(self, pairs: np.ndarray, distance: np.ndarray, at: np.ndarray, margin: float, movement):
         self.pairs, self.distance, self.at, self.margin = pairs, distance, at.copy(), margin
+        self._movement = movement
 
     def holds(self, x0: np.ndarray, x1: np.ndarray, within: float, moved: np.ndarray) -> bool:
         """Whether the list holds for the step from x0 to x1, for pairs that come nearer than
         ``within`` [m] or cross; how far each point has moved since goes into ``moved`` (n,)."""
-        e = _compiled().movement(x0, x1, self.at, moved)
+        e = self._movement(x0, x1, self.at, moved)
         return (max(within, 4.0 * e) + 2.0 * e) * (1 + 1e-9) <= self.margin
 
 
-def _compiled():
-    """The compiled kernels (numba is imported on the first call)."""
+def _kernels(backend: str):
+    """The kernels of ``backend``: compiled (numba is imported on the first call) or numpy."""
+    if backend == "numpy":
+        from . import collision_numpy
+        return collision_numpy
     from . import collision_kernels
     return collision_kernels
