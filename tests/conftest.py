@@ -6,6 +6,15 @@ import tempfile
 import time
 from pathlib import Path
 
+# numba's cache of compiled kernels is not safe for processes that write it at once: two of
+# pytest-xdist's workers compiling the same kernel (for two signatures) on a cold cache left an
+# index that points at the other one's code, and every later run that loaded it crashed
+# (segmentation faults in a fresh clone's figure scripts and windows). Each worker, and the
+# scripts it runs, keeps a cache of its own; set before numba is imported.
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    os.environ.setdefault("NUMBA_CACHE_DIR", str(Path(tempfile.gettempdir()) / "deformable-surfaces-numba"
+                                                 / os.environ["PYTEST_XDIST_WORKER"]))
+
 import pytest
 from hypothesis import settings
 from hypothesis.configuration import set_hypothesis_home_dir
