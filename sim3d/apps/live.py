@@ -91,37 +91,30 @@ class LiveRun:
         self._build()
         self.state = self.model.initial_state()
         self.guard = Guard(self.model, self.scene, self.state, explained=True)     # guards the new state
-        self.ledger = Ledger(self._total())
+        self._ledger = Ledger(self._total())
         self.steps = 0
         self.blow_up: str | None = None
-        self._energy = None             # the total energy at the state now [J], if known
 
     def step(self, count: int = 1) -> int:
         """Take up to ``count`` steps of ``dt``; returns how many were taken (fewer if the run
         blew up: it is then stopped, with the guard's message in :attr:`blow_up`)."""
-        books, state, work, dt = self.books, self.state, self.ledger.work, self.scene.dt
-        constrained = state.world is not None or state.contact is not None
+        books, state, work, dt = self.books, self.state, self._ledger.work, self.scene.dt
         taken = 0
         with np.errstate(over="ignore", invalid="ignore"):
             while taken < count and self.blow_up is None:
-                if constrained and self._energy is None:
-                    self._energy = self._total()
-                books.start()
-                v0 = state.v.copy() if books.kicks else None      # no force to book: no copy
+                books.start(state)
+                hears = books.hears()
+                v0 = state.v.copy() if hears else None     # no force to book: no copy
                 self.integrator.step(state, dt)
                 books.close(state)
                 kicked = 0.0
-                if books.kicks:
+                if hears:
                     mean_v = 0.5 * (v0 + (books.v_free if books.constrained else state.v))
                     for name, kick in books.kicks.items():
                         done = dt * float(np.vdot(kick, mean_v))
                         work[name] = work.get(name, 0.0) + done
                         kicked += done
-                lost = self._springs_took()
-                if books.constrained:
-                    if books.constraint_work != 0.0:    # the pass acted: it takes the step's mismatch too
-                        work["contact"] += books.energy - self._energy - kicked + lost
-                    self._energy = books.energy
+                books.account(kicked, self._springs_took())   # a pass that acts takes the step's mismatch too
                 taken += 1
                 self.steps += 1
                 if self.steps % CHECK_EVERY == 0:
@@ -133,7 +126,7 @@ class LiveRun:
     def _springs_took(self) -> float:
         """What the springs' yield and fracture took in the step just taken [J], now on the
         ledger's lines (0 where the scene has neither)."""
-        springs, work = self.state.springs, self.ledger.work
+        springs, work = self.state.springs, self._ledger.work
         if springs is None:
             return 0.0
         lost = (work["plastic flow"] + work["fracture"]) + springs.plastic + springs.fracture
@@ -163,11 +156,11 @@ class LiveRun:
         """Set scene values (``km``, ``kc``, ``damping``, ``gravity``, ``dt``, ``integrator``,
         ``fixed``) on the running simulation: a new model, the same state. The energy that the
         change itself adds (the same positions, stiffer springs) goes to the ledger's "sliders"."""
+        self._collect()
         before = self._total()
         self.scene = self.scene.replace(**values)
         self._build()
-        self.ledger.work["sliders"] += self._total() - before
-        self._energy = None
+        self._ledger.work["sliders"] += self._total() - before
 
     # -- the hand --------------------------------------------------------------------------
 
@@ -185,10 +178,10 @@ class LiveRun:
             return
         hand.target = np.array(target, float)
         if self.surface.fixed[hand.point]:
+            self._collect()
             before = self._total()
             self.state.x[hand.point] = hand.target
-            self.ledger.work["mouse"] += self._total() - before
-        self._energy = None
+            self._ledger.work["mouse"] += self._total() - before
         self.integrator.forget()
 
     def release(self) -> None:
@@ -196,20 +189,20 @@ class LiveRun:
         if self.hand.point is not None:
             self.control.hand = Hand()
             self.integrator.forget()
-            self._energy = None
 
     def toggle_pin(self, point: tuple[int, int]) -> None:
         """Pin a free point where it is (the hand takes its kinetic energy) or unpin a fixed one."""
         i, j = (int(k) for k in point)
         if not self.surface.present[i, j]:
             return
+        self._collect()
         fixed = set(self.scene.fixed)
         if (i, j) in fixed:
             fixed.discard((i, j))
         else:
             fixed.add((i, j))
             v = self.state.v[i, j]
-            self.ledger.work["mouse"] -= 0.5 * self.surface.mass[i, j] * float(v @ v)
+            self._ledger.work["mouse"] -= 0.5 * self.surface.mass[i, j] * float(v @ v)
             self.state.v[i, j] = 0.0
         self.change(fixed=[list(p) for p in sorted(fixed)])
 
@@ -223,7 +216,7 @@ class LiveRun:
         """What the ledger cannot explain [J]: the energy now, less the energy at the start and
         every work done since. The integrator's own error (and round-off)."""
         energies = self.energies() if energies is None else energies
-        return sum(energies.values()) - self.ledger.start - sum(self.ledger.work.values())
+        return sum(energies.values()) - self._ledger.start - sum(self.ledger.work.values())
 
     def works_shown(self) -> list[str]:
         """The ledger's lines of work that this run can make nonzero: damping, the hand and the
@@ -259,6 +252,15 @@ class LiveRun:
     @property
     def surface(self) -> Surface:
         return self.model.surface
+
+    @property
+    def ledger(self) -> Ledger:
+        """Where the energy went since the start, as of now (the books' contact work collected)."""
+        self._collect()
+        return self._ledger
+
+    def _collect(self) -> None:
+        self._ledger.work["contact"] += self.books.collect(self.state)
 
     @property
     def hand(self) -> Hand:

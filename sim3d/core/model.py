@@ -259,8 +259,10 @@ class Dynamics:
         self._force = vector_field(*model.surface.positions.shape) if compiled is not None else None
         #: the terms the compiled resultant leaves to their own code (all of them on numpy)
         self._uncompiled = [n for n in range(len(self.terms)) if compiled is None or n not in compiled.indices]
-        #: whether the paper's step can be taken inside the compiled pass (when no books are kept)
-        self._fusable = compiled is not None and not self._uncompiled and timers is None and compiled.fusable
+        #: whether the paper's step can be taken inside the compiled pass (while no control acts)
+        own = len(model.terms)
+        self._fusable = (compiled is not None and not [n for n in self._uncompiled if n < own] and timers is None
+                         and compiled.fusable)
         #: a (rows, cols, dim) buffer of the run's, for the step's forces and accelerations
         self.scratch = vector_field(*model.surface.positions.shape)
         s = model.surface
@@ -322,8 +324,9 @@ class Dynamics:
     def fusable(self) -> bool:
         """Whether the paper's step can be taken inside the compiled force pass itself
         (:meth:`forces_then_step`): on the numba backend, with every term compiled, a grid's
-        surface, and no listener or timers."""
-        return self._fusable and self.listener is None
+        surface, no timers, and no control acting (a hand that holds nothing adds no force). A
+        listener hears the step's one stage before the pass."""
+        return self._fusable and (self.control is None or not self.control.acting)
 
     def forces_then_step(self, state: State, dt: float) -> None:
         """The forces and the paper's step, ``v += a dt; x += v dt``, in one compiled pass (where

@@ -14,7 +14,8 @@ of ``integrator = "semi-implicit-euler"`` (the default) goes through, on both ba
   :meth:`Dynamics.stage <sim3d.core.model.Dynamics.stage>`;
 - the update is :meth:`sim3d.core.updates.NumpyUpdates.kick_drift` (numpy) or
   :func:`sim3d.core.kernels.advance` (numba), each written once;
-- where every term is compiled and nothing is being watched (no ledger, no timers), the whole
+- where every term is compiled and no timers run (an energy ledger hears the step's one stage
+  before it), the whole
   step up to the constraints is one pass over the grid, :func:`sim3d.core.kernels.forces_then_step`:
   the same numbers, bit for bit, without writing the forces out and reading them back.
 
@@ -33,13 +34,13 @@ def step(dynamics: Dynamics, state: State, dt: float) -> None:
     which holds the run's scratch buffers; the model itself is never changed."""
     model = dynamics.model
     dynamics.begin(state)                         # the forces take the run's springs as they are now
+    dynamics.stage(state.x, state.v, state.t)     # the forces v changes by: an energy ledger hears them
     if dynamics.fusable:
         dynamics.forces_then_step(state, dt)      # numba: all that follows to the clock, in one pass
     else:
         a = dynamics.scratch                      # one (rows, cols, dim) buffer of the run's
         dynamics.resultant(state.x, state.v, a, state.t)      # F: the sum of every force term
         a *= model.inverse_mass                   # a = F / m; 0 at a fixed point (its constraint)
-        dynamics.stage(state.x, state.v, state.t)    # the forces v changes by: an energy ledger hears them
         model.updates.kick_drift(state.x, state.v, a, dt)     # v += a dt; x += v dt
     state.tick(dt)                                # the clock: t += dt
     dynamics.constrain(state, dt)                 # contact and friction with the solids (and with
