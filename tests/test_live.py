@@ -1,6 +1,9 @@
 """The live run behind the window (sim3d.apps.live): changes that keep the state, the hand's
 pull, pins, the energy ledger and the guard, tested against physics without a window."""
 
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -245,3 +248,17 @@ def test_3d_scenes_run_live_with_their_solids_and_wind():
     live.step(400)
     assert live.ledger.work["wind"] != 0.0 and live.ledger.work["damping"] < 0.0
     assert abs(live.residual()) < 0.05 * abs(live.ledger.work["wind"])
+
+
+def test_prepare_compiles_every_kernel_the_window_steps_with_before_it_opens(tmp_path):
+    """The window never freezes while numba compiles: the fused step, the separate resultant
+    (a point held) and the contact passes are ready before it opens (in a process of its own:
+    compiled there, or loaded from numba's cache)."""
+    code = ("import sim2d\nfrom sim3d.apps.live import prepare\nfrom sim3d.core import kernels\n"
+            "from sim2d import shape_kernels\n"
+            "prepare(sim2d.load_scene('drape-ball'))\n"
+            "print(*(len(k.signatures) > 0 for k in (kernels.forces_then_step, kernels.surface_forces, "
+            "shape_kernels.first_pass_serial)))")
+    result = subprocess.run([sys.executable, "-P", "-c", code], capture_output=True, text=True, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split() == ["True", "True", "True"]

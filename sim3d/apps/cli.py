@@ -479,14 +479,40 @@ def _view(args, scene: Scene, prog: str) -> None:
         raise SimulationError(f"--frames {args.frames}: must be at least 1")
     screenshot = _screenshot(args)
     from .live import LiveRun
-    from .viewer import NoDisplayError, open_window  # matplotlib's window loads only here
+    from .viewer import NoDisplayError, check_display, open_window  # matplotlib's window loads only here
     try:
+        check_display()                     # before the kernels are compiled for a window that cannot open
+        if scene.backend == "numba":
+            _prepare(scene, prog)
         viewer = open_window(LiveRun(scene), frames=args.frames, screenshot=screenshot)
     except NoDisplayError as error:
         name = Path(args.scene).stem
         raise SimulationError(f"view: {error}; draw the run to a file instead: "
                               f"{prog} run {args.scene} --gif {name}.gif") from None
     print(viewer.summary())
+
+
+def _prepare(scene: Scene, prog: str) -> None:
+    """Compile the scene's kernels before the window opens, saying so where that takes long
+    (the first time: numba caches them), never inside a frozen window."""
+    import threading
+
+    from .live import compile_estimate, prepare
+    done, start = threading.Event(), time.perf_counter()
+
+    def tell():
+        if not done.wait(3.0):
+            print(f"{prog}: compiling {scene.name}'s kernels before the window opens ({compile_estimate(scene)} "
+                  f"the first time; numba caches them for later runs) ...", flush=True)
+
+    teller = threading.Thread(target=tell, daemon=True)
+    teller.start()
+    prepare(scene)
+    done.set()
+    teller.join()
+    elapsed = time.perf_counter() - start
+    if elapsed > 3.0:
+        print(f"{prog}: ready in {elapsed:.0f} s", flush=True)
 
 
 def _run_static(args, scene: Scene, model, outputs: dict, say) -> None:

@@ -302,3 +302,24 @@ class LiveRun:
 
     def _total(self) -> float:
         return sum(self.energies().values())
+
+
+def prepare(scene: Scene, world=None) -> None:
+    """Compile every kernel a live run of ``scene`` uses before its window opens (numba compiles
+    a kernel when it is first called, and caches it for later runs): a run of its own takes a
+    step as the window takes them (the books listening), and one with a point held."""
+    run = LiveRun(scene, world)
+    run.step(1)
+    free = np.argwhere(run.surface.free)
+    if len(free):
+        point = tuple(free[len(free) // 2])
+        run.grab(point, run.state.x[point])
+        run.step(1)
+
+
+def compile_estimate(scene: Scene) -> str:
+    """About how long :func:`prepare` takes on a cold cache, as measured on 2 cores: the forces
+    about 10 s, contact with pymunk's shapes or the 3D solids about 30 s more, self-collision
+    about 40 s more."""
+    seconds = 10 + (30 if scene.obstacles else 0) + (40 if scene.self_collision else 0)
+    return f"about {seconds} s"

@@ -604,8 +604,8 @@ class NoDisplayError(SimulationError):
     """No window can be opened here (no display, or a backend that draws only to files)."""
 
 
-def new_window(figsize):
-    """A figure in a window of pyplot's interactive backend. Raises :class:`NoDisplayError`."""
+def check_display() -> None:
+    """Raise :class:`NoDisplayError` where pyplot has no interactive backend to open a window with."""
     import matplotlib.pyplot as plt
     from matplotlib.backends import BackendFilter, backend_registry
 
@@ -614,6 +614,13 @@ def new_window(figsize):
         reason = "DISPLAY is not set" if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")) \
             else f"matplotlib's backend is {backend}, which draws only to files"
         raise NoDisplayError(f"no display to open a window on ({reason})")
+
+
+def new_window(figsize):
+    """A figure in a window of pyplot's interactive backend. Raises :class:`NoDisplayError`."""
+    import matplotlib.pyplot as plt
+
+    check_display()
     try:
         return plt.figure(figsize=figsize)
     except Exception as error:      # a toolkit that cannot reach its display raises its own kind
