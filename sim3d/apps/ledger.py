@@ -85,15 +85,13 @@ class StepBooks:
             self._bodies_start = (self._bodies if self._bodies is not None
                                   else 0.0 if state.world is None else state.world.energy())
 
-    def forget_bodies(self) -> None:
-        """The world was changed from outside: its energy is not the last step's."""
-        self._bodies = None
-
     # -- what the dynamics tell ------------------------------------------------------------
 
     def stage(self, x: np.ndarray, v: np.ndarray, t: float) -> None:
         """The step's velocity change uses the forces at (x, v, t): keep those of the terms
         that store no energy (a hand that holds nothing adds none)."""
+        if not self.hears():
+            return
         if len(self._buffers) == len(self._stages):
             self._buffers.append({name: vector_field(*x.shape) for _, name, _ in self._unstored})
         forces = self._buffers[len(self._stages)]
@@ -111,7 +109,8 @@ class StepBooks:
         """The constraint pass is about to act on ``state``."""
         self.v_free[...] = state.v
         self._x_free[...] = state.x
-        self._bodies_before = 0.0 if state.world is None else state.world.energy()
+        self._bodies_before = (self._bodies if self._bodies is not None       # the world has not moved since
+                               else 0.0 if state.world is None else state.world.energy())
 
     def after_constraints(self, state) -> None:
         """The constraint pass has acted on ``state`` (springs have not yet yielded): whether it

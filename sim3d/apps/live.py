@@ -319,7 +319,7 @@ def prepare(scene: Scene, world=None) -> None:
 
 def compile_estimate(scene: Scene) -> str:
     """About how long :func:`prepare` takes on a cold cache, as measured on 2 cores: the forces
-    about 10 s, contact with pymunk's shapes or the 3D solids about 30 s more, self-collision
+    about 10 s, contact with 2D shapes or 3D solids about 30 s more, self-collision
     about 40 s more."""
     seconds = 10 + (30 if scene.obstacles else 0) + (40 if scene.self_collision else 0)
     return f"about {seconds} s"
