@@ -3,6 +3,9 @@ presses, drags and releases on the canvas, slider and button clicks, key presses
 real window under a virtual X server (Xvfb), as a user would open it."""
 
 import re
+import subprocess
+import sys
+import time
 
 import imageio.v3 as iio
 import numpy as np
@@ -419,3 +422,38 @@ def test_the_view_follows_a_large_surface_that_falls_out_of_it():
     x = viewer.live.state.x[viewer.live.surface.present]
     assert x[:, 1].min() < viewer._opening_limits[0][1]          # it fell out of the opening view...
     assert (x >= low).all() and (x <= high).all()                 # ... and the view followed it
+
+
+@pytest.mark.parametrize("closing", ["q", "ctrl+w"])
+def test_the_screenshot_is_written_however_the_window_is_closed(xvfb, tmp_path, closing):
+    """--screenshot says "on closing": closed by matplotlib's own keys, not after its frames."""
+    from xinput import XInput, screen_of
+    shot = tmp_path / "window.png"
+    env = {**no_display_env(), "DISPLAY": xvfb, "MPLBACKEND": "TkAgg"}
+    process = subprocess.Popen([sys.executable, "-P", "-m", "sim2d", "view", "paper-5x5", "--screenshot", str(shot)],
+                               env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    user = XInput(xvfb)
+    try:
+        deadline = time.monotonic() + 90
+        while np.asarray(screen_of(xvfb))[:200, :200].max() == 0:       # the screen is black until it opens
+            assert process.poll() is None and time.monotonic() < deadline, process.communicate()
+            time.sleep(0.2)
+        time.sleep(1.0)
+        user.move(300, 300)
+        if closing == "q":
+            user.press("q")
+        else:
+            user.key("Control_L", True)
+            user.press("w")
+            user.key("Control_L", False)
+        stdout, stderr = process.communicate(timeout=30)
+    finally:
+        user.close()
+        if process.poll() is None:
+            process.kill()
+    assert process.returncode == 0, stderr
+    assert SUMMARY.match(stdout.strip().splitlines()[-1]), stdout
+    image = iio.imread(shot)[..., :3].astype(int)
+    assert image.shape[0] > 500 and image.shape[1] > 900
+    surface = image[int(0.15 * image.shape[0]):int(0.65 * image.shape[0]), int(0.05 * image.shape[1]):int(0.57 * image.shape[1])]
+    assert np.all(surface < 0x20, axis=2).sum() > 20, "the net's pinned corner is in the picture"

@@ -423,9 +423,15 @@ class Viewer:
     def _closed(self, _event) -> None:
         """The window was closed by its own button or key: no frame comes after (the program
         may go on, with other windows: the modeller's). matplotlib says so with a close event
-        for the button; for its key q, the figure is given a canvas without a window."""
+        for the button; for its key q, the figure is given a canvas without a window. The
+        screenshot asked for is written all the same, from the figure as last laid out."""
         self.timer.stop()
         self.closed = True
+        if self.screenshot is not None:
+            from matplotlib.backends.backend_agg import FigureCanvasAgg
+            FigureCanvasAgg(self.figure)        # the window's canvas is gone: draw off-screen
+            self.save_screenshot(self.screenshot)
+            self.screenshot = None
 
     def toggle_play(self) -> None:
         if self.live.blow_up is not None:
