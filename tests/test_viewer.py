@@ -344,6 +344,16 @@ def test_view_without_a_display_says_so_in_one_line_and_suggests_a_gif():
     assert len(lines) == 1 and "no display" in lines[0] and "sim2d run paper-5x5 --gif paper-5x5.gif" in lines[0]
 
 
+def test_with_a_display_but_no_tk_it_names_the_missing_toolkit_and_how_to_install_it(xvfb):
+    hide_tk = ("import sys; sys.modules['tkinter'] = None; sys.argv = ['sim2d', 'view', 'paper-5x5']; "
+               "from sim2d.__main__ import main; sys.exit(main())")
+    env = {**no_display_env(), "DISPLAY": xvfb}
+    result = subprocess.run([sys.executable, "-P", "-c", hide_tk], capture_output=True, text=True, env=env, timeout=120)
+    assert result.returncode == 2
+    lines = result.stderr.splitlines()
+    assert len(lines) == 1 and "tkinter is not installed" in lines[0] and "apt install python3-tk" in lines[0], lines
+
+
 @pytest.mark.parametrize("args, problem", [
     (["--frames", "0"], "--frames 0: must be at least 1"),
     (["--screenshot", "shot.jpg"], "must end in .png"),

@@ -617,9 +617,22 @@ def check_display() -> None:
 
     backend = plt.get_backend()
     if backend.lower() in backend_registry.list_builtin(BackendFilter.NON_INTERACTIVE):
-        reason = "DISPLAY is not set" if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")) \
-            else f"matplotlib's backend is {backend}, which draws only to files"
-        raise NoDisplayError(f"no display to open a window on ({reason})")
+        if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+            raise NoDisplayError("no display to open a window on (DISPLAY is not set)")
+        if not os.environ.get("MPLBACKEND") and not _has_tk():
+            raise NoDisplayError("no window toolkit: Python's tkinter is not installed (Debian, Ubuntu: "
+                                 "apt install python3-tk; or pip install PySide6 and set MPLBACKEND=QtAgg)")
+        raise NoDisplayError(f"no display to open a window on (matplotlib's backend is {backend}, "
+                             f"which draws only to files)")
+
+
+def _has_tk() -> bool:
+    """Whether Python's tkinter, matplotlib's default window toolkit, can be imported."""
+    try:
+        import tkinter  # noqa: F401
+    except ImportError:
+        return False
+    return True
 
 
 def new_window(figsize):
