@@ -15,7 +15,7 @@ from matplotlib.figure import Figure
 
 import sim2d
 import sim3d
-from sim3d.apps.modeller import Design, Modeller
+from sim3d.apps.modeller import Design, Modeller, net_material
 from sim3d.core.simulate import build_model
 
 from helpers import no_display_env, sim2d_command
@@ -325,3 +325,25 @@ def test_the_command_opens_a_real_window_that_saves_on_s_and_closes_on_q(xvfb, t
     scene = sim2d.load_scene(out)
     assert scene.name == "grid" and scene.fixed == paper.fixed and scene.km == paper.km
     assert shot.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("rows, cols", [(8, 10), (30, 20)])
+def test_a_new_grid_hangs_from_two_corners_as_a_net_not_a_bungee_cord(rows, cols):
+    """Pinned by its top corners, a new grid hangs as the shipped hanging cloth does (half its
+    springs at most 12 % longer, 17 % for a net 30 points tall, but at the corners that carry
+    it; its lowest point about 1.4 heights down), not as the default material did (km = 1 N/m on 1 kg points: springs four times their
+    length, the 8 x 10 net 16 heights down after 5 s): its material is a net's of its size, in
+    the shipped cloth's proportions."""
+    design = Design.empty_grid(sim2d.FRONT_END, rows, cols, "net")
+    design.set_fixed((0, 0), True)
+    design.set_fixed((0, cols - 1), True)
+    scene = design.scene().replace(duration=5.0)
+    run = sim2d.simulate(scene)
+    spacing = scene.spacing
+    x = run.x[-1]
+    assert x[..., 1].min() > -1.6 * rows * spacing, "it hangs, it does not fall away"
+    down = np.linalg.norm(np.diff(x, axis=0), axis=-1)
+    assert np.median(down) < 1.25 * spacing, "its springs stretched by some percent, not fourfold"
+    shipped = sim2d.load_scene("hanging-cloth")
+    assert net_material(shipped.rows, shipped.cols, shipped.spacing, shipped.mass, shipped.gravity) == \
+        pytest.approx({"km": shipped.km, "kc": shipped.kc, "damping": shipped.damping, "dt": shipped.dt}, rel=0.02)

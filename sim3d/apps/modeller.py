@@ -31,8 +31,28 @@ __all__ = ["MOST_POINTS", "Design", "Modeller", "open_modeller"]
 MOST_POINTS = 100 * 100
 #: How far (in cells) from a point a click still takes it.
 PICK_CELLS = 0.5
+#: A new grid's material, in the shipped hanging-cloth's proportions (20 x 20, 50 N/m, 10 g,
+#: 5 cm): its springs as stiff, to the weight of the points below them, so that a net hangs as
+#: a net and not as a bungee cord; its damping as large a share of critical, its bending as
+#: stiff to its stretching, and its dt as fine a share of the springs' period.
+NET_STIFFNESS = 1.27        # km * spacing / (the longer side's points * m * g)
+NET_DAMPING_RATIO = 0.014   # c / (2 sqrt(km m))
+NET_BENDING = 0.008         # kc / (km spacing^2)
+NET_OMEGA_DT = 0.07         # sqrt(km / m) dt
+
 #: The colours of the run's 2D pictures: springs, points, fixed points; and where no point is.
 STRUCTURAL, SHEAR, POINTS, FIXED, NO_POINT = "#1f3b73", "#9bb0d6", "#1f3b73", "#d62728", "#c8c8c8"
+
+
+def net_material(rows: int, cols: int, spacing: float, mass: float, gravity) -> dict:
+    """km, kc, damping and dt for a new ``rows x cols`` grid of ``mass`` [kg] points ``spacing``
+    [m] apart under ``gravity`` [m/s^2] that hangs as a net (see :data:`NET_STIFFNESS`)."""
+    g = max(float(np.linalg.norm(gravity)), 1e-3)
+    km = NET_STIFFNESS * max(rows, cols) * mass * g / spacing
+    omega = np.sqrt(km / mass)
+    dt = float(f"{NET_OMEGA_DT / omega:.2g}")
+    return {"km": float(f"{km:.3g}"), "kc": float(f"{NET_BENDING * km * spacing**2:.3g}"),
+            "damping": float(f"{2 * NET_DAMPING_RATIO * np.sqrt(km * mass):.3g}"), "dt": dt}
 
 
 class Design:
@@ -45,9 +65,17 @@ class Design:
 
     @classmethod
     def empty_grid(cls, front_end, rows: int, cols: int, name: str) -> "Design":
-        """A new ``rows x cols`` surface, every point present and none fixed, on the default scene."""
-        return cls(parse_scene({"dim": front_end.dim, "rows": rows, "cols": cols, "name": name},
-                               f"new {rows} x {cols} surface", front_end))
+        """A new ``rows x cols`` surface, every point present and none fixed, with the material of
+        a net of its size (:func:`net_material`) on the default scene."""
+        base = parse_scene({"dim": front_end.dim, "rows": rows, "cols": cols, "name": name},
+                           f"new {rows} x {cols} surface", front_end)
+        return cls(base.replace(**net_material(rows, cols, base.spacing, base.mass, base.gravity)))
+
+    @property
+    def material(self) -> str:
+        """The material the design runs and saves with, in a line."""
+        b = self.base
+        return f"km {b.km:.3g} N/m · kc {b.kc:.3g} N·m/rad² · damping {b.damping:.3g} kg/s · dt {1e3 * b.dt:.2g} ms"
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -165,8 +193,8 @@ class Modeller:
         angular = f"{surface.angle_count} angular springs" + (" (off: kc = 0)" if not design.base.kc else "")
         self.status.set_text(f"{rows} x {cols} grid: {int(design.present.sum())} points "
                              f"({int(design.fixed.sum())} fixed), {surface.spring_count} springs\n"
-                             f"({kinds['structural']} along rows and columns, {kinds['shear']} diagonal) "
-                             f"and {angular},\nall at rest at the start")
+                             f"({kinds['structural']} along rows and columns, {kinds['shear']} diagonal)\n"
+                             f"and {angular}, all at rest at the start\n{design.material}")
         self.figure.canvas.draw_idle()
 
     def say(self, text: str, problem: bool = False) -> None:
