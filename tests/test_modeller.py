@@ -297,7 +297,7 @@ def test_a_real_window_is_drawn_in_with_the_mouse_and_saves_and_runs_what_was_dr
 
 
 def test_the_command_opens_a_real_window_that_saves_on_s_and_closes_on_q(xvfb, tmp_path):
-    from xinput import XInput, screen_of
+    from xinput import XInput, wait_for_window
     out, shot = tmp_path / "grid.toml", tmp_path / "window.png"
     env = {**no_display_env(), "DISPLAY": xvfb, "MPLBACKEND": "TkAgg"}
     process = subprocess.Popen([sys.executable, "-P", "-m", "sim2d", "model", str(out), "--from", "paper-5x5",
@@ -305,11 +305,7 @@ def test_the_command_opens_a_real_window_that_saves_on_s_and_closes_on_q(xvfb, t
                                stderr=subprocess.PIPE, text=True)
     user = XInput(xvfb)
     try:
-        deadline = time.monotonic() + 60
-        while np.asarray(screen_of(xvfb))[:200, :200].max() == 0:       # the screen is black until it opens
-            assert process.poll() is None and time.monotonic() < deadline, process.communicate()
-            time.sleep(0.2)
-        time.sleep(1.0)
+        wait_for_window(xvfb, process, timeout=60)
         user.move(300, 300)
         user.press("s")
         time.sleep(0.5)

@@ -5,7 +5,6 @@ real window under a virtual X server (Xvfb), as a user would open it."""
 import re
 import subprocess
 import sys
-import time
 
 import imageio.v3 as iio
 import numpy as np
@@ -437,18 +436,14 @@ def test_the_view_follows_a_large_surface_that_falls_out_of_it():
 @pytest.mark.parametrize("closing", ["q", "ctrl+w"])
 def test_the_screenshot_is_written_however_the_window_is_closed(xvfb, tmp_path, closing):
     """--screenshot says "on closing": closed by matplotlib's own keys, not after its frames."""
-    from xinput import XInput, screen_of
+    from xinput import XInput, wait_for_window
     shot = tmp_path / "window.png"
     env = {**no_display_env(), "DISPLAY": xvfb, "MPLBACKEND": "TkAgg"}
     process = subprocess.Popen([sys.executable, "-P", "-m", "sim2d", "view", "paper-5x5", "--screenshot", str(shot)],
                                env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     user = XInput(xvfb)
     try:
-        deadline = time.monotonic() + 90
-        while np.asarray(screen_of(xvfb))[:200, :200].max() == 0:       # the screen is black until it opens
-            assert process.poll() is None and time.monotonic() < deadline, process.communicate()
-            time.sleep(0.2)
-        time.sleep(1.0)
+        wait_for_window(xvfb, process)
         user.move(300, 300)
         if closing == "q":
             user.press("q")

@@ -7,7 +7,7 @@ import time
 
 from PIL import ImageGrab
 
-__all__ = ["XInput", "screen_of"]
+__all__ = ["XInput", "screen_of", "wait_for_window"]
 
 #: Time for the window to handle an event before the next one comes [s].
 SETTLE = 0.1
@@ -71,3 +71,13 @@ class XInput:
 def screen_of(display: str):
     """What the X display shows now, as a PIL image."""
     return ImageGrab.grab(xdisplay=display)
+
+
+def wait_for_window(display: str, process, timeout: float = 90.0) -> None:
+    """Until ``process`` has opened its window on ``display`` (the screen is black until then),
+    and a second more for it to draw; fails if the process ends or the time runs out first."""
+    deadline = time.monotonic() + timeout
+    while max(high for _, high in screen_of(display).crop((0, 0, 200, 200)).getextrema()) == 0:
+        assert process.poll() is None and time.monotonic() < deadline, process.communicate()
+        time.sleep(0.2)
+    time.sleep(1.0)
