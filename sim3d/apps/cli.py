@@ -482,9 +482,8 @@ def _view(args, scene: Scene, prog: str) -> None:
     from .viewer import NoDisplayError, check_display, open_window  # matplotlib's window loads only here
     try:
         check_display()                     # before the kernels are compiled for a window that cannot open
-        if scene.backend == "numba":
-            _prepare(scene, prog)
-        viewer = open_window(LiveRun(scene), frames=args.frames, screenshot=screenshot)
+        live = _prepare(scene, prog) if scene.backend == "numba" else LiveRun(scene)
+        viewer = open_window(live, frames=args.frames, screenshot=screenshot)
     except NoDisplayError as error:
         name = Path(args.scene).stem
         raise SimulationError(f"view: {error}; draw the run to a file instead: "
@@ -492,9 +491,9 @@ def _view(args, scene: Scene, prog: str) -> None:
     print(viewer.summary())
 
 
-def _prepare(scene: Scene, prog: str) -> None:
-    """Compile the scene's kernels before the window opens, saying so where that takes long
-    (the first time: numba caches them), never inside a frozen window."""
+def _prepare(scene: Scene, prog: str):
+    """The scene's live run, its kernels compiled before the window opens, saying so where that
+    takes long (the first time: numba caches them), never inside a frozen window."""
     import threading
 
     from .live import compile_estimate, prepare
@@ -507,12 +506,13 @@ def _prepare(scene: Scene, prog: str) -> None:
 
     teller = threading.Thread(target=tell, daemon=True)
     teller.start()
-    prepare(scene)
+    live = prepare(scene)
     done.set()
     teller.join()
     elapsed = time.perf_counter() - start
     if elapsed > 3.0:
         print(f"{prog}: ready in {elapsed:.0f} s", flush=True)
+    return live
 
 
 def _run_static(args, scene: Scene, model, outputs: dict, say) -> None:

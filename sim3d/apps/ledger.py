@@ -55,7 +55,6 @@ class StepBooks:
         self.v_free, self._x_free = vector_field(*shape), vector_field(*shape)
         self._x_start, self._v_start = vector_field(*shape), vector_field(*shape)
         self._buffers: list[dict[str, np.ndarray]] = []     # each stage's forces, kept for the next steps
-        self._zero = vector_field(*shape)
         self._stages: list[dict[str, np.ndarray]] = []      # this step's, in order
         self._last: dict[str, np.ndarray] | None = None     # the step before's last stage
         self._kicks_before: dict[str, np.ndarray] | None = None
@@ -69,8 +68,8 @@ class StepBooks:
     def hears(self) -> bool:
         """Whether the step's stages must be heard: a term that stores no energy may push (a
         hand that holds nothing cannot)."""
-        control = self.dynamics.control
-        return any(not of_control or (control is not None and control.acting) for _, _, of_control in self._unstored)
+        controlled = self.dynamics.controlled
+        return any(not of_control or controlled for _, _, of_control in self._unstored)
 
     def start(self, state) -> None:
         """A new step of ``state``: no stage heard, no constraint pass yet; with constraints, a
@@ -94,14 +93,11 @@ class StepBooks:
             return
         if len(self._buffers) == len(self._stages):
             self._buffers.append({name: vector_field(*x.shape) for _, name, _ in self._unstored})
-        forces = self._buffers[len(self._stages)]
-        control = self.dynamics.control
+        forces, controlled = self._buffers[len(self._stages)], self.dynamics.controlled
         for n, name, of_control in self._unstored:
-            if of_control and not control.acting:
-                forces[name] = self._zero
+            if of_control and not controlled:
+                forces[name].fill(0.0)
             else:
-                if forces[name] is self._zero:
-                    forces[name] = vector_field(*x.shape)
                 self.dynamics.force_of(n, x, v, t, forces[name])
         self._stages.append(forces)
 

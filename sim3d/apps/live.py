@@ -304,10 +304,10 @@ class LiveRun:
         return sum(self.energies().values())
 
 
-def prepare(scene: Scene, world=None) -> None:
-    """Compile every kernel a live run of ``scene`` uses before its window opens (numba compiles
-    a kernel when it is first called, and caches it for later runs): a run of its own takes a
-    step as the window takes them (the books listening), and one with a point held."""
+def prepare(scene: Scene, world=None) -> LiveRun:
+    """A live run of ``scene``, with every kernel it uses compiled before its window opens (numba
+    compiles a kernel when it is first called, and caches it for later runs): it takes a step as
+    the window takes them (the books listening), and one with a point held, then is reset."""
     run = LiveRun(scene, world)
     run.step(1)
     free = np.argwhere(run.surface.free)
@@ -315,6 +315,8 @@ def prepare(scene: Scene, world=None) -> None:
         point = tuple(free[len(free) // 2])
         run.grab(point, run.state.x[point])
         run.step(1)
+    run.reset()
+    return run
 
 
 def compile_estimate(scene: Scene) -> str:

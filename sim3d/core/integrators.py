@@ -251,7 +251,6 @@ class ImplicitEuler(_Buffered):
         # the step's energy exists when every force stores energy or is a plain damping (and
         # no control acts: a hand's pull stores none)
         self._has_energy = len(self._stored) + len(self._damping) == len(model.terms)
-        self._control = self.dynamics.control
         # a correction this small is round-off (a surface at rest, say), whatever the step's change
         self._velocity_floor = 1e-12 * np.sqrt(2 * model.energy_scale() / max(float(np.sum(s.mass)), 1e-300))
         self.last_iterations = 0
@@ -291,7 +290,7 @@ class ImplicitEuler(_Buffered):
             np.multiply(G, free, out=G)
 
         def energy(w):
-            if not self._has_energy or (self._control is not None and self._control.acting):
+            if not self._has_energy or self.dynamics.controlled:
                 return None
             v, x = field(w), self._trial
             np.multiply(v, h, out=x)

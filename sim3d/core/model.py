@@ -250,7 +250,6 @@ class Dynamics:
         #: who listens to the steps (an energy ledger's books, :mod:`sim3d.apps.ledger`), or
         #: None: it hears each stage of a step's velocity change and the constraint pass
         self.listener = None
-        self._unstored = [n for n, term in enumerate(self.terms) if not term.energy_name]
         self.work = [term.workspace() for term in self.terms]
         self._terms = list(zip(self.terms, self.work))
         self._needs_springs = any(term.uses_springs for term in self.terms)
@@ -315,10 +314,15 @@ class Dynamics:
         return out
 
     @property
+    def controlled(self) -> bool:
+        """Whether the run's control acts now (a hand holds a point): its terms add a force."""
+        return self.control is not None and self.control.acting
+
+    @property
     def velocity_dependent(self) -> bool:
         """Whether some force depends on the velocity now (the model's, or the control's while
         it acts: a hand's damping)."""
-        return self.model.velocity_dependent or (self.control is not None and self.control.acting)
+        return self.model.velocity_dependent or self.controlled
 
     @property
     def fusable(self) -> bool:
@@ -326,7 +330,7 @@ class Dynamics:
         (:meth:`forces_then_step`): on the numba backend, with every term compiled, a grid's
         surface, no timers, and no control acting (a hand that holds nothing adds no force). A
         listener hears the step's one stage before the pass."""
-        return self._fusable and (self.control is None or not self.control.acting)
+        return self._fusable and not self.controlled
 
     def forces_then_step(self, state: State, dt: float) -> None:
         """The forces and the paper's step, ``v += a dt; x += v dt``, in one compiled pass (where
