@@ -20,7 +20,7 @@ from sim3d.core.trajectory import spring_arrays
 
 from .shapes import rotation
 
-__all__ = ["PROJECTION", "BodyDrawing", "Frame", "draw_obstacle", "limits"]
+__all__ = ["PROJECTION", "BodyDrawing", "Frame", "body_outlines", "draw_obstacle", "limits", "still_polygons"]
 
 PROJECTION = None
 
@@ -96,12 +96,35 @@ def draw_obstacle(obstacle, ax, limits) -> None:
 
 @draw_obstacle.register
 def _(obstacle: HalfPlane, ax, limits):
+    ax.add_patch(Polygon(_half_plane(obstacle, limits), closed=True, facecolor=SOLID, edgecolor=EDGE, zorder=1))
+
+
+def _half_plane(obstacle: HalfPlane, limits) -> np.ndarray:
+    """A half-plane as a quadrilateral (4, 2) reaching far beyond ``limits``."""
     low, high = limits
     reach = 10 * float(np.max(high - low))
     n, p = obstacle.normal, obstacle.point
     tangent = np.array([-n[1], n[0]])
-    corners = [p + reach * tangent, p - reach * tangent, p - reach * (tangent + n), p + reach * (tangent - n)]
-    ax.add_patch(Polygon(corners, closed=True, facecolor=SOLID, edgecolor=EDGE, zorder=1))
+    return np.array([p + reach * tangent, p - reach * tangent, p - reach * (tangent + n), p + reach * (tangent - n)])
+
+
+def still_polygons(scene, limits) -> list[np.ndarray]:
+    """The scene's still solids as convex polygons (k, 2) [m], for a drawing of its own (the
+    OpenGL window's): its half-planes (a 2D scene's other solids are rigid bodies)."""
+    return [_half_plane(o, limits) for o in scene.solids() if isinstance(o, HalfPlane)]
+
+
+def body_outlines(scene, start_poses):
+    """The scene's rigid bodies for a drawing of its own: a function of their poses now that
+    gives each body's outline there (m, 2), convex, its spoke (a circle's, else None) and its
+    colour; ``start_poses`` their first poses (or None: no bodies)."""
+    bodies = [BodyDrawing(table, pose) for table, pose in zip(scene.bodies(), start_poses)] \
+        if start_poses is not None else []
+
+    def now(poses):
+        return [(body.moved(body.outline, pose), body.moved(body.spoke, pose) if body.spoke is not None else None,
+                 BODY_COLORS[body.table.body]) for body, pose in zip(bodies, poses if poses is not None else [])]
+    return now
 
 
 class BodyDrawing:

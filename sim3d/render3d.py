@@ -21,7 +21,7 @@ from .core.obstacles import HalfPlane
 from .core.trajectory import spring_arrays
 from .solids import Box, Capsule, Cylinder, Sphere, perpendicular
 
-__all__ = ["PROJECTION", "Frame", "Live", "limits", "obstacle_meshes"]
+__all__ = ["PROJECTION", "Frame", "Live", "body_outlines", "limits", "obstacle_meshes", "still_polygons"]
 
 PROJECTION = "3d"
 
@@ -127,8 +127,7 @@ class Live:
         solids do not move); band_colours: the colour of each band of strain, from most
         compressed to most stretched."""
         self.ax, self.scene, self.limits = ax, scene, limits
-        faces = [_plot(face) for obstacle in scene.solids()
-                 for mesh in _inset(obstacle, obstacle_meshes(obstacle, limits), limits) for face in mesh]
+        faces = [_plot(face) for face in still_polygons(scene, limits)]
         if faces:
             ax.add_collection3d(Poly3DCollection(faces, facecolors=SOLID, edgecolors=SOLID_EDGE, linewidths=0.3))
         still = set(ax.get_children())
@@ -187,6 +186,18 @@ class Live:
         """How far a point [m] is from the camera, as the camera's projection measures it."""
         p = _plot(np.asarray(x, float))
         return float(proj3d.proj_transform(p[0:1], p[1:2], p[2:3], self.ax.get_proj())[2][0])
+
+
+def still_polygons(scene, limits) -> list[np.ndarray]:
+    """The scene's solids as convex polygons (k, 3) [m], drawn a hair inside them, for a
+    drawing of its own (the OpenGL window's)."""
+    return [face for obstacle in scene.solids()
+            for mesh in _inset(obstacle, obstacle_meshes(obstacle, limits), limits) for face in mesh]
+
+
+def body_outlines(scene, start_poses):
+    """3D solids do not move: no bodies to draw from pose to pose (see :mod:`sim2d.render2d`)."""
+    return lambda poses: []
 
 
 def _fit(ax, limits, zoom: float) -> None:

@@ -88,16 +88,15 @@ def _free_display() -> int:
     raise RuntimeError("no free X display number")
 
 
-@pytest.fixture
-def xvfb():
-    """A virtual X server for the test's window: its DISPLAY. CI installs Xvfb (.ci/run); a
-    machine without it skips, unless it is CI."""
+def _virtual_screen(size: str = "1600x1000"):
+    """A virtual X server, started (Xvfb): its DISPLAY, then stopped. CI installs Xvfb (.ci/run);
+    a machine without it skips, unless it is CI."""
     if shutil.which("Xvfb") is None:
         if os.environ.get("CI"):
             pytest.fail("Xvfb is missing: .ci/run installs it")
         pytest.skip("Xvfb is not installed")
     number = _free_display()
-    server = subprocess.Popen(["Xvfb", f":{number}", "-screen", "0", "1600x1000x24", "-nolisten", "tcp"],
+    server = subprocess.Popen(["Xvfb", f":{number}", "-screen", "0", f"{size}x24", "-nolisten", "tcp"],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     socket_path = f"/tmp/.X11-unix/X{number}"
     for _ in range(100):
@@ -112,3 +111,23 @@ def xvfb():
     finally:
         server.terminate()
         server.wait(timeout=10)
+
+
+@pytest.fixture
+def xvfb():
+    """A virtual X server for the test's window: its DISPLAY."""
+    yield from _virtual_screen()
+
+
+@pytest.fixture(scope="session")
+def qt_app():
+    """The Qt application of the test process, on a virtual X server of its own (Qt binds a
+    process to one display): for windows that the tests drive in-process."""
+    for display in _virtual_screen():
+        os.environ["DISPLAY"] = display
+        from sim3d.apps.display import qt_application
+        app = qt_application()
+        yield app
+        for window in app.topLevelWidgets():
+            window.close()
+        app.processEvents()

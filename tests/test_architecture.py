@@ -28,7 +28,9 @@ CORE_ORDER = ["errors", "keys", "point_sets", "atomic", "profile", "frontend", "
               "forces", "kernels", "compiled", "updates", "obstacles", "compiled_contact", "constraints", "inelastic", "control", "model", "hessian", "nonlinear_solve",
               "step", "integrators", "stability", "simulate", "static"]
 #: The applications' modules, in the same way.
-APPS_ORDER = ["describe", "bench", "render", "ledger", "live", "viewer", "modeller", "cli", "api"]
+APPS_ORDER = ["describe", "bench", "render", "ledger", "live", "playback", "live_picture", "display", "viewer", "gl_view",
+              "gl_window",
+              "modeller", "cli", "api"]
 
 
 #: The one import against those orders, inside a function: a run's rich display in a notebook

@@ -20,7 +20,8 @@ from sim3d.apps.viewer import MOST_POINTS_DRAWN, Viewer
 
 from helpers import no_display_env, one_spring_scene, period_along_x, sim2d_command, stretch_and_let_go
 
-SUMMARY = re.compile(r"^(\d+) frames in ([\d.]+) s \(([\d.]+) fps\), simulated ([\d.e+-]+) s \(([\d.]+)× real time\)$")
+SUMMARY = re.compile(r"^(\d+) frames in ([\d.]+) s \(([\d.]+) fps\), simulated ([\d.e+-]+) s \(([\d.]+)× real time\)"
+                     r"(; said it was behind in \d+ frames)?$")
 
 
 class Clock:
@@ -343,8 +344,9 @@ def test_view_without_a_display_says_so_in_one_line_and_suggests_a_gif():
     assert len(lines) == 1 and "no display" in lines[0] and "sim2d run paper-5x5 --gif paper-5x5.gif" in lines[0]
 
 
-def test_with_a_display_but_no_tk_it_names_the_missing_toolkit_and_how_to_install_it(xvfb):
-    hide_tk = ("import sys; sys.modules['tkinter'] = None; sys.argv = ['sim2d', 'view', 'paper-5x5']; "
+def test_with_a_display_but_neither_qt_nor_tk_it_names_the_missing_toolkit_and_how_to_install_it(xvfb):
+    hide_tk = ("import sys; sys.modules['tkinter'] = sys.modules['PySide6'] = None; "
+               "sys.argv = ['sim2d', 'view', 'paper-5x5']; "
                "from sim2d.__main__ import main; sys.exit(main())")
     env = {**no_display_env(), "DISPLAY": xvfb}
     result = subprocess.run([sys.executable, "-P", "-c", hide_tk], capture_output=True, text=True, env=env, timeout=120)

@@ -38,13 +38,22 @@ def plot_energy(trajectory, **options):
     return render.Picture(render.energy_figure(trajectory, **options))
 
 
-def view(scene: Scene, *, frames=None, screenshot=None, block=True, world=None):
+def view(scene: Scene, *, frames=None, screenshot=None, block=True, world=None, window=None, scale=None,
+         size=None):
     """Open the live window on ``scene``: play, pause, drag points, change km, kc, damping,
-    gravity, dt and the integrator as it runs (see :mod:`sim3d.apps.viewer`). Returns the
-    :class:`~sim3d.apps.viewer.Viewer` once the window is closed (at once with ``block=False``,
-    as in a notebook with an interactive backend); ``frames``: close after that many;
+    gravity, dt and the integrator as it runs (see :mod:`sim3d.apps.gl_window`). Returns the
+    window once it is closed (at once with ``block=False``: the window is left to the running
+    Qt event loop); its ``summary()`` says what it reached. ``frames``: close after that many;
     ``screenshot``: a PNG of the window as last drawn; ``world``: the recipe of the scene's
-    moving bodies, if not the scene's own (``sim2d.view`` passes the bodies of a user's own space)."""
+    moving bodies, if not the scene's own (``sim2d.view`` passes the bodies of a user's own
+    space); ``window``: "qt" (the default where installed) or "matplotlib" (no Qt or OpenGL
+    needed; also in a notebook with an interactive matplotlib backend); ``scale``, ``size``:
+    the Qt window's text size and (width, height) in pixels."""
+    from .display import has_qt
     from .live import LiveRun
+    if (window or ("qt" if has_qt() else "matplotlib")) == "qt":
+        from .gl_window import open_window
+        return open_window(LiveRun(scene, world), frames=frames, screenshot=screenshot, block=block, scale=scale,
+                           size=size)
     from .viewer import open_window  # matplotlib's window loads only here
     return open_window(LiveRun(scene, world), frames=frames, screenshot=screenshot, block=block)

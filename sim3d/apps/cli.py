@@ -126,6 +126,13 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
     render.add_argument("--quiet", action="store_true", help="print nothing but errors")
     view.add_argument("--frames", type=int, metavar="N", help="close the window after N frames (scripts, tests)")
     view.add_argument("--screenshot", metavar="FILE.png", help="on closing, write the window as last drawn")
+    view.add_argument("--size", metavar="WxH", help="the window's size in pixels (default: most of the screen)")
+    view.add_argument("--scale", type=float, metavar="X",
+                      help="the size of text and controls (default: the screen's height / 768, 1 to 2; "
+                           "text 14 px high at 1)")
+    view.add_argument("--window", choices=("qt", "matplotlib"),
+                      help="qt: drawn with OpenGL, fast (the default); matplotlib: the slower window "
+                           "that needs neither Qt nor OpenGL")
     run.add_argument("--static", action="store_true",
                      help="find the resting shape directly (the minimum of the potential energy) "
                           "instead of simulating in time")
@@ -477,18 +484,43 @@ def _view(args, scene: Scene, prog: str) -> None:
     """The live window; on closing, one line: frames, wall time, fps, simulated time, speed."""
     if args.frames is not None and args.frames < 1:
         raise SimulationError(f"--frames {args.frames}: must be at least 1")
+    size = _window_size(args.size)
+    if args.scale is not None and not 0.5 <= args.scale <= 4:
+        raise SimulationError(f"--scale {args.scale:g}: must be from 0.5 to 4")
     screenshot = _screenshot(args)
+    from .display import NoDisplayError, check_qt, has_qt
     from .live import LiveRun
-    from .viewer import NoDisplayError, check_display, open_window  # matplotlib's window loads only here
+    toolkit = args.window or ("qt" if has_qt() else "matplotlib")
+    if toolkit == "matplotlib" and (size or args.scale):
+        raise SimulationError("--size and --scale size the Qt window: not with --window matplotlib")
     try:
-        check_display()                     # before the kernels are compiled for a window that cannot open
+        if toolkit == "qt":
+            check_qt()              # before the kernels are compiled for a window that cannot open
+            from .gl_window import open_window
+            options = {"size": size, "scale": args.scale}
+        else:
+            from .viewer import check_display, open_window
+            check_display()
+            options = {}
         live = _prepare(scene, prog) if scene.backend == "numba" else LiveRun(scene)
-        viewer = open_window(live, frames=args.frames, screenshot=screenshot)
+        window = open_window(live, frames=args.frames, screenshot=screenshot, **options)
     except NoDisplayError as error:
         name = Path(args.scene).stem
         raise SimulationError(f"view: {error}; draw the run to a file instead: "
                               f"{prog} run {args.scene} --gif {name}.gif") from None
-    print(viewer.summary())
+    print(window.summary())
+
+
+def _window_size(text: str | None) -> tuple[int, int] | None:
+    """``--size WxH`` as (width, height) pixels."""
+    if text is None:
+        return None
+    width, _, height = text.lower().partition("x")
+    if not (width.isdigit() and height.isdigit()):
+        raise SimulationError(f"--size {shown(text)}: give the window's width and height in pixels, as 1280x720")
+    if not (320 <= int(width) <= 10000 and 240 <= int(height) <= 10000):
+        raise SimulationError(f"--size {shown(text)}: from 320x240 to 10000x10000 pixels")
+    return int(width), int(height)
 
 
 def _prepare(scene: Scene, prog: str):

@@ -12,6 +12,8 @@ points as slices (``[0, "*"]``), and every other key of the scene it started fro
 can open the design in the live viewer (:mod:`sim3d.apps.viewer`) as it is now, saved or not.
 """
 
+import os
+
 import numpy as np
 from matplotlib.collections import LineCollection
 from matplotlib.ticker import FuncFormatter, MaxNLocator
@@ -21,6 +23,7 @@ from ..core.errors import SceneError, one_line
 from ..core.point_sets import compact_points, text_of_mask
 from ..core.scene import Scene, parse_scene
 from ..core.surface import Surface, grid_positions
+from .display import has_qt, qt_application
 from .live import LiveRun
 from .viewer import button_row, new_window, open_window, save_screenshot
 
@@ -325,8 +328,14 @@ def open_modeller(design: Design, path, *, screenshot=None, block: bool = True) 
     """Open the modeller's window on ``design`` (saving to ``path``) with pyplot's interactive
     backend, until it is closed; "run live" opens the live viewer beside it. ``screenshot``:
     a PNG that gets the window as it was when it closed. Raises
-    :class:`~sim3d.apps.viewer.NoDisplayError`."""
+    :class:`~sim3d.apps.display.NoDisplayError`. Where Qt is installed (and no MPLBACKEND is
+    asked for), the modeller draws on matplotlib's Qt backend and the live window is the Qt one,
+    both in one event loop."""
     import matplotlib.pyplot as plt
+    qt = has_qt() and not os.environ.get("MPLBACKEND")
+    if qt:
+        qt_application()                # the live windows' Qt application, which matplotlib's Qt backend uses
+        plt.switch_backend("QtAgg")
     rows, cols = design.shape
     width = float(np.clip(0.32 * cols + 1.5, 8.0, 13.0))
     figure = new_window(figsize=(width, float(np.clip(width * rows / cols * 0.85 + 1.6, 5.0, 9.0))))
@@ -336,7 +345,11 @@ def open_modeller(design: Design, path, *, screenshot=None, block: bool = True) 
     live_windows = []
 
     def run_live(scene):
-        live_windows.append(open_window(LiveRun(scene), block=False))
+        if qt:
+            from .gl_window import open_window as open_gl_window
+            live_windows.append(open_gl_window(LiveRun(scene), block=False))
+        else:
+            live_windows.append(open_window(LiveRun(scene), block=False))
 
     modeller = Modeller(design, figure, path, run_live=run_live)
     shot = [screenshot]

@@ -18,60 +18,38 @@ The surface is drawn by its front end's drawing module (``Live`` in :mod:`sim2d.
 import os
 import textwrap
 import time
-from collections import deque
 
 import numpy as np
 from matplotlib.cm import ScalarMappable
-from matplotlib.colors import BoundaryNorm, LinearSegmentedColormap
+from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.transforms import Bbox
 from matplotlib.widgets import Button, RadioButtons, Slider
 
 from ..core.atomic import atomic_path
-from ..core.errors import SimulationError, one_line
+from ..core.errors import one_line
 from ..core.keys import INTEGRATOR_NAMES
 from ..core.simulate import with_world
 from ..core.trajectory import Trajectory
+from .display import NoDisplayError
 from .live import LiveRun
+from .live_picture import (
+    MOST_POINTS_DRAWN,
+    MOST_SHEAR_DRAWN,
+    STRAIN_BANDS,
+    STRAIN_COLOURS,
+    LedgerLines,
+    StrainScale,
+    spring_segments,
+)
+from .playback import FRAME_SECONDS, Playback
 
 __all__ = ["FRAME_SECONDS", "NoDisplayError", "Viewer", "button_row", "new_window", "open_window", "save_screenshot"]
 
-#: The time between frames that the window asks for [s] (60 frames a second).
-FRAME_SECONDS = 1 / 60
-#: The share of a frame that simulation steps may take at least; the rest is for drawing...
-STEP_BUDGET = 0.4
-#: ... and, when the steps fall behind, they may take all of a frame at this rate but for the
-#: time drawing takes: the window stays above 30 frames a second and gets as near real time as it can.
-SLOWEST_FRAME = 1 / 40
-#: A frame never simulates more than this much wall time (after a pause of the event loop).
-MAX_ELAPSED = 0.1
 #: Frames between redraws of the words, and of the ledger (text is slow to draw: 2-3 ms a line).
 TEXT_EVERY = 12
 #: How far (in pixels) from a point a click still takes it.
 PICK_PIXELS = 20
-#: The strain that the colour map spans at least, either side of the rest length; it widens to
-#: hold all but the most strained springs (this percentile of them), which show the end colours.
-STRAIN_RANGE = 0.05
-STRAIN_PERCENTILE = 95
-#: Compressed blue, at rest grey (seen on white, in 2D and 3D), stretched red.
-STRAIN_MAP = LinearSegmentedColormap.from_list("strain", ["#2166ac", "#8c8c8c", "#b2182b"])
-#: Grids of more points than this show their springs only (dots would hide the colours).
-MOST_POINTS_DRAWN = 150
-#: Grids of more points than this show their structural springs only: the shear springs, as
-#: many again, would halve the frame rate and hide the structural ones' colours.
-MOST_SHEAR_DRAWN = 40 * 40
-#: Bands of strain that the springs are coloured by (odd: the middle one is the rest length).
-STRAIN_BANDS = 11
-#: Colours of the ledger's bars; and the lines' labels (a step in which the contact pass acts
-#: is charged to it whole, the integrator's mismatch in that step too: see sim3d.apps.live).
-LEDGER_COLOURS = {"kinetic": "#d62728", "gravitational": "#2ca02c", "elastic": "#1f77b4",
-                  "curvature": "#9467bd", "gas": "#17becf", "bodies": "#ff7f0e", "damping": "#8c564b",
-                  "wind": "#2a7f62",
-                  "mouse": "#e377c2", "contact": "#7f7f7f", "plastic flow": "#c49c94", "fracture": "#f7b6d2",
-                  "sliders": "#bcbd22", "left over": "#000000"}
-LEDGER_LABELS = {"bodies": "rigid bodies", "gas": "gas (inside)", "damping": "work: damping",
-                 "wind": "work: wind", "mouse": "work: mouse", "contact": "work: contact (+ error)",
-                 "plastic flow": "lost: plastic flow", "fracture": "lost: broken springs",
-                 "sliders": "work: sliders", "left over": "left over (error)"}
+STRAIN_MAP = ListedColormap(STRAIN_COLOURS, "strain")
 
 
 class Viewer:
@@ -89,16 +67,8 @@ class Viewer:
         #: called when the window is done (after ``frames``): the caller closes its window
         self.on_close = None
         self.closed = False
-        self.playing, self.speed = True, 1.0
-        self.frames, self.simulated, self.started = 0, 0.0, None
-        self._last = None
-        self._recent = deque(maxlen=60)          # (wall seconds, simulated seconds) of the last frames played
-        self._frame_times = deque(maxlen=60)     # wall seconds of the last frames
-        self._pending: dict = {}
-        self._owed = 0.0                         # simulated time a frame asked for but did not get [s]
-        self._scale = None                       # (model, its energy scale [J])
+        self.playback = Playback(live, clock)
         self._dragging = False                   # the left button holds a point
-        self._drawing_time = 0.0                 # what a frame's drawing takes, lately [s]
         self._background = None              # part -> (its box, its still picture), after a full draw
         self._layout()
         # what moves, by the part of the window it is in: the surface every frame; the words
@@ -122,63 +92,39 @@ class Viewer:
         if self.figure.canvas is not self._canvas:      # its window was closed (the program goes on)
             self._closed(None)
             return
-        now = self.clock()
-        if self.started is None:
-            self.started = now
-        wall = now - self._last if self._last is not None else FRAME_SECONDS
-        self._last = now
-        self._apply_pending()
-        advanced = 0.0
-        if self.playing and self.live.blow_up is None:
-            budget = max(STEP_BUDGET * FRAME_SECONDS, SLOWEST_FRAME - self._drawing_time)
-            advanced = self._simulate(min(wall, MAX_ELAPSED), deadline=now + budget)
-        if self.playing:
-            self._recent.append((wall, advanced))
-        self._frame_times.append(wall)
-        self.frames += 1
+        playback = self.playback
+        started = playback.advance()
+        if not playback.playing:
+            self._show_playing(False)                    # a blow-up paused it
         drawn = self.clock()
         self.draw()
-        self._drawing_time = 0.9 * self._drawing_time + 0.1 * (self.clock() - drawn)   # a running mean
-        # the timer counts from the end of this frame: ask for what is left of the frame's time
-        self.timer.interval = max(1, int(1000 * (FRAME_SECONDS - (self.clock() - now))))
-        if self.max_frames is not None and self.frames >= self.max_frames:
+        playback.drawn(self.clock() - drawn)
+        self.timer.interval = playback.wait_ms(started)
+        if self.max_frames is not None and playback.frames >= self.max_frames:
             self.close()
 
-    def _simulate(self, elapsed: float, deadline: float) -> float:
-        """Steps for ``speed * elapsed`` simulated seconds, until ``deadline``; returns the
-        simulated time advanced [s]."""
-        live = self.live
-        dt = live.scene.dt
-        wanted = self.speed * elapsed + self._owed
-        steps = int(wanted / dt + 1e-9)
-        taken = 0
-        while taken < steps and live.blow_up is None:
-            taken += live.step(min(8, steps - taken))
-            if self.clock() > deadline:
-                break
-        self._owed = wanted - taken * dt if taken == steps else 0.0      # behind: drop it, say so
-        if live.blow_up is not None:
-            self._show_playing(False)
-        self.simulated += taken * dt
-        return taken * dt
+    @property
+    def playing(self) -> bool:
+        return self.playback.playing
+
+    @property
+    def speed(self) -> float:
+        return self.playback.speed
+
+    @property
+    def frames(self) -> int:
+        return self.playback.frames
 
     def achieved_speed(self) -> float | None:
         """Simulated seconds per wall second over the last second or so of play (None before)."""
-        wall = sum(e for e, _ in self._recent)
-        return sum(a for _, a in self._recent) / wall if wall >= 0.5 else None
+        return self.playback.achieved_speed()
 
     def fps(self) -> float:
-        """Frames per second over the last frames."""
-        wall = sum(self._frame_times)
-        return len(self._frame_times) / wall if wall > 0 else 0.0
+        return self.playback.fps()
 
     def summary(self) -> str:
         """``N frames in S s (F fps), simulated T s (R× real time)``."""
-        wall = (self._last - self.started) if self.started is not None else 0.0
-        fps = (self.frames - 1) / wall if wall > 0 else 0.0
-        ratio = self.simulated / wall if wall > 0 else 0.0
-        return (f"{self.frames} frames in {wall:.2f} s ({fps:.1f} fps), "
-                f"simulated {self.simulated:.3g} s ({ratio:.2f}× real time)")
+        return self.playback.summary()
 
     def close(self) -> None:
         """Write the screenshot (if asked for) and close the window."""
@@ -203,9 +149,9 @@ class Viewer:
         scene = with_world(live.scene, state.world) if state.world is not None else live.scene   # a user's shapes too
         drawing = scene.front_end.drawing()
         self.ax = fig.add_axes((0.05, 0.35, 0.52, 0.5), projection=drawing.PROJECTION)
-        self._strain_range = STRAIN_RANGE
-        colours = STRAIN_MAP.resampled(STRAIN_BANDS)
-        self._strain_colours = ScalarMappable(BoundaryNorm(self._strain_edges(), STRAIN_BANDS), colours)
+        self.strain_scale = StrainScale()
+        colours = STRAIN_MAP
+        self._strain_colours = ScalarMappable(BoundaryNorm(self.strain_scale.edges(), STRAIN_BANDS), colours)
         start = Trajectory(scene, np.zeros(1), state.x[None].copy(), state.v[None].copy(),
                            poses=state.world.poses()[None] if state.world is not None else None)
         low, high = drawing.limits(start)
@@ -227,15 +173,11 @@ class Viewer:
 
     def _ledger_layout(self) -> None:
         ax = self.ledger_ax
-        live = self.live
-        energies = live.energies()              # ENERGY_KINDS, and any term's of one's own
-        #: the stored energies the ledger shows (all but a world's bodies without one, a gas without a box)
-        self.stored = [k for k in energies if (k != "bodies" or live.state.world is not None)
-                       and (k != "gas" or live.scene.pressure)]
-        self.ledger_names = self.stored + live.works_shown() + ["left over"]
+        self.lines = LedgerLines(self.live)
+        self.ledger_names = self.lines.names
         n = len(self.ledger_names)
-        self.bars = ax.barh(range(n), np.zeros(n), color=[LEDGER_COLOURS.get(k, "#17becf") for k in self.ledger_names])
-        ax.set_yticks(range(n), [LEDGER_LABELS.get(k, k) for k in self.ledger_names], fontsize="small")
+        self.bars = ax.barh(range(n), np.zeros(n), color=self.lines.colours)
+        ax.set_yticks(range(n), self.lines.labels, fontsize="small")
         ax.invert_yaxis()
         ax.axvline(0.0, color="#333333", lw=0.8)
         ax.set_xlim(-1.05, 1.05)            # bars are fractions of the ledger's span: no axis to redraw
@@ -244,17 +186,11 @@ class Viewer:
         self.ledger_numbers = [ax.text(1.03, k, "", va="center", fontsize="small", family="monospace",
                                       transform=ax.get_yaxis_transform()) for k in range(n)]
         self.balance = ax.text(0.0, -0.12, "", transform=ax.transAxes, fontsize="small", family="monospace")
-        # the bars' scale [J]: to start with, the size of the system's energy (the work of
-        # gravity over its size, springs stretched by a hundredth); it widens as needed
-        self._ledger_span = self.live.model.energy_scale()
 
     def energy_ledger(self) -> dict[str, float]:
         """The ledger as drawn [J]: each energy stored now, each work done since the start, and
         what is left over (stored now = stored at the start + the works + what is left over)."""
-        energies = self.live.energies()
-        values = {**energies, **self.live.ledger.work}
-        values["left over"] = self.live.residual(energies)
-        return values
+        return self.lines.values()
 
     def draw(self, everything: bool = False) -> None:
         """Update the artists for the state now and draw them: the surface, and the words and
@@ -266,13 +202,9 @@ class Viewer:
         live = self.live
         surface, state = live.surface, live.state
         strains, springs_present = live.strains(), live.springs_present()
-        present = [s[p] for s, p in zip(strains, springs_present) if p.any()]
-        typical = float(np.percentile(np.abs(np.concatenate(present)), STRAIN_PERCENTILE)) if present else 0.0
-        wanted = max(typical, STRAIN_RANGE)
-        if np.isfinite(wanted) and not 0.2 * self._strain_range <= wanted <= self._strain_range:
-            self._strain_range = _round_up(wanted)         # 1, 2 or 5 times a power of ten
+        if self.strain_scale.fit(strains, springs_present):
             self._show_strain_range()
-        springs = _spring_bands(surface, springs_present, state.x, strains, self._strain_edges(),
+        springs = _spring_bands(surface, springs_present, state.x, strains, self.strain_scale.edges(),
                                 shear=surface.present.sum() <= MOST_SHEAR_DRAWN)
         free = state.x[surface.free] if surface.present.sum() <= MOST_POINTS_DRAWN else np.zeros((0, surface.dim))
         pins = state.x[surface.fixed & surface.present]
@@ -309,15 +241,10 @@ class Viewer:
 
     def _show_strain_range(self) -> None:
         """The colour bar for the range of strain now: bands, and ticks at round numbers."""
-        self._strain_colours.norm = BoundaryNorm(self._strain_edges(), STRAIN_BANDS)
+        self._strain_colours.norm = BoundaryNorm(self.strain_scale.edges(), STRAIN_BANDS)
         self.colorbar.update_normal(self._strain_colours)
-        r = self._strain_range
-        self.colorbar.set_ticks([-r, -r / 2, 0.0, r / 2, r], labels=[f"{t:+.3g}" if t else "0 (rest)"
-                                                                     for t in (-r, -r / 2, 0.0, r / 2, r)])
-
-    def _strain_edges(self) -> np.ndarray:
-        """The bounds of the bands of strain, symmetric about the rest length."""
-        return np.linspace(-self._strain_range, self._strain_range, STRAIN_BANDS + 1)
+        ticks = self.strain_scale.ticks()
+        self.colorbar.set_ticks([t for t, _ in ticks], labels=[label for _, label in ticks])
 
     def _on_draw(self, _event) -> None:
         """After a full draw (the first, a slider, a rotation, a resize): keep the still picture
@@ -336,37 +263,18 @@ class Viewer:
 
     def _draw_ledger(self) -> None:
         """Update the ledger's bars (as fractions of its span, which widens as needed) and numbers."""
-        values = self.energy_ledger()
-        shown = [values.get(k, 0.0) for k in self.ledger_names]
-        span = max([abs(v) for v in shown if np.isfinite(v)] + [1e-12])
-        if span > self._ledger_span or span < 0.05 * self._ledger_span:
-            self._ledger_span = 2 * span
-        for bar, text, value in zip(self.bars, self.ledger_numbers, shown):
-            bar.set_width(value / self._ledger_span if np.isfinite(value) else 0.0)
+        values, bars, balance = self.lines.read()
+        for bar, text, value, width in zip(self.bars, self.ledger_numbers, values, bars):
+            bar.set_width(width)
             text.set_text(f"{value:+.3g}")
-        total = sum(values[k] for k in self.stored)
-        if self._scale is None or self._scale[0] is not self.live.model:
-            self._scale = self.live.model, self.live.model.energy_scale()
-        scale = self._scale[1]
-        self.balance.set_text(f"start {_rounded(self.live.ledger.start, scale)} J, now {_rounded(total, scale)} J; "
-                              f"bars: ±{self._ledger_span:.2g} J")
+        self.balance.set_text(balance)
 
     def _draw_text(self) -> None:
-        live = self.live
-        scene = live.scene
-        self.title.set_text(f"{one_line(scene.name)}: {scene.integrator}, dt = {scene.dt:.3g} s")
-        achieved = self.achieved_speed()
-        speed = f"{achieved if achieved is not None else self.speed:.2g}× real time" if self.playing else "paused"
-        behind = self.playing and achieved is not None and achieved < 0.9 * self.speed
-        self.status.set_text(f"t = {live.state.t:8.3f} s   {speed:>17}   (asked {self.speed:g}×)   "
-                             f"{self.fps():4.0f} fps")
-        self.status.set_color("#c0392b" if behind else "#222222")
-        message = live.blow_up or live.warning()
-        if live.blow_up:
-            message = "paused: " + live.blow_up + " — press reset (r)"
-        elif behind:
-            message = (message + "; " if message else "") + f"the computer cannot keep up: {achieved:.2g}× real time"
-        self.warning_text.set_text(_wrapped(message or "", 95))
+        title, status, warning = self.playback.words()
+        self.title.set_text(title)
+        self.status.set_text(status)
+        self.status.set_color("#c0392b" if self.playback.behind() else "#222222")
+        self.warning_text.set_text(_wrapped(warning, 95))
 
     # -- widgets and events --------------------------------------------------------------------------
 
@@ -396,15 +304,15 @@ class Viewer:
         for n, (key, label, low, high, value, can_be_off) in enumerate(column):
             ax = fig.add_axes((0.12 + (n % 2) * 0.32, 0.15 - (n // 2) * 0.06, 0.2, 0.03))
             self.sliders[key] = _LogSlider(ax, label, low, high, value,
-                                           lambda v, key=key: self._pending.update({key: v}), off=can_be_off)
+                                           lambda v, key=key: self.playback.ask(**{key: v}), off=can_be_off)
         ax = fig.add_axes((0.12, 0.03, 0.2, 0.03))
         self.sliders["gravity"] = Slider(ax, "gravity [m/s²]", 0.0, 2 * magnitude if magnitude else 20.0,
                                          valinit=magnitude)
         self.sliders["gravity"].on_changed(
-            lambda g: self._pending.update({"gravity": [float(a) for a in g * self._gravity_direction]}))
+            lambda g: self.playback.ask(gravity=[float(a) for a in g * self._gravity_direction]))
         self.integrators = RadioButtons(fig.add_axes((0.76, 0.02, 0.2, 0.3)), INTEGRATOR_NAMES,
                                         active=INTEGRATOR_NAMES.index(scene.integrator))
-        self.integrators.on_clicked(lambda name: self._pending.update({"integrator": name}))
+        self.integrators.on_clicked(lambda name: self.playback.ask(integrator=name))
         fig.text(0.76, 0.33, "integrator", fontsize="small")
         fig.text(0.6, 0.245, "drag a point: pull it · right-click: pin/unpin\n"
                  "space: play/pause · → step · r reset", fontsize="x-small", va="center")
@@ -440,9 +348,8 @@ class Viewer:
 
     def step_once(self) -> None:
         """Pause, then take one step of dt."""
+        self.playback.step_once()
         self._show_playing(False)
-        self._apply_pending()
-        self.simulated += self.live.step(1) * self.live.scene.dt
         self.draw(everything=True)
 
     def reset(self) -> None:
@@ -450,10 +357,10 @@ class Viewer:
         for slider in self.sliders.values():
             slider.reset()
         self.integrators.set_active(INTEGRATOR_NAMES.index(self.live.opened.integrator))
-        self._pending.clear()
+        self.playback.forget_asked()
         self._release_hold()
         self.live.reset()
-        self._strain_range = STRAIN_RANGE
+        self.strain_scale.reset()
         self._show_strain_range()
         self.drawing.fit(self._opening_limits)
         self._show_playing(True)
@@ -461,18 +368,16 @@ class Viewer:
 
     def _show_playing(self, playing: bool) -> None:
         """Play or pause, and say so on the button (which is in the still picture: all is redrawn)."""
-        self.playing = playing
+        self.playback.playing = playing
         self.buttons["pause"].label.set_text("pause" if playing else "play")
         self._draw_text()
         self.figure.canvas.draw_idle()
 
     def _set_speed(self, speed: float) -> None:
-        self.speed = speed
+        self.playback.speed = speed
 
     def _apply_pending(self) -> None:
-        if self._pending:
-            changes, self._pending = self._pending, {}
-            self.live.change(**changes)
+        self.playback.apply_asked()
 
     def _pick(self, event) -> tuple[int, int] | None:
         """The present point nearest the mouse, if within :data:`PICK_PIXELS`."""
@@ -570,44 +475,20 @@ class _LogSlider:
 
 def _spring_bands(surface, springs_present, x: np.ndarray, strains: list[np.ndarray], edges: np.ndarray,
                   shear: bool = True):
-    """For the structural springs, then the shear springs (none without ``shear``), of those
-    present now (``springs_present``: each family's, bool): one polyline a band of strain
-    (``edges``: the bands' bounds, the first and last open), its springs (start, end) apart by a
-    row of NaN, each (3 n, dim)."""
-    flat = np.ascontiguousarray(x).reshape(-1, surface.dim)
+    """For the structural springs, then the shear springs: one polyline a band of strain, its
+    springs (start, end) apart by a row of NaN, each (3 n, dim) (see
+    :func:`~sim3d.apps.live_picture.spring_segments`)."""
     out = []
-    for diagonal in (False, True):
-        ends, values = [], []
-        for family, present, strain in zip(surface.families, springs_present, strains):
-            if family.is_diagonal == diagonal and present.any() and (shear or not diagonal):
-                ends.append(np.stack([flat[family.start][present], flat[family.end][present]], axis=1))
-                values.append(strain[present])
-        ends = np.concatenate(ends) if ends else np.zeros((0, 2, surface.dim))
-        band = np.digitize(np.concatenate(values) if values else np.zeros(0), edges[1:-1])
+    for ends, band in spring_segments(surface, springs_present, x, strains, edges, shear):
         gaps = np.full((len(ends), 1, surface.dim), np.nan)
         springs = np.concatenate([ends, gaps], axis=1)
         out.append([springs[band == k].reshape(-1, surface.dim) for k in range(len(edges) - 1)])
     return out
 
 
-def _rounded(value: float, scale: float) -> str:
-    """An energy [J] to 5 digits, and 0 where it is round-off against the energy ``scale``."""
-    return f"{0.0 if abs(value) < 1e-12 * scale else value:.5g}"
-
-
-def _round_up(value: float) -> float:
-    """The least of 1, 2 and 5 times a power of ten that is at least ``value`` (> 0)."""
-    power = 10.0 ** np.floor(np.log10(value))
-    return float(next(m * power for m in (1, 2, 5, 10) if m * power >= value))
-
-
 def _wrapped(text: str, width: int) -> str:
     """``text`` broken into lines of about ``width`` characters."""
     return "\n".join(textwrap.wrap(text, width)) if text else ""
-
-
-class NoDisplayError(SimulationError):
-    """No window can be opened here (no display, or a backend that draws only to files)."""
 
 
 def check_display() -> None:
