@@ -131,3 +131,4 @@ def qt_app():
         for window in app.topLevelWidgets():
             window.close()
         app.processEvents()
+        app.shutdown()              # before its X server goes: no "X connection broken" at exit

@@ -201,7 +201,7 @@ def _leaves(window):
     """The window's visible widgets that show text or take input, with their boxes in the window."""
     kinds = (QtWidgets.QLabel, QtWidgets.QAbstractButton, QtWidgets.QAbstractSlider, QtWidgets.QComboBox)
     widgets = [w for w in window.findChildren(QtWidgets.QWidget) if isinstance(w, kinds) and w.isVisible()]
-    widgets += [window.ledger, window.strain_bar, window.view]
+    widgets += [window.ledger, window.strain_bar, window.view_box]
     return [(w, QtCore.QRect(w.mapTo(window, QtCore.QPoint(0, 0)), w.size())) for w in widgets]
 
 
@@ -228,7 +228,7 @@ def test_the_window_fits_classroom_screens_with_no_label_cut_or_overlapping(open
         for b, box_b in boxes[n + 1:]:
             assert not box_a.intersects(box_b), (a, b, box_a, box_b)
     assert window.ledger.height() >= window.ledger.minimumHeight()
-    assert window.view.width() >= 0.5 * size[0] and window.view.height() >= 0.55 * size[1]
+    assert window.view_box.width() >= 0.5 * size[0] and window.view_box.height() >= 0.55 * size[1]
     window.close()
     assert iio.imread(tmp_path / "window.png").shape[:2] == (size[1], size[0])
 

@@ -1,4 +1,4 @@
-"""The live window's picture of the surface, drawn with OpenGL (pyqtgraph's GLViewWidget).
+"""The live window's picture of the surface, drawn with OpenGL (pyqtgraph's GL view).
 
 Springs are line segments coloured per vertex by their band of strain, points and pins are
 dots, solids are flat opaque polygons and rigid bodies are redrawn at their poses: each
@@ -17,12 +17,18 @@ A left press near a point takes it (dragged in the plane through it that faces t
 right press pins or unpins it: the view passes them on to its ``actions``.
 """
 
+import importlib
+
 import numpy as np
 import pyqtgraph.opengl as gl
-from pyqtgraph.Qt import QtCore, QtGui
+from OpenGL import GL
+from pyqtgraph.opengl.GLViewWidget import GLViewMixin
+from pyqtgraph.Qt import QT_LIB, QtCore, QtGui
 
 from .live_picture import MOST_POINTS_DRAWN, MOST_SHEAR_DRAWN, STRAIN_COLOURS, spring_segments
 from .render import grown_limits
+
+QtOpenGL = importlib.import_module(f"{QT_LIB}.QtOpenGL")     # the Qt binding that pyqtgraph chose
 
 __all__ = ["SurfaceView"]
 
@@ -36,6 +42,9 @@ SHRINK_BELOW, FOLLOW = 0.4, 0.05
 BACKGROUND = (255, 255, 255, 255)
 POINTS, PINS, HELD = (0.27, 0.27, 0.27, 1.0), (0.07, 0.07, 0.07, 1.0), (0.85, 0.2, 0.6, 1.0)
 SOLID, SOLID_EDGE = (0.78, 0.78, 0.78, 1.0), (0.33, 0.33, 0.33, 1.0)
+#: A plane's drawing: no depth test (all lie at z = 0), what comes later drawn over.
+FLAT = {GL.GL_DEPTH_TEST: False, GL.GL_BLEND: True, GL.GL_CULL_FACE: False,
+        "glBlendFunc": (GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)}
 #: The bands' colours with their alpha, as OpenGL takes them.
 BAND_RGBA = np.column_stack([STRAIN_COLOURS, np.ones(len(STRAIN_COLOURS))]).astype(np.float32)
 
@@ -44,17 +53,21 @@ def _hex(colour: str, alpha: float = 1.0) -> tuple:
     return tuple(int(colour[k:k + 2], 16) / 255 for k in (1, 3, 5)) + (alpha,)
 
 
-class SurfaceView(gl.GLViewWidget):
+class SurfaceView(GLViewMixin, QtOpenGL.QOpenGLWindow):
     """An OpenGL view of a :class:`~sim3d.apps.live.LiveRun` ``live``; ``scale``: the window's
     scale (lines and dots are that much thicker); ``actions``: told of the mouse's presses on
-    points (``press(point, button, where)``, ``drag(where)``, ``release()``)."""
+    points (``press(point, button, where)``, ``drag(where)``, ``release()``) and of the keys
+    pressed in the view (``key(event)``).
+
+    A window of its own (set in the live window by ``QWidget.createWindowContainer``) rather
+    than pyqtgraph's widget: it shows its frames itself, where a widget's are composed into the
+    whole window's picture, which costs a software renderer about 5 ms more a frame."""
 
     def __init__(self, live, *, scale: float = 1.0, actions=None):
         super().__init__()
         self.live, self.actions, self.scale = live, actions, scale
         self.setBackgroundColor(BACKGROUND)
         self.dim = live.surface.dim
-        self.setMinimumSize(200, 150)
         self._holding = False
         self._zoom = 1.0                          # the wheel's, over the fitted view
         self._box = None                          # the box of the world in view (low, high) [m]
@@ -73,6 +86,12 @@ class SurfaceView(gl.GLViewWidget):
     def from_gl(self, g: np.ndarray) -> np.ndarray:
         g = np.asarray(g, float)
         return g[:2].copy() if self.dim == 2 else np.array([g[0], g[2], -g[1]])
+
+    def deviceWidth(self):          # noqa: N802 (pyqtgraph's name): a window's pixel ratio, not a widget's
+        return int(self.width() * self.devicePixelRatio())
+
+    def deviceHeight(self):         # noqa: N802 (pyqtgraph's name)
+        return int(self.height() * self.devicePixelRatio())
 
     def projectionMatrix(self, region=None, viewport=None):     # noqa: N802 (pyqtgraph's name)
         """2D: orthographic, ``_half`` metres from the middle to the top edge. 3D: pyqtgraph's."""
@@ -152,6 +171,9 @@ class SurfaceView(gl.GLViewWidget):
         # renderer about a millisecond, whatever it draws
         self.dots = gl.GLScatterPlotItem(pos=np.zeros((0, 3)), pxMode=True, glOptions="translucent")
         self.addItem(self.dots)
+        if self.dim == 2:       # all in one plane: drawn in the order added (solids, bodies, springs, dots)
+            for item in self.items:
+                item.setGLOptions(FLAT)
 
     def show_state(self, strains: list[np.ndarray], strain_edges: np.ndarray) -> None:
         """Send the run's state now to the GPU: springs by strain (each family's, as
@@ -236,7 +258,7 @@ class SurfaceView(gl.GLViewWidget):
         radius = 0.5 * float(np.linalg.norm(g[1] - g[0]))
         self.opts["center"] = QtGui.QVector3D(*(float(c) for c in middle))
         wide = np.tan(np.radians(FIELD_OF_VIEW / 2))                  # pyqtgraph's field of view is across
-        half_angle = min(np.arctan(wide), np.arctan(wide * self.height() / max(self.width(), 1)))
+        half_angle = min(np.arctan(wide), np.arctan(wide * max(self.height(), 1) / max(self.width(), 1)))
         self.opts["distance"] = ROOM * radius / np.sin(half_angle) * self._zoom
         if at_once:
             elevation, azimuth = self.live.scene.view
@@ -255,7 +277,7 @@ class SurfaceView(gl.GLViewWidget):
     def _fit_box(self) -> None:
         """The orthographic view's height for the box to show, at the view's shape and zoom."""
         blow, bhigh = self._box
-        aspect = self.width() / max(self.height(), 1)
+        aspect = max(self.width(), 1) / max(self.height(), 1)      # (a window not shown yet: square)
         self._half = float(max((bhigh[1] - blow[1]) / 2, (bhigh[0] - blow[0]) / 2 / aspect)) * self._zoom
 
     # -- the mouse ---------------------------------------------------------------------------------
@@ -300,8 +322,9 @@ class SurfaceView(gl.GLViewWidget):
             self._show_box()
         self.update()
 
-    def keyPressEvent(self, event):         # noqa: N802 (Qt's name): the window's keys, not the view's
-        event.ignore()
+    def keyPressEvent(self, event):         # noqa: N802 (Qt's name): the live window's keys, not the view's
+        if self.actions is not None:
+            self.actions.key(event)
 
 
 def _fan(n: int) -> np.ndarray:

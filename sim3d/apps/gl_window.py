@@ -60,7 +60,6 @@ class LiveWindow(QtWidgets.QMainWindow):
         font.setPixelSize(round(FONT_PIXELS * scale))
         self.setFont(font)
         self._build()
-        self._keys()
         if size is not None:
             self.resize(*size)
         self.timer = QtCore.QTimer(self)
@@ -80,24 +79,22 @@ class LiveWindow(QtWidgets.QMainWindow):
             return
         playback = self.playback
         started = playback.advance()
-        drawn = self.clock()
         self.draw()
-        playback.drawn(self.clock() - drawn)
         if self.max_frames is not None and playback.frames >= self.max_frames:
             self.close()
             return
         self.timer.start(playback.wait_ms(started))
 
     def draw(self, everything: bool = False) -> None:
-        """The surface every frame (drawn at once, so that the clock sees what drawing costs);
-        the words and the ledger a few times a second, or with ``everything``."""
+        """The surface every frame (sent to the GPU now, shown by the view when Qt's event loop
+        next runs); the words and the ledger a few times a second, or with ``everything``."""
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             live = self.live
             strains = live.strains()
             if self.strain_scale.fit(strains, live.springs_present()):
                 self.strain_bar.show_range(self.strain_scale)
             self.view.show_state(strains, self.strain_scale.edges())
-            self.view.repaint()
+            self.view.update()
             frames = self.playback.frames
             if everything or frames % TEXT_EVERY == 0:
                 self._show_words()
@@ -116,6 +113,9 @@ class LiveWindow(QtWidgets.QMainWindow):
     def _build(self) -> None:
         live, em = self.live, self.fontMetrics().height()
         self.view = SurfaceView(live, scale=self.scale, actions=self)
+        self.view_box = QtWidgets.QWidget.createWindowContainer(self.view)
+        self.view_box.setMinimumSize(200, 150)
+        self.view_box.setFocusPolicy(QtCore.Qt.FocusPolicy.NoFocus)
         self.title = QtWidgets.QLabel()
         bold = self.title.font()
         bold.setBold(True)
@@ -149,7 +149,7 @@ class LiveWindow(QtWidgets.QMainWindow):
         side_panel.setFixedWidth(round(19 * em))
 
         middle = QtWidgets.QHBoxLayout()
-        middle.addWidget(self.view, 1)
+        middle.addWidget(self.view_box, 1)
         middle.addWidget(side_panel)
 
         whole = QtWidgets.QVBoxLayout()
@@ -217,15 +217,23 @@ class LiveWindow(QtWidgets.QMainWindow):
         grid.setHorizontalSpacing(round(0.5 * self.fontMetrics().height()))
         return grid
 
-    def _keys(self) -> None:
-        actions = {"Space": self.toggle_play, "Right": self.step_once, ".": self.step_once, "R": self.reset,
-                   "+": lambda: self.sliders["speed"].set(self.playback.speed * 2),
-                   "=": lambda: self.sliders["speed"].set(self.playback.speed * 2),
-                   "-": lambda: self.sliders["speed"].set(self.playback.speed / 2),
-                   "Q": self.close, "Ctrl+W": self.close}
-        for key, action in actions.items():
-            shortcut = QtGui.QShortcut(QtGui.QKeySequence(key), self)
-            shortcut.activated.connect(action)
+    def keyPressEvent(self, event):     # noqa: N802 (Qt's name): the window's keys (and the view's)
+        self.key(event)
+
+    def key(self, event) -> None:
+        """space: play or pause; → or .: one step; r: reset; + and −: the speed; q, ctrl+w: close."""
+        keys, control = QtCore.Qt.Key, event.modifiers() & QtCore.Qt.KeyboardModifier.ControlModifier
+        speed = self.sliders["speed"]
+        actions = {keys.Key_Space: self.toggle_play, keys.Key_Right: self.step_once, keys.Key_Period: self.step_once,
+                   keys.Key_R: self.reset, keys.Key_Plus: lambda: speed.set(self.playback.speed * 2),
+                   keys.Key_Equal: lambda: speed.set(self.playback.speed * 2),
+                   keys.Key_Minus: lambda: speed.set(self.playback.speed / 2), keys.Key_Q: self.close}
+        if control and event.key() == keys.Key_W:
+            self.close()
+        elif not control and event.key() in actions:
+            actions[event.key()]()
+        else:
+            event.ignore()
 
     def _show_words(self) -> None:
         title, status, warning = self.playback.words()
@@ -290,7 +298,10 @@ class LiveWindow(QtWidgets.QMainWindow):
     def save_screenshot(self, path) -> None:
         """The window's pixels as drawn now, as a PNG (written atomically)."""
         self.draw(everything=True)
-        image = self.grab().toImage()
+        image = self.grab().toImage()           # the widgets; the view is a window of its own:
+        painter = QtGui.QPainter(image)         # its picture goes where it is shown
+        painter.drawImage(self.view_box.mapTo(self, QtCore.QPoint(0, 0)), self.view.grabFramebuffer())
+        painter.end()
         with atomic_path(path) as tmp:
             if not image.save(str(tmp), "PNG"):
                 raise OSError(f"cannot write {path}")
@@ -424,7 +435,7 @@ class LedgerView(QtWidgets.QWidget):
         super().__init__()
         self.labels, self.colours = labels, [QtGui.QColor(c) for c in colours]
         self.values, self.bars, self.balance = [0.0] * len(labels), [0.0] * len(labels), ""
-        self.setMinimumHeight(round((len(labels) + 3.4) * 1.15 * em))
+        self.setMinimumHeight(round((len(labels) + 4.6) * 1.15 * em))     # the title, the lines, the balance
 
     def show(self, values, bars, balance: str) -> None:
         self.values, self.bars, self.balance = values, bars, balance

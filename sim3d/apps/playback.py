@@ -41,7 +41,9 @@ class Playback:
         self._frame_times = deque(maxlen=60)     # wall seconds of the last frames
         self._pending: dict = {}
         self._owed = 0.0                         # simulated time a frame asked for but did not get [s]
-        self._drawing_time = 0.0                 # what a frame's drawing takes, lately [s]
+        self._drawing_time = 0.0                 # what a frame takes but for its steps and its wait, lately [s]
+        self._stepping = 0.0                     # what the last frame's steps took [s]
+        self._waited = 0.0                       # how long the timer was asked to wait after it [s]
         self._due = None                         # when the next frame is due on the clock [s]
         #: frames in which the window said that it was behind
         self.frames_behind = 0
@@ -61,27 +63,29 @@ class Playback:
 
     def advance(self) -> float:
         """A frame's simulation: the changes asked for, then the steps for the wall time since
-        the last frame; returns the frame's start on the clock [s]."""
+        the last frame, within what the frame leaves them (the time since the last frame less
+        its steps and its wait is what drawing costs, the toolkit's own work included); returns
+        the frame's start on the clock [s]."""
         now = self.clock()
         if self.started is None:
             self.started = now
         wall = now - self._last if self._last is not None else FRAME_SECONDS
+        if self._last is not None:              # drawing, and the toolkit's own work: all but steps and wait
+            other = max(wall - self._stepping - self._waited, 0.0)
+            self._drawing_time = 0.9 * self._drawing_time + 0.1 * other      # a running mean
         self._last = now
         self.apply_asked()
         advanced = 0.0
         if self.playing and self.live.blow_up is None:
             budget = max(STEP_BUDGET * FRAME_SECONDS, SLOWEST_FRAME - self._drawing_time)
             advanced = self._simulate(min(wall, MAX_ELAPSED), deadline=now + budget)
+        self._stepping = self.clock() - now
         if self.playing:
             self._recent.append((wall, advanced))
         self._frame_times.append(wall)
         self.frames += 1
         self.frames_behind += self.behind()
         return now
-
-    def drawn(self, seconds: float) -> None:
-        """The frame's drawing took ``seconds``: the steps of the next frames leave it its time."""
-        self._drawing_time = 0.9 * self._drawing_time + 0.1 * seconds      # a running mean
 
     def wait_ms(self, started: float) -> int:
         """How long the window's timer waits after a frame that began at ``started`` [ms]: until
@@ -91,7 +95,9 @@ class Playback:
         now = self.clock()
         due = (self._due if self._due is not None else started) + FRAME_SECONDS
         self._due = max(due, now)
-        return max(1, round(1000 * (self._due - now)))
+        wait = max(1, round(1000 * (self._due - now)))
+        self._waited = wait / 1000
+        return wait
 
     def _simulate(self, elapsed: float, deadline: float) -> float:
         """Steps for ``speed * elapsed`` simulated seconds, until ``deadline``; returns the

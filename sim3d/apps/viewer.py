@@ -96,9 +96,7 @@ class Viewer:
         started = playback.advance()
         if not playback.playing:
             self._show_playing(False)                    # a blow-up paused it
-        drawn = self.clock()
         self.draw()
-        playback.drawn(self.clock() - drawn)
         self.timer.interval = playback.wait_ms(started)
         if self.max_frames is not None and playback.frames >= self.max_frames:
             self.close()
