@@ -3,8 +3,8 @@
 compiled step. Prints a Markdown table.
 
 For each scene: the window's frames a second and real-time factor (its own closing line), and
-the bare step's real-time factor (steps a second of the integrator alone, as `run` takes them,
-times dt; the first 20 steps not counted). The goals (issue 24): a scene whose bare step keeps
+the bare step's real-time factor over the same simulated time (a run of that long less a run of
+0.01 s, as `run` makes them). The goals (issue 24): a scene whose bare step keeps
 real time plays at >= 0.95x real time and >= 30 fps (`paper-5x5` and `paper-5x5-3d` at >= 60
 fps); one whose bare step cannot reaches >= 90 % of it; 64 x 64 cloths >= 30 fps and >= 0.5x.
 With ``--busy``, a second program keeps one core busy: the goal is then > 20 fps and a window
@@ -25,9 +25,7 @@ from pathlib import Path
 
 import sim2d
 import sim3d
-from sim3d.core.integrators import make_integrator
 from sim3d.core.scene import scene_names
-from sim3d.core.simulate import build_model
 
 FRAMES = 300
 #: Scenes of more points than this are left out, but for the ones below.
@@ -38,16 +36,18 @@ SUMMARY = re.compile(r"(\d+) frames in ([\d.]+) s \(([\d.]+) fps\), simulated ([
                      r"(; said it was behind in (\d+) frames)?")
 
 
-def bare_real_time(scene, steps: int = 300) -> float:
-    """The bare compiled step's real-time factor: simulated seconds a wall second."""
-    model = build_model(scene)
-    state, integrator = model.initial_state(), make_integrator(scene.integrator, model)
-    for _ in range(20):
-        integrator.step(state, scene.dt)
+def bare_real_time(front_end, scene, seconds: float) -> float:
+    """The bare compiled step's real-time factor over the first ``seconds`` of the scene (the
+    time the window played): a run of that long less a run of a few steps, as `run` makes them."""
+    few = 4 * scene.dt
+    front_end.simulate(scene.replace(duration=few))          # compiled, and cached
     start = time.perf_counter()
-    for _ in range(steps):
-        integrator.step(state, scene.dt)
-    return steps * scene.dt / (time.perf_counter() - start)
+    front_end.simulate(scene.replace(duration=few))
+    short = time.perf_counter() - start
+    seconds = max(seconds, 0.5)
+    start = time.perf_counter()
+    front_end.simulate(scene.replace(duration=seconds))
+    return (seconds - few) / max(time.perf_counter() - start - short, 1e-9)
 
 
 def window(prog: str, name: str, sets: list[str]) -> dict:
@@ -58,7 +58,8 @@ def window(prog: str, name: str, sets: list[str]) -> dict:
     match = SUMMARY.search(result.stdout)
     if match is None:
         raise SystemExit(f"{prog} view {name}: {result.stderr.strip() or result.stdout.strip()}")
-    return {"fps": float(match[3]), "real_time": float(match[5]), "behind": int(match[7] or 0)}
+    return {"fps": float(match[3]), "simulated": float(match[4]), "real_time": float(match[5]),
+            "behind": int(match[7] or 0)}
 
 
 def cases(only):
@@ -108,7 +109,7 @@ def main() -> None:
                 key, value = kv.split("=")
                 scene = scene.replace(**{key: int(value)})
             w = window(prog, name, sets)
-            bare = bare_real_time(scene)
+            bare = bare_real_time(front_ends[prog], scene, w["simulated"])
             text, met = goal(prog, name, sets, bare, args.busy)
             verdict = met(w)
             label = f"{prog} {name}" + (f" {' '.join(sets)}" if sets else "")

@@ -3,7 +3,8 @@ hand and the window's run cost on top of the physics (no drawing).
 
 For each scene: steps a second of the integrator alone (what `run` does), of the window's run
 (`LiveRun.step`, the ledger listening), and of the window's run with a point held; the first
-20 steps of each are not counted (numba's compile, the first contacts). Rounds alternate, so
+second of each (``--start``) is not counted: the steps are timed where a window shows them,
+the contacts made. Rounds alternate, so
 that a machine whose load changes shows it in every column alike.
 
     python figures/live_step_cost.py [--steps 400] [--rounds 2]
@@ -24,13 +25,20 @@ SCENES = {
     "drape-ball": lambda: sim2d.load_scene("drape-ball"),
     "tablecloth": lambda: sim3d.load_scene("tablecloth"),
     "paper-5x5": lambda: sim2d.load_scene("paper-5x5"),
+    "net-catch": lambda: sim2d.load_scene("net-catch"),
+    "notch-tear": lambda: sim2d.load_scene("notch-tear"),
+    "flag": lambda: sim3d.load_scene("flag"),
+    "pillow": lambda: sim3d.load_scene("pillow"),
+    "tear": lambda: sim3d.load_scene("tear"),
+    "fold": lambda: sim3d.load_scene("fold"),
+    "sheet-on-sphere": lambda: sim3d.load_scene("sheet-on-sphere"),
 }
 
 
-def bare(scene, steps: int) -> float:
+def bare(scene, steps: int, start: float) -> float:
     model = build_model(scene)
     state, integrator = model.initial_state(), make_integrator(scene.integrator, model)
-    for _ in range(20):
+    for _ in range(max(20, round(start / scene.dt))):
         integrator.step(state, scene.dt)
     start = time.perf_counter()
     for _ in range(steps):
@@ -38,9 +46,9 @@ def bare(scene, steps: int) -> float:
     return steps / (time.perf_counter() - start)
 
 
-def live(scene, steps: int, held: bool = False) -> float:
+def live(scene, steps: int, start: float, held: bool = False) -> float:
     run = LiveRun(scene)
-    run.step(20)
+    run.step(max(20, round(start / scene.dt)))
     if held:
         point = (scene.rows // 2, scene.cols // 2)
         run.grab(point, run.state.x[point])
@@ -53,16 +61,20 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=400)
     parser.add_argument("--rounds", type=int, default=2)
+    parser.add_argument("--start", type=float, default=1.0, help="simulated seconds before the steps counted")
+    parser.add_argument("--only", help="comma-separated scene names")
     args = parser.parse_args()
     print("| scene | real time needs [steps/s] | bare | window | window / bare | a point held |")
     print("|---|---:|---:|---:|---:|---:|")
     for name, make in SCENES.items():
+        if args.only and name not in args.only.split(","):
+            continue
         scene = make()
         rates = {"bare": [], "live": [], "held": []}
         for _ in range(args.rounds):
-            rates["bare"].append(bare(scene, args.steps))
-            rates["live"].append(live(scene, args.steps))
-            rates["held"].append(live(scene, args.steps, held=True))
+            rates["bare"].append(bare(scene, args.steps, args.start))
+            rates["live"].append(live(scene, args.steps, args.start))
+            rates["held"].append(live(scene, args.steps, args.start, held=True))
         b, w, h = (max(rates[k]) for k in ("bare", "live", "held"))
         print(f"| {name} | {1 / scene.dt:.0f} | {b:.0f} | {w:.0f} | {w / b:.2f} | {h:.0f} |")
 

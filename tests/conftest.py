@@ -88,15 +88,17 @@ def _free_display() -> int:
     raise RuntimeError("no free X display number")
 
 
-def _virtual_screen(size: str = "1600x1000"):
-    """A virtual X server, started (Xvfb): its DISPLAY, then stopped. CI installs Xvfb (.ci/run);
+def _virtual_screen(size: str = "1600x1000", *, outlive: bool = False):
+    """A virtual X server, started (Xvfb): its DISPLAY, then stopped; with ``outlive``, left to
+    stop itself when its last client (this process) lets go of it. CI installs Xvfb (.ci/run);
     a machine without it skips, unless it is CI."""
     if shutil.which("Xvfb") is None:
         if os.environ.get("CI"):
             pytest.fail("Xvfb is missing: .ci/run installs it")
         pytest.skip("Xvfb is not installed")
     number = _free_display()
-    server = subprocess.Popen(["Xvfb", f":{number}", "-screen", "0", f"{size}x24", "-nolisten", "tcp"],
+    server = subprocess.Popen(["Xvfb", f":{number}", "-screen", "0", f"{size}x24", "-nolisten", "tcp"]
+                              + (["-terminate"] if outlive else []),
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     socket_path = f"/tmp/.X11-unix/X{number}"
     for _ in range(100):
@@ -109,8 +111,9 @@ def _virtual_screen(size: str = "1600x1000"):
         probe.close()
         yield f":{number}"
     finally:
-        server.terminate()
-        server.wait(timeout=10)
+        if not outlive:
+            server.terminate()
+            server.wait(timeout=10)
 
 
 @pytest.fixture
@@ -122,8 +125,10 @@ def xvfb():
 @pytest.fixture(scope="session")
 def qt_app():
     """The Qt application of the test process, on a virtual X server of its own (Qt binds a
-    process to one display): for windows that the tests drive in-process."""
-    for display in _virtual_screen():
+    process to one display): for windows that the tests drive in-process. The server stops
+    when the process ends (Qt's connection to it is the last), after Qt is gone: a server that
+    goes first ends the process with an X error."""
+    for display in _virtual_screen(outlive=True):
         os.environ["DISPLAY"] = display
         from sim3d.apps.display import qt_application
         app = qt_application()
@@ -131,4 +136,3 @@ def qt_app():
         for window in app.topLevelWidgets():
             window.close()
         app.processEvents()
-        app.shutdown()              # before its X server goes: no "X connection broken" at exit

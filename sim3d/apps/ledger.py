@@ -76,7 +76,6 @@ class StepBooks:
         copy of the start, whose energy a run of steps the pass acts in may begin or end with."""
         self._stages = []
         self.constrained, self.acted = False, False
-        self._moved = None
         if state is not None and (state.world is not None or state.contact is not None):
             np.copyto(self._x_start, state.x)
             np.copyto(self._v_start, state.v)
@@ -112,9 +111,17 @@ class StepBooks:
         """The constraint pass has acted on ``state`` (springs have not yet yielded): whether it
         changed anything."""
         self.constrained = True
-        self._moved = np.any(state.x != self._x_free, axis=-1) | np.any(state.v != self.v_free, axis=-1)
+        self._after = state                 # which points it moved: asked of it only by BDF2's carry
         self._bodies = 0.0 if state.world is None else state.world.energy()
-        self.acted = bool(self._moved.any()) or self._bodies != self._bodies_before
+        self.acted = (not (np.array_equal(state.x, self._x_free) and np.array_equal(state.v, self.v_free))
+                      or self._bodies != self._bodies_before)
+
+    def _moved_points(self) -> np.ndarray | None:
+        """bool (rows, cols): the points the constraint pass moved this step (None: no pass ran)."""
+        if not self.constrained:
+            return None
+        state = self._after
+        return np.any(state.x != self._x_free, axis=-1) | np.any(state.v != self.v_free, axis=-1)
 
     # -- the step's sums --------------------------------------------------------------------
 
@@ -129,15 +136,15 @@ class StepBooks:
             assert len(stages) == len(weights), "the books heard every stage of the step"
             carried = getattr(integrator, "carried_velocity", None)
             for name, kick in self.kicks.items():
-                kick.fill(0.0)
+                np.multiply(stages[0][name], weights[0], out=kick)
+                for weight, forces in zip(weights[1:], stages[1:]):
+                    kick += weight * forces[name]
                 if carried:
                     kick += self._kicks_before[name] * carried
-                for weight, forces in zip(weights, stages):
-                    kick += weight * forces[name]
             if reuses:                              # what the next step may take as its first stage
                 self._last = {name: force.copy() for name, force in stages[-1].items()}
             if carried is not None:                 # what the next step may carry a share of
-                moved = self._moved
+                moved = self._moved_points()
                 self._kicks_before = {name: kick.copy() if moved is None else kick * ~moved[..., None]
                                       for name, kick in self.kicks.items()}
 

@@ -109,9 +109,9 @@ class LiveRun:
                 books.close(state)
                 kicked = 0.0
                 if hears:
-                    mean_v = 0.5 * (v0 + (books.v_free if books.constrained else state.v))
+                    v1 = books.v_free if books.constrained else state.v
                     for name, kick in books.kicks.items():
-                        done = dt * float(np.vdot(kick, mean_v))
+                        done = 0.5 * dt * (float(np.vdot(kick, v0)) + float(np.vdot(kick, v1)))
                         work[name] = work.get(name, 0.0) + done
                         kicked += done
                 books.account(kicked, self._springs_took())   # a pass that acts takes the step's mismatch too

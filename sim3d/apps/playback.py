@@ -45,6 +45,7 @@ class Playback:
         self._stepping = 0.0                     # what the last frame's steps took [s]
         self._waited = 0.0                       # how long the timer was asked to wait after it [s]
         self._due = None                         # when the next frame is due on the clock [s]
+        self._step_cost = 1e-4                   # what a step takes, lately [s]
         #: frames in which the window said that it was behind
         self.frames_behind = 0
 
@@ -107,10 +108,17 @@ class Playback:
         wanted = self.speed * elapsed + self._owed
         steps = int(wanted / dt + 1e-9)
         taken = 0
-        while taken < steps and live.blow_up is None:
-            taken += live.step(min(8, steps - taken))
-            if self.clock() > deadline:
-                break
+        now = self.clock()
+        while taken < steps and live.blow_up is None and now < deadline:
+            # a few steps at a time, as many as fit before the deadline: the clock is read
+            # between them, and a large grid's steps do not run far past it
+            count = int(min(8, steps - taken, max(1, (deadline - now) / self._step_cost)))
+            done = live.step(count)
+            taken += done
+            later = self.clock()
+            if done:
+                self._step_cost = 0.8 * self._step_cost + 0.2 * (later - now) / done
+            now = later
         self._owed = wanted - taken * dt if taken == steps else 0.0      # behind: drop it, say so
         if live.blow_up is not None:
             self.playing = False

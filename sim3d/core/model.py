@@ -258,6 +258,14 @@ class Dynamics:
         self._force = vector_field(*model.surface.positions.shape) if compiled is not None else None
         #: the terms the compiled resultant leaves to their own code (all of them on numpy)
         self._uncompiled = [n for n in range(len(self.terms)) if compiled is None or n not in compiled.indices]
+        #: of those, the model's that store no energy (wind): while a listener hears each stage's
+        #: force of them, the step and the listener share one evaluation at a stage. A model's
+        #: term is a function of (x, v, t) alone (one that reads the run's springs aside); a
+        #: control's may change between two evaluations at the same (x, v, t), and is not shared
+        #: (n -> the positions, velocities and time it was taken at, and the force)
+        self._shared = {n for n in self._uncompiled if n < len(model.terms) and not self.terms[n].energy_name
+                        and not self.terms[n].uses_springs}
+        self._kept: dict[int, tuple] = {}
         #: whether the paper's step can be taken inside the compiled pass (while no control acts)
         own = len(model.terms)
         self._fusable = (compiled is not None and not [n for n in self._uncompiled if n < own] and timers is None
@@ -299,6 +307,9 @@ class Dynamics:
     def _add(self, terms, x, v, out, t, geometry) -> np.ndarray:
         """Add the forces of ``terms`` (indices; None: all) to ``out`` with their own code."""
         needs_springs = self._needs_springs if terms is None else any(self._terms[n][0].uses_springs for n in terms)
+        if self.listener is not None and self._shared:
+            return self._add_shared(range(len(self.terms)) if terms is None else terms, x, v, out, t, geometry,
+                                    needs_springs)
         if self.timers is None:             # the time step's path: nothing but the physics
             springs = self.measure(x, geometry) if needs_springs else None
             for term, work in (self._terms if terms is None else (self._terms[n] for n in terms)):
@@ -357,7 +368,42 @@ class Dynamics:
 
     def force_of(self, n: int, x: np.ndarray, v: np.ndarray, t: float, out: np.ndarray) -> np.ndarray:
         """The force of term ``n`` of :attr:`terms` alone at (x, v, t) into ``out`` [N]."""
+        if self.listener is not None and n in self._shared:
+            out[...] = self._shared_force(n, x, v, t, None)
+            return out
         return self._sum([n], x, v, out, t, self.springs)
+
+    def _add_shared(self, terms, x, v, out, t, geometry, needs_springs) -> np.ndarray:
+        """:meth:`_add` while a listener hears the stages: a term that stores no energy takes
+        the force kept from the listener's evaluation at the same (x, v, t), or keeps its own."""
+        springs = self.measure(x, geometry) if needs_springs else None
+        for n in terms:
+            if n in self._shared:
+                out += self._shared_force(n, x, v, t, springs)
+            else:
+                term, work = self._terms[n]
+                with self._timer(term.name):
+                    term.add_force(out, x, v, t, springs, work)
+        return out
+
+    def _shared_force(self, n: int, x, v, t, springs) -> np.ndarray:
+        """The force of term ``n`` at (x, v, t): kept from its last evaluation if that was at the
+        same positions, velocities and time (compared by value: cheaper than most such terms),
+        else evaluated and kept."""
+        kept = self._kept.get(n)
+        if kept is not None and kept[2] == t and np.array_equal(kept[0], x) and np.array_equal(kept[1], v):
+            return kept[3]
+        term, work = self._terms[n]
+        if kept is None:
+            kept = (np.empty_like(x), np.empty_like(v), t, np.empty_like(x))
+        at_x, at_v, _, force = kept
+        force.fill(0.0)
+        with self._timer(term.name):
+            term.add_force(force, x, v, t, springs, work)
+        np.copyto(at_x, x)
+        np.copyto(at_v, v)
+        self._kept[n] = (at_x, at_v, t, force)
+        return force
 
     def constrain(self, state: State, dt: float) -> None:
         """Apply the position constraints (contact) at the end of a step of ``dt`` [s], after
