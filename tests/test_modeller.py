@@ -343,3 +343,28 @@ def test_a_new_grid_hangs_from_two_corners_as_a_net_not_a_bungee_cord(rows, cols
     shipped = sim2d.load_scene("hanging-cloth")
     assert net_material(shipped.rows, shipped.cols, shipped.spacing, shipped.mass, shipped.gravity) == \
         pytest.approx({"km": shipped.km, "kc": shipped.kc, "damping": shipped.damping, "dt": shipped.dt}, rel=0.02)
+
+
+def test_its_keys_make_the_material_stiffer_or_softer_and_the_net_hangs_accordingly(tmp_path):
+    """k doubles the springs' stiffness (dt shrinks by its square root: the same share of a
+    period), K halves it, d and D the damping; the window says so, and the saved scene has it.
+    Pinned by two corners, the stiffer net sags less."""
+    modeller = open_modeller(Design.empty_grid(sim2d.FRONT_END, 8, 10, "net"), tmp_path / "net.toml")
+    design = modeller.design
+    design.set_fixed((0, 0), True)
+    design.set_fixed((0, 9), True)
+    soft = design.scene()
+    key(modeller, "k")
+    key(modeller, "k")
+    key(modeller, "d")
+    stiff = design.scene()
+    assert stiff.km == pytest.approx(4 * soft.km) and stiff.dt == pytest.approx(soft.dt / 2)
+    assert stiff.damping == pytest.approx(2 * soft.damping)
+    assert f"km {stiff.km:.3g} N/m" in modeller.status.get_text() and "material now" in modeller.message.get_text()
+    key(modeller, "s")
+    assert sim2d.load_scene(tmp_path / "net.toml").km == pytest.approx(stiff.km)
+    sags = [-sim2d.simulate(scene.replace(duration=4.0)).x[-1][..., 1].min() for scene in (soft, stiff)]
+    assert sags[1] < 0.9 * sags[0]
+    key(modeller, "K")
+    key(modeller, "D")
+    assert design.base.km == pytest.approx(2 * soft.km) and design.base.damping == pytest.approx(soft.damping)

@@ -72,7 +72,8 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
         "view", help="a live window: play the scene, drag points, change km, kc, dt... as it runs",
         description="A live window on the scene: it plays in real time (or says how far behind it is), "
                     "with sliders for km, kc, damping, gravity, dt and the speed, a choice of integrator, "
-                    "and an energy ledger. The mouse: drag a point to pull it (3D: elsewhere, turn the view); "
+                    "and an energy ledger. The mouse: drag a point to pull it (3D: elsewhere, turn the view; the "
+                    "wheel zooms); "
                     "right-click a point to pin or unpin it. The keys: space plays or pauses, the right arrow "
                     "takes one step, r resets, + and - change the speed, q closes.")
     model = commands.add_parser(
@@ -80,8 +81,9 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
         description="The modeller: a window on the matrix M[i, j], row 0 on top. A click adds or removes a "
                     "point, shift-click fixes or frees it, and dragging paints; the springs that will exist "
                     "are drawn, all at rest at the start. The keys: s saves OUT.toml, v runs the design in "
-                    "the live window, f fills every point in, q closes. It starts from a new grid (--rows, "
-                    "--cols), from a scene (--from: its material, time and obstacles are kept), or from "
+                    "the live window, f fills every point in, k and K make the springs twice or half as stiff, "
+                    "d and D the damping, q closes. It starts from a new grid (--rows, --cols: the material "
+                    "of a net of its size), from a scene (--from: its material, time and obstacles are kept), or from "
                     "OUT.toml if it exists.")
     model.add_argument("out", metavar="OUT.toml", help="the scene file to save to")
     model.add_argument("--rows", type=int, metavar="R", help="a new grid of R rows (with --cols)")
@@ -126,10 +128,10 @@ def _parser(prog: str, dim: int) -> argparse.ArgumentParser:
     render.add_argument("--quiet", action="store_true", help="print nothing but errors")
     view.add_argument("--frames", type=int, metavar="N", help="close the window after N frames (scripts, tests)")
     view.add_argument("--screenshot", metavar="FILE.png", help="on closing, write the window as last drawn")
-    view.add_argument("--size", metavar="WxH", help="the window's size in pixels (default: most of the screen)")
+    view.add_argument("--size", metavar="WxH", help="the window's size in pixels, as 1280x720 (default: the screen)")
     view.add_argument("--scale", type=float, metavar="X",
-                      help="the size of text and controls (default: the screen's height / 768, 1 to 2; "
-                           "text 14 px high at 1)")
+                      help="the size of text and controls, 0.5 to 4 (default: the window's height / 768, "
+                           "1 to 2; text 14 px high at 1)")
     view.add_argument("--window", choices=("qt", "matplotlib"),
                       help="qt: drawn with OpenGL, fast (the default); matplotlib: the slower window "
                            "that needs neither Qt nor OpenGL")

@@ -80,6 +80,17 @@ class Design:
         b = self.base
         return f"km {b.km:.3g} N/m · kc {b.kc:.3g} N·m/rad² · damping {b.damping:.3g} kg/s · dt {1e3 * b.dt:.2g} ms"
 
+    def scale_material(self, **factors) -> None:
+        """Multiply the material's values (``km``, ``damping``) by the factors given: stiffer,
+        softer, more or less damped. A stiffer spring shortens the period that ``dt`` must
+        resolve, so ``dt`` goes with the square root of the stiffness (as the net's material
+        set it: the same share of a period)."""
+        b = self.base
+        values = {key: getattr(b, key) * factor for key, factor in factors.items()}
+        if "km" in factors:
+            values["dt"] = b.dt / np.sqrt(factors["km"])
+        self.base = b.replace(**values)
+
     @property
     def shape(self) -> tuple[int, int]:
         return self.present.shape
@@ -173,7 +184,9 @@ class Modeller:
         self.status = fig.text(0.06, 0.075, "", family="monospace", fontsize="small", parse_math=False)
         self.message = fig.text(0.06, 0.02, "", fontsize="small", parse_math=False)
         fig.text(0.06, 0.925, "click: add or remove a point · shift-click: fix or free it · drag: paint · "
-                 "s: save · v: run it live · f: fill · q: close", fontsize="small")
+                 "s: save · v: run it live · f: fill · q: close\n"
+                 "k / K: springs twice as stiff / half as stiff · d / D: twice / half the damping",
+                 fontsize="small", va="top")
         self.buttons = button_row(fig, {"save": self.save, "run live": self.open_live, "fill": self.fill},
                                   (0.62, 0.03), (0.1, 0.05), 0.115)
 
@@ -199,6 +212,17 @@ class Modeller:
                              f"({kinds['structural']} along rows and columns, {kinds['shear']} diagonal)\n"
                              f"and {angular}, all at rest at the start\n{design.material}")
         self.figure.canvas.draw_idle()
+
+    def change_material(self, **factors) -> None:
+        """The material made stiffer or softer, more or less damped (keys k, K, d, D)."""
+        try:
+            self.design.scale_material(**factors)
+        except SceneError as error:
+            self.say(f"cannot change the material: {error}", problem=True)
+            return
+        self.changed = True
+        self.draw()
+        self.say(f"material now: {self.design.material}")
 
     def say(self, text: str, problem: bool = False) -> None:
         self.message.set_text(one_line(text))
@@ -315,7 +339,9 @@ class Modeller:
             self.draw()
 
     def _key(self, event) -> None:
-        actions = {"s": self.save, "v": self.open_live, "f": self.fill, "q": self.close}
+        actions = {"s": self.save, "v": self.open_live, "f": self.fill, "q": self.close,
+                   "k": lambda: self.change_material(km=2.0), "K": lambda: self.change_material(km=0.5),
+                   "d": lambda: self.change_material(damping=2.0), "D": lambda: self.change_material(damping=0.5)}
         if event.key in actions:
             actions[event.key]()
 
