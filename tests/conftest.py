@@ -106,9 +106,10 @@ def _virtual_screen(size: str = "1600x1000", *, outlive: bool = False):
             break
         time.sleep(0.05)
     try:
-        probe = socket.socket(socket.AF_UNIX)
-        probe.connect(socket_path)
-        probe.close()
+        if not outlive:         # (a server that outlives the test would count the probe as its last client)
+            probe = socket.socket(socket.AF_UNIX)
+            probe.connect(socket_path)
+            probe.close()
         yield f":{number}"
     finally:
         if not outlive:

@@ -119,7 +119,7 @@ def test_live_window_script_draws_the_window_with_a_point_pinned(tmp_path):
     assert result.returncode == 0, result.stderr
     assert "wrote" in result.stdout and "(60.0 fps)" in result.stdout       # its own clock: 60 frames a second
     image = iio.imread(out)
-    assert image.shape[:2] == (750, 1300)
-    surface = image[int(0.15 * 750):int(0.65 * 750), int(0.05 * 1300):int(0.57 * 1300), :3].astype(int)
+    assert image.shape[:2] == (720, 1280)                                   # a projector's size
+    surface = image[int(0.15 * 720):int(0.85 * 720), int(0.01 * 1280):int(0.74 * 1280), :3].astype(int)
     pins = np.all(surface < 0x20, axis=2)                                    # the live window's pins are near black
     assert pins.sum() > 2 * 40                                               # the corner and the pinned point

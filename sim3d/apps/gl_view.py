@@ -34,14 +34,17 @@ __all__ = ["SurfaceView"]
 
 #: How far (in pixels) from a point a press still takes it.
 PICK_PIXELS = 20
-#: The 3D camera's field of view across [degrees], and how much room it leaves round the box.
-FIELD_OF_VIEW, ROOM = 40.0, 1.25
+#: The 3D camera's field of view across [degrees], and how far back it stands: this many times
+#: what holds the box's bounding sphere (less than 1: a box's corners are seldom all in sight).
+FIELD_OF_VIEW, ROOM = 40.0, 0.85
 #: The view's box shrinks back when the surface keeps within this share of its size, by this
 #: share of the way each frame.
 SHRINK_BELOW, FOLLOW = 0.4, 0.05
 BACKGROUND = (255, 255, 255, 255)
 POINTS, PINS, HELD = (0.27, 0.27, 0.27, 1.0), (0.07, 0.07, 0.07, 1.0), (0.85, 0.2, 0.6, 1.0)
 SOLID, SOLID_EDGE = (0.78, 0.78, 0.78, 1.0), (0.33, 0.33, 0.33, 1.0)
+#: Where the solids' light comes from, in OpenGL's coordinates (z up): above, a little aside.
+LIGHT = np.array([0.3, -0.4, 0.87]) / np.linalg.norm([0.3, -0.4, 0.87])
 #: A plane's drawing: no depth test (all lie at z = 0), what comes later drawn over.
 FLAT = {GL.GL_DEPTH_TEST: False, GL.GL_BLEND: True, GL.GL_CULL_FACE: False,
         "glBlendFunc": (GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA)}
@@ -144,8 +147,9 @@ class SurfaceView(GLViewMixin, QtOpenGL.QOpenGLWindow):
         limits = (middle - 3 * half, middle + 3 * half)
         solids = [self.to_gl(p) for p in drawing.still_polygons(live.scene, limits)]
         if solids:
-            self.addItem(_filled(solids, SOLID, shaded=self.dim == 3))
-            self.addItem(_outlined(solids, SOLID_EDGE, width=s))
+            self.addItem(_filled(solids, SOLID, lit=self.dim == 3))
+            if self.dim == 2:           # (a 3D solid's many small faces outlined would hide it)
+                self.addItem(_outlined(solids, SOLID_EDGE, width=s))
         poses = state.world.poses() if state.world is not None else None
         self._bodies_now = drawing.body_outlines(live.scene, poses)
         self._poses = None                        # the bodies' poses as last drawn
@@ -338,18 +342,28 @@ def _loop(g: np.ndarray) -> np.ndarray:
     return np.stack([g, np.roll(g, -1, axis=0)], axis=1).reshape(-1, 3)
 
 
-def _filled(polygons: list[np.ndarray], colour, shaded: bool = False) -> gl.GLMeshItem:
-    """Convex polygons (each (k, 3), OpenGL's coordinates) as one opaque mesh (``shaded``:
-    lit by the faces' normals, so that a sphere looks round)."""
-    vertices, faces, start = [], [], 0
+def _filled(polygons: list[np.ndarray], colour, lit: bool = False) -> gl.GLMeshItem:
+    """Convex polygons (each (k, 3), OpenGL's coordinates) as one opaque mesh; ``lit``: each face
+    shaded by how much it faces a light from above (both sides alike), so that a sphere looks
+    round and a floor stays light."""
+    vertices, faces, shades, start = [], [], [], 0
     for p in polygons:
         vertices.append(p)
         faces.append(_fan(len(p)) + start)
+        normal = np.cross(p[1] - p[0], p[2] - p[0])
+        length = np.linalg.norm(normal)
+        shade = 0.5 + 0.5 * abs(normal @ LIGHT) / length if length > 0 else 1.0
+        shades += [shade] * (len(p) - 2)
         start += len(p)
-    mesh = gl.GLMeshItem(vertexes=np.concatenate(vertices).astype(np.float32), faces=np.concatenate(faces),
-                         color=colour, smooth=False, drawEdges=False, glOptions="opaque",
-                         shader="shaded" if shaded else None)
-    return mesh
+    options = {}
+    if lit:
+        colours = np.array(colour, np.float32)[None].repeat(len(shades), axis=0)
+        colours[:, :3] *= np.array(shades, np.float32)[:, None]
+        options["faceColors"] = colours
+    else:
+        options["color"] = colour
+    return gl.GLMeshItem(vertexes=np.concatenate(vertices).astype(np.float32), faces=np.concatenate(faces),
+                         smooth=False, drawEdges=False, glOptions="opaque", **options)
 
 
 def _outlined(polygons: list[np.ndarray], colour, width: float) -> gl.GLLinePlotItem:

@@ -25,7 +25,7 @@ from ..core.keys import INTEGRATOR_NAMES
 from .display import qt_application
 from .gl_view import SurfaceView
 from .live import LiveRun
-from .live_picture import STRAIN_COLOURS, LedgerLines, StrainScale
+from .live_picture import STRAIN_COLOURS, LedgerLines, StrainScale, gravity_direction, slider_ranges
 from .playback import Playback
 
 __all__ = ["FONT_PIXELS", "LiveWindow", "open_window", "window_scale"]
@@ -175,28 +175,11 @@ class LiveWindow(QtWidgets.QMainWindow):
             buttons.addWidget(button)
             self.buttons[name] = button
         grid.addLayout(buttons, 0, 0, 1, 3)
-        self.sliders = {"speed": LogSlider("speed", 1 / 16, 4.0, 1.0, self._set_speed, unit="×")}
-        g0 = np.asarray(scene.gravity, float)
-        self._gravity_direction = g0 / np.linalg.norm(g0) if np.any(g0) else -np.eye(scene.dim)[1]
-        magnitude = float(np.linalg.norm(g0))
-        km, kc, c = scene.km, scene.kc, scene.damping
-        mass = float(np.mean(live.surface.mass[live.surface.present]))
-        # each slider spans a hundredth to a hundred times the scene's value (or, where the scene
-        # has none, a value of the scene's own scale), and kc and damping can be turned off
-        km_reference = km or 1.0
-        kc_reference = kc or 0.01 * km_reference * scene.spacing ** 2
-        damping_reference = c or 0.1 * np.sqrt(km_reference * mass)
-        for key, label, reference, value, off in (("km", "km [N/m]", km_reference, km, not km),
-                                                  ("kc", "kc [N·m/rad²]", kc_reference, kc, True),
-                                                  ("damping", "damping [kg/s]", damping_reference, c, True)):
-            self.sliders[key] = LogSlider(label, reference / 100, reference * 100, value,
-                                          lambda v, key=key: self.playback.ask(**{key: v}), off=off)
-        self.sliders["dt"] = LogSlider("dt [s]", scene.dt / 20, scene.dt * 20, scene.dt,
-                                       lambda v: self.playback.ask(dt=v))
-        top = 2 * magnitude if magnitude else 20.0
-        self.sliders["gravity"] = LinearSlider("gravity [m/s²]", 0.0, top, magnitude,
-                                               lambda g: self.playback.ask(
-                                                   gravity=[float(a) for a in g * self._gravity_direction]))
+        self.sliders = {"speed": Slider("speed", 1 / 16, 4.0, 1.0, self._set_speed, unit="×")}
+        direction = gravity_direction(scene)
+        for r in slider_ranges(live):
+            self.sliders[r.key] = Slider(r.label, r.low, r.high, r.value, self._asker(r.key, direction), off=r.off,
+                                         log=r.log)
         self.integrators = QtWidgets.QComboBox()
         self.integrators.addItems(INTEGRATOR_NAMES)
         self.integrators.setCurrentText(scene.integrator)
@@ -216,6 +199,13 @@ class LiveWindow(QtWidgets.QMainWindow):
             grid.setColumnStretch(column, 1)
         grid.setHorizontalSpacing(round(0.5 * self.fontMetrics().height()))
         return grid
+
+    def _asker(self, key: str, direction: np.ndarray):
+        """What the slider of scene value ``key`` calls with its value: the change asked of the
+        next frame (gravity's magnitude along ``direction``)."""
+        if key == "gravity":
+            return lambda g: self.playback.ask(gravity=[float(a) for a in g * direction])
+        return lambda value: self.playback.ask(**{key: value})
 
     def keyPressEvent(self, event):     # noqa: N802 (Qt's name): the window's keys (and the view's)
         self.key(event)
@@ -255,7 +245,6 @@ class LiveWindow(QtWidgets.QMainWindow):
 
     def reset(self) -> None:
         """The scene as opened: a new state; the controls back to where they started."""
-        self.playback.forget_asked()
         for slider in self.sliders.values():
             if slider is not self.sliders["speed"]:
                 slider.reset()
@@ -318,15 +307,19 @@ class LiveWindow(QtWidgets.QMainWindow):
         super().closeEvent(event)
 
 
-class LogSlider:
-    """A labelled slider over a quantity that spans decades (its track is log10 of the value),
-    with its value shown beside it; with ``off``, its leftmost notch means 0 (a force turned off)."""
+class Slider:
+    """A labelled slider with its value shown beside it: over a quantity that spans decades
+    (``log``: its track is log10 of the value) or evenly; with ``off``, its leftmost notch
+    means 0 (a force turned off)."""
 
     STEPS = 400
 
-    def __init__(self, label: str, low: float, high: float, value: float, changed, *, off=False, unit=""):
-        self.low, self.off, self.unit, self.changed = low, off, unit, changed
-        self.start, self.end = np.log10(low) - (0.3 if off else 0.0), np.log10(high)
+    def __init__(self, label: str, low: float, high: float, value: float, changed, *, off=False, log=True, unit=""):
+        self.low, self.off, self.log, self.unit, self.changed = low, off, log, unit, changed
+        if log:
+            self.start, self.end = np.log10(low) - (0.3 if off else 0.0), np.log10(high)
+        else:
+            self.start, self.end = low, high
         self.label, self.number = QtWidgets.QLabel(label), QtWidgets.QLabel()
         self.slider = QtWidgets.QSlider(QtCore.Qt.Orientation.Horizontal)
         self.slider.setRange(0, self.STEPS)
@@ -345,12 +338,14 @@ class LogSlider:
         self.number.setMinimumWidth(round(3.6 * em))
 
     def _notch(self, value: float) -> int:
-        position = np.log10(value) if value > 0 else self.start
+        position = (np.log10(value) if value > 0 else self.start) if self.log else value
         return int(round((np.clip(position, self.start, self.end) - self.start) / (self.end - self.start) * self.STEPS))
 
     @property
     def value(self) -> float:
         position = self.start + self.slider.value() / self.STEPS * (self.end - self.start)
+        if not self.log:
+            return float(position)
         return 0.0 if self.off and position < np.log10(self.low) else float(10 ** position)
 
     def set(self, value: float) -> None:
@@ -368,28 +363,7 @@ class LogSlider:
 
     def _show(self) -> None:
         value = self.value
-        self.number.setText("off" if value == 0 else f"{value:.3g}{self.unit}")
-
-
-class LinearSlider(LogSlider):
-    """A labelled slider over low..high, evenly."""
-
-    def __init__(self, label: str, low: float, high: float, value: float, changed):
-        self.low_value, self.high_value = low, high
-        super().__init__(label, 1.0, 10.0, 1.0, changed)
-        self._initial = self._notch(value)
-        self.slider.setValue(self._initial)
-        self._show()
-
-    def _notch(self, value: float) -> int:
-        if not hasattr(self, "low_value"):
-            return 0
-        share = (value - self.low_value) / (self.high_value - self.low_value)
-        return int(round(np.clip(share, 0, 1) * self.STEPS))
-
-    @property
-    def value(self) -> float:
-        return float(self.low_value + self.slider.value() / self.STEPS * (self.high_value - self.low_value))
+        self.number.setText("off" if self.off and value == 0 else f"{value:.3g}{self.unit}")
 
 
 class StrainBar(QtWidgets.QWidget):

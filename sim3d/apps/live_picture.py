@@ -9,10 +9,12 @@ strain scale, and the energy ledger's lines.
   its bars are fractions of a span that widens as needed.
 """
 
+from typing import NamedTuple
+
 import numpy as np
 
-__all__ = ["LEDGER_COLOURS", "LEDGER_LABELS", "STRAIN_BANDS", "STRAIN_COLOURS", "LedgerLines", "StrainScale",
-           "spring_segments"]
+__all__ = ["LEDGER_COLOURS", "LEDGER_LABELS", "STRAIN_BANDS", "STRAIN_COLOURS", "LedgerLines", "SliderRange",
+           "StrainScale", "gravity_direction", "slider_ranges", "spring_segments"]
 
 #: The strain that the colour map spans at least, either side of the rest length; it widens to
 #: hold all but the most strained springs (this percentile of them), which show the end colours.
@@ -40,6 +42,46 @@ LEDGER_LABELS = {"bodies": "rigid bodies", "gas": "gas (inside)", "damping": "wo
                  "wind": "work: wind", "mouse": "work: mouse", "contact": "work: contact (+ error)",
                  "plastic flow": "lost: plastic flow", "fracture": "lost: broken springs",
                  "sliders": "work: sliders", "left over": "left over (error)"}
+
+
+class SliderRange(NamedTuple):
+    """A slider of the live window: the scene key it sets, its label, its ends, its value to
+    start with, whether its leftmost notch turns the force off (0), and whether it is spaced in
+    decades (log) or evenly."""
+
+    key: str
+    label: str
+    low: float
+    high: float
+    value: float
+    off: bool
+    log: bool
+
+
+def slider_ranges(live) -> list[SliderRange]:
+    """The live window's sliders for a :class:`~sim3d.apps.live.LiveRun`: km, kc and damping
+    from a hundredth to a hundred times the scene's value (or, where the scene has none, a value
+    of the scene's own scale; kc and damping can be turned off), dt from a twentieth to twenty
+    times, gravity's magnitude from 0 to twice the scene's (20 m/s² if it has none)."""
+    scene = live.scene
+    km, kc, c = scene.km, scene.kc, scene.damping
+    mass = float(np.mean(live.surface.mass[live.surface.present]))
+    km_reference = km or 1.0
+    kc_reference = kc or 0.01 * km_reference * scene.spacing ** 2
+    damping_reference = c or 0.1 * np.sqrt(km_reference * mass)
+    magnitude = float(np.linalg.norm(scene.gravity))
+    return [SliderRange("km", "km [N/m]", km_reference / 100, km_reference * 100, km, not km, True),
+            SliderRange("kc", "kc [N·m/rad²]", kc_reference / 100, kc_reference * 100, kc, True, True),
+            SliderRange("damping", "damping [kg/s]", damping_reference / 100, damping_reference * 100, c, True, True),
+            SliderRange("dt", "dt [s]", scene.dt / 20, scene.dt * 20, scene.dt, False, True),
+            SliderRange("gravity", "gravity [m/s²]", 0.0, 2 * magnitude if magnitude else 20.0, magnitude, False,
+                        False)]
+
+
+def gravity_direction(scene) -> np.ndarray:
+    """The direction the gravity slider sets gravity along: the scene's, or down (-y) if it has none."""
+    g = np.asarray(scene.gravity, float)
+    return g / np.linalg.norm(g) if np.any(g) else -np.eye(scene.dim)[1]
 
 
 class StrainScale:

@@ -39,6 +39,8 @@ from .live_picture import (
     STRAIN_COLOURS,
     LedgerLines,
     StrainScale,
+    gravity_direction,
+    slider_ranges,
     spring_segments,
 )
 from .playback import FRAME_SECONDS, Playback
@@ -282,30 +284,16 @@ class Viewer:
                                   (0.05, 0.235), (0.075, 0.045), 0.085)
         self.speed_slider = _LogSlider(fig.add_axes((0.36, 0.245, 0.2, 0.03)), "speed", 1 / 16, 4.0, 1.0,
                                        self._set_speed, unit="×")
-        g0 = np.asarray(scene.gravity, float)
-        self._gravity_direction = g0 / np.linalg.norm(g0) if np.any(g0) else np.eye(scene.dim)[1] * -1
-        magnitude = float(np.linalg.norm(g0))
-        km, kc, c = scene.km, scene.kc, scene.damping
-        mass = float(np.mean(self.live.surface.mass[self.live.surface.present]))
-        # each slider spans a hundredth to a hundred times the scene's value (or, where the scene
-        # has none, a value of the scene's own scale), and kc and damping can be turned off
-        km_reference = km or 1.0
-        kc_reference = kc or 0.01 * km_reference * scene.spacing ** 2
-        damping_reference = c or 0.1 * np.sqrt(km_reference * mass)
-        column = [("km", "km [N/m]", km_reference, km, not km),
-                  ("kc", "kc [N·m/rad²]", kc_reference, kc, True),
-                  ("damping", "damping [kg/s]", damping_reference, c, True)]
-        column = [(key, label, reference / 100, reference * 100, value, off)
-                  for key, label, reference, value, off in column]
-        column.append(("dt", "dt [s]", scene.dt / 20, scene.dt * 20, scene.dt, False))
+        self._gravity_direction = gravity_direction(scene)
         self.sliders = {}
-        for n, (key, label, low, high, value, can_be_off) in enumerate(column):
+        ranges = slider_ranges(self.live)
+        for n, r in enumerate(ranges[:4]):                  # km, kc, damping, dt: decades
             ax = fig.add_axes((0.12 + (n % 2) * 0.32, 0.15 - (n // 2) * 0.06, 0.2, 0.03))
-            self.sliders[key] = _LogSlider(ax, label, low, high, value,
-                                           lambda v, key=key: self.playback.ask(**{key: v}), off=can_be_off)
+            self.sliders[r.key] = _LogSlider(ax, r.label, r.low, r.high, r.value,
+                                             lambda v, key=r.key: self.playback.ask(**{key: v}), off=r.off)
+        gravity = ranges[4]
         ax = fig.add_axes((0.12, 0.03, 0.2, 0.03))
-        self.sliders["gravity"] = Slider(ax, "gravity [m/s²]", 0.0, 2 * magnitude if magnitude else 20.0,
-                                         valinit=magnitude)
+        self.sliders["gravity"] = Slider(ax, gravity.label, gravity.low, gravity.high, valinit=gravity.value)
         self.sliders["gravity"].on_changed(
             lambda g: self.playback.ask(gravity=[float(a) for a in g * self._gravity_direction]))
         self.integrators = RadioButtons(fig.add_axes((0.76, 0.02, 0.2, 0.3)), INTEGRATOR_NAMES,
