@@ -156,6 +156,14 @@ def test_the_sliders_and_the_integrator_change_the_running_simulation(open_windo
     assert window.live.scene.km == 1.0 and window.integrators.currentText() == "semi-implicit-euler"
 
 
+def test_a_blow_up_pauses_the_run_and_says_so_on_the_button(open_window):
+    window, clock = open_window(sim2d.load_scene("paper-5x5").replace(km=50.0))
+    window.sliders["dt"].set(0.2)
+    frames(window, clock, 600)
+    assert window.live.blow_up is not None and not window.playback.playing
+    assert window.buttons["pause"].text() == "play" and "blew up" in window.warning.text()
+
+
 def test_the_speed_slider_sets_how_much_simulated_time_a_frame_takes(open_window):
     window, clock = open_window(sim2d.load_scene("paper-5x5"))
     window.sliders["speed"].set(0.25)

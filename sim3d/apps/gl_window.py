@@ -78,8 +78,12 @@ class LiveWindow(QtWidgets.QMainWindow):
         if self.closed:
             return
         playback = self.playback
+        was_playing = playback.playing
         started = playback.advance()
-        self.draw()
+        if was_playing and not playback.playing:
+            self._show_playing(False)                    # a blow-up paused it: say so on the button
+        else:
+            self.draw()
         if self.max_frames is not None and playback.frames >= self.max_frames:
             self.close()
             return

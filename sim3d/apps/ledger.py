@@ -111,16 +111,15 @@ class StepBooks:
         """The constraint pass has acted on ``state`` (springs have not yet yielded): whether it
         changed anything."""
         self.constrained = True
-        self._after = state                 # which points it moved: asked of it only by BDF2's carry
         self._bodies = 0.0 if state.world is None else state.world.energy()
         self.acted = (not (np.array_equal(state.x, self._x_free) and np.array_equal(state.v, self.v_free))
                       or self._bodies != self._bodies_before)
 
-    def _moved_points(self) -> np.ndarray | None:
-        """bool (rows, cols): the points the constraint pass moved this step (None: no pass ran)."""
+    def _moved_points(self, state) -> np.ndarray | None:
+        """bool (rows, cols): the points the constraint pass moved in the step that left ``state``
+        (None: no pass ran); asked only by BDF2's carry."""
         if not self.constrained:
             return None
-        state = self._after
         return np.any(state.x != self._x_free, axis=-1) | np.any(state.v != self.v_free, axis=-1)
 
     # -- the step's sums --------------------------------------------------------------------
@@ -144,7 +143,7 @@ class StepBooks:
             if reuses:                              # what the next step may take as its first stage
                 self._last = {name: force.copy() for name, force in stages[-1].items()}
             if carried is not None:                 # what the next step may carry a share of
-                moved = self._moved_points()
+                moved = self._moved_points(state)
                 self._kicks_before = {name: kick.copy() if moved is None else kick * ~moved[..., None]
                                       for name, kick in self.kicks.items()}
 

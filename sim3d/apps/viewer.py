@@ -95,9 +95,10 @@ class Viewer:
             self._closed(None)
             return
         playback = self.playback
+        was_playing = playback.playing
         started = playback.advance()
-        if not playback.playing:
-            self._show_playing(False)                    # a blow-up paused it
+        if was_playing and not playback.playing:
+            self._show_playing(False)                    # a blow-up paused it: say so on the button
         self.draw()
         self.timer.interval = playback.wait_ms(started)
         if self.max_frames is not None and playback.frames >= self.max_frames:

@@ -307,20 +307,22 @@ class Dynamics:
     def _add(self, terms, x, v, out, t, geometry) -> np.ndarray:
         """Add the forces of ``terms`` (indices; None: all) to ``out`` with their own code."""
         needs_springs = self._needs_springs if terms is None else any(self._terms[n][0].uses_springs for n in terms)
-        if self.listener is not None and self._shared:
-            return self._add_shared(range(len(self.terms)) if terms is None else terms, x, v, out, t, geometry,
-                                    needs_springs)
-        if self.timers is None:             # the time step's path: nothing but the physics
+        shared = self._shared if self.listener is not None else ()
+        if self.timers is None and not shared:      # the time step's path: nothing but the physics
             springs = self.measure(x, geometry) if needs_springs else None
             for term, work in (self._terms if terms is None else (self._terms[n] for n in terms)):
                 term.add_force(out, x, v, t, springs, work)
             return out
         springs = None
         if needs_springs:
-            with self.timers["spring geometry"]:
+            with self._timer("spring geometry"):
                 springs = self.measure(x, geometry)
-        for term, work in (self._terms if terms is None else (self._terms[n] for n in terms)):
-            with self.timers[term.name]:
+        for n in range(len(self.terms)) if terms is None else terms:
+            if n in shared:                 # the force kept from the listener's evaluation at (x, v, t)
+                out += self._shared_force(n, x, v, t)
+                continue
+            term, work = self._terms[n]
+            with self._timer(term.name):
                 term.add_force(out, x, v, t, springs, work)
         return out
 
@@ -369,24 +371,11 @@ class Dynamics:
     def force_of(self, n: int, x: np.ndarray, v: np.ndarray, t: float, out: np.ndarray) -> np.ndarray:
         """The force of term ``n`` of :attr:`terms` alone at (x, v, t) into ``out`` [N]."""
         if self.listener is not None and n in self._shared:
-            out[...] = self._shared_force(n, x, v, t, None)
+            out[...] = self._shared_force(n, x, v, t)
             return out
         return self._sum([n], x, v, out, t, self.springs)
 
-    def _add_shared(self, terms, x, v, out, t, geometry, needs_springs) -> np.ndarray:
-        """:meth:`_add` while a listener hears the stages: a term that stores no energy takes
-        the force kept from the listener's evaluation at the same (x, v, t), or keeps its own."""
-        springs = self.measure(x, geometry) if needs_springs else None
-        for n in terms:
-            if n in self._shared:
-                out += self._shared_force(n, x, v, t, springs)
-            else:
-                term, work = self._terms[n]
-                with self._timer(term.name):
-                    term.add_force(out, x, v, t, springs, work)
-        return out
-
-    def _shared_force(self, n: int, x, v, t, springs) -> np.ndarray:
+    def _shared_force(self, n: int, x, v, t) -> np.ndarray:
         """The force of term ``n`` at (x, v, t): kept from its last evaluation if that was at the
         same positions, velocities and time (compared by value: cheaper than most such terms),
         else evaluated and kept."""
@@ -399,7 +388,7 @@ class Dynamics:
         at_x, at_v, _, force = kept
         force.fill(0.0)
         with self._timer(term.name):
-            term.add_force(force, x, v, t, springs, work)
+            term.add_force(force, x, v, t, None, work)     # (a shared term reads no springs)
         np.copyto(at_x, x)
         np.copyto(at_v, v)
         self._kept[n] = (at_x, at_v, t, force)
