@@ -1,9 +1,7 @@
 import os
 import shutil
-import socket
 import subprocess
 import tempfile
-import time
 from pathlib import Path
 
 # numba's cache of compiled kernels is not safe for processes that write it at once: two of
@@ -81,35 +79,28 @@ def dim(request):
     return request.param
 
 
-def _free_display() -> int:
-    for number in range(90, 200):
-        if not os.path.exists(f"/tmp/.X11-unix/X{number}") and not os.path.exists(f"/tmp/.X{number}-lock"):
-            return number
-    raise RuntimeError("no free X display number")
-
-
 def _virtual_screen(size: str = "1600x1000", *, outlive: bool = False):
     """A virtual X server, started (Xvfb): its DISPLAY, then stopped; with ``outlive``, left to
     stop itself when its last client (this process) lets go of it. CI installs Xvfb (.ci/run);
-    a machine without it skips, unless it is CI."""
+    a machine without it skips, unless it is CI.
+
+    Xvfb picks a free display number itself and says it once it takes clients (``-displayfd``):
+    two of pytest-xdist's workers that looked for a free number at once took the same one, and
+    one test's window opened on the other worker's server as it stopped."""
     if shutil.which("Xvfb") is None:
         if os.environ.get("CI"):
             pytest.fail("Xvfb is missing: .ci/run installs it")
         pytest.skip("Xvfb is not installed")
-    number = _free_display()
-    server = subprocess.Popen(["Xvfb", f":{number}", "-screen", "0", f"{size}x24", "-nolisten", "tcp"]
+    read_end, write_end = os.pipe()
+    server = subprocess.Popen(["Xvfb", "-displayfd", str(write_end), "-screen", "0", f"{size}x24", "-nolisten", "tcp"]
                               + (["-terminate"] if outlive else []),
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    socket_path = f"/tmp/.X11-unix/X{number}"
-    for _ in range(100):
-        if os.path.exists(socket_path):
-            break
-        time.sleep(0.05)
+                              pass_fds=(write_end,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    os.close(write_end)
+    with os.fdopen(read_end) as said:
+        number = said.readline().strip()
+    if not number:
+        pytest.fail(f"Xvfb did not start (exit code {server.wait(timeout=10)})")
     try:
-        if not outlive:         # (a server that outlives the test would count the probe as its last client)
-            probe = socket.socket(socket.AF_UNIX)
-            probe.connect(socket_path)
-            probe.close()
         yield f":{number}"
     finally:
         if not outlive:
