@@ -455,12 +455,14 @@ class PymunkWorld:
             obstacle.end_step()
 
     def energy(self) -> float:
-        gravity = np.array(tuple(self.space.gravity))
+        if not self._dynamic:               # (asked after every step of the live window's run)
+            return 0.0
+        gx, gy = self.space.gravity
         total = 0.0
         for b in self._dynamic:
-            cog = np.array(tuple(b.local_to_world(b.center_of_gravity)))
+            cx, cy = b.local_to_world(b.center_of_gravity)
             total += 0.5 * b.mass * b.velocity.dot(b.velocity) + 0.5 * b.moment * b.angular_velocity ** 2
-            total -= b.mass * float(gravity @ cog)
+            total -= b.mass * (gx * cx + gy * cy)
         return total
 
     def energy_scale(self, size: float) -> float:

@@ -14,6 +14,7 @@ import pytest
 import sim2d
 import sim3d
 from sim3d.apps.live import LiveRun
+from sim3d.core.scene import scene_names
 
 from helpers import no_display_env, sim2d_command
 from xinput import XInput, wait_for_window
@@ -79,6 +80,20 @@ def release(view, where, button=QtCore.Qt.MouseButton.LeftButton) -> None:
 
 def on_screen(window, point) -> np.ndarray:
     return window.view.screen(window.live.state.x[point][None])[0]
+
+
+SHIPPED = [(front_end, name) for front_end in (sim2d, sim3d) for name in scene_names(front_end.FRONT_END.scene_dir)]
+
+
+@pytest.mark.parametrize("front_end, name", SHIPPED, ids=[f"{f.__name__}-{n}" for f, n in SHIPPED])
+def test_every_shipped_scene_plays_in_the_window_with_its_bodies(open_window, front_end, name):
+    """Each scene as shipped opens and plays (a segment among its bodies, as `stairs` has,
+    is drawn as its outline alone: it has no inside)."""
+    window, clock = open_window(front_end.load_scene(name))
+    frames(window, clock, 3)
+    assert window.live.steps > 0 and window.live.blow_up is None
+    bodies = window.live.scene.bodies() if window.live.state.world is not None else []
+    assert len(window.view._bodies) == len(bodies)
 
 
 @pytest.mark.parametrize("scene", [sim2d.load_scene("paper-5x5"), sim3d.load_scene("paper-5x5-3d")], ids=["2d", "3d"])

@@ -243,6 +243,25 @@ def test_the_hands_spring_stays_stable_at_every_integrators_dt():
         assert np.isfinite(live.state.x).all()
 
 
+def test_the_fused_pass_books_each_force_as_the_stages_heard_would():
+    """The paper's step on the numba backend is one compiled pass, which books the step itself
+    (the compiled damping's work, the wind's and the hand's forces): its ledger is the numpy
+    backend's, whose books hear the stage, to round-off."""
+    lines = []
+    for backend in ("numba", "numpy"):
+        live = LiveRun(sim3d.load_scene("flag").replace(backend=backend, damping=0.05))
+        assert live.books.hears() == (backend == "numpy")
+        live.step(100)
+        live.grab((7, 15), live.state.x[7, 15] + [0.0, 0.1, 0.1])
+        live.step(100)
+        live.release()
+        live.step(50)
+        lines.append(live.ledger.work)
+    fused, heard = lines
+    for name in ("damping", "wind", "mouse"):
+        assert abs(fused[name]) > 1e-4 and fused[name] == pytest.approx(heard[name], rel=1e-9), name
+
+
 def test_3d_scenes_run_live_with_their_solids_and_wind():
     live = LiveRun(sim3d.load_scene("flag"))
     live.step(400)

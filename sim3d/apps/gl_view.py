@@ -155,10 +155,14 @@ class SurfaceView(GLViewMixin, QtOpenGL.QOpenGLWindow):
         self._poses = None                        # the bodies' poses as last drawn
         self._bodies = []
         for outline, spoke, colour in self._bodies_now(poses):
-            fill, edge = _filled([self.to_gl(outline)], _hex(colour)), _outlined([self.to_gl(outline)], SOLID_EDGE, s)
-            self.addItem(fill)
-            self.addItem(edge)
+            g = self.to_gl(outline)
+            # a segment (two corners) has no inside: its outline alone, drawn thicker
+            fill = _filled([g], _hex(colour)) if len(g) >= 3 else None
+            edge = _outlined([g], SOLID_EDGE, s if fill is not None else 2 * s)
             parts = [fill, edge]
+            for item in parts:
+                if item is not None:
+                    self.addItem(item)
             if spoke is not None:
                 parts.append(gl.GLLinePlotItem(pos=self.to_gl(spoke), color=SOLID_EDGE, width=s, mode="lines"))
                 self.addItem(parts[-1])
@@ -210,7 +214,8 @@ class SurfaceView(GLViewMixin, QtOpenGL.QOpenGLWindow):
                 if not changed:                 # a body at rest (a static one always): as drawn
                     continue
                 g = self.to_gl(outline)
-                parts[0].setMeshData(vertexes=g, faces=_fan(len(g)))
+                if parts[0] is not None:
+                    parts[0].setMeshData(vertexes=g, faces=_fan(len(g)))
                 parts[1].setData(pos=_loop(g))
                 if spoke is not None:
                     parts[2].setData(pos=self.to_gl(spoke))

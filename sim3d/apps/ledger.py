@@ -15,20 +15,26 @@ of the step before where that still holds (``first_same_as_last``), and BDF2 car
 its last velocity change into the next (``carried_velocity``: a third of the last step's kicks,
 where the constraint pass did not move the point).
 
-A step in which the constraint pass acts (moves a point, or the world's bodies) is charged to
-it whole: the contact's work is the step's change of energy less the kicks and what the springs
-took. Over steps on end in which it acts, those changes add up to the energy at the last one's
-end less the energy at the first one's start: so the books sum the energy only where such a
-run of steps begins and ends, or when the ledger is read (a few times a second), not every
-step, and the sums are the same but for round-off. With that, and a term whose kick is zero by
-construction (the hand while it holds nothing) not heard, the books cost little beside the
-compiled step, which stays one compiled pass (:attr:`Dynamics.fusable
-<sim3d.core.model.Dynamics.fusable>`).
+The paper's step on the numba backend is one compiled pass (:meth:`Dynamics.forces_then_step
+<sim3d.core.model.Dynamics.forces_then_step>`), and there the books hear no stage: the pass
+books the step itself (:attr:`Dynamics.booking <sim3d.core.model.Dynamics.booking>`). The
+compiled damping's force is ``-c v0``, and the pass has v0 and v1 of every point in hand as it
+steps it: it sums the damping's work as it goes; the hand's spring is the pass's own, and its
+work is that of one point; a term with code of its own (wind) is evaluated once for the pass
+and kept, and the books take its work from it. So a window's step costs what the bare step
+costs, and a few small sums.
+
+A step in which the constraint pass acts (touches a point, or moves the world's bodies) is
+charged to it whole: the contact's work is the step's change of energy less the kicks and what
+the springs took. Over steps on end in which it acts, those changes add up to the energy at the
+last one's end less the energy at the first one's start: so the books sum the energy only where
+such a run of steps begins and ends, or when the ledger is read (a few times a second), not every
+step, and the sums are the same but for round-off.
 """
 
 import numpy as np
 
-from ..core.grid import vector_field
+from ..core.grid import field_dot, vector_field
 
 __all__ = ["StepBooks"]
 
@@ -36,10 +42,12 @@ __all__ = ["StepBooks"]
 class StepBooks:
     """What one step did, for an energy ledger: listen to ``integrator``'s dynamics.
 
-    kicks: for each force term that stores no energy, by name, the sum over the step's stages
-        of its weight in the velocity change times the force [N] (after :meth:`close`; zero
-        where the step was not heard, :meth:`hears`);
-    v_free: the velocities before the constraints acted (v1 there);
+    work: for each force term that stores no energy, by name, its work over the step [J]
+        (after :meth:`close`), and kicked, their sum;
+    kicks: for each such term that the stages are heard for (:meth:`hears`), by name, the sum
+        over the step's stages of its weight in the velocity change times the force [N];
+    v_free: the velocities before the constraints acted (v1 there), kept where a kick's work
+        or BDF2's carry needs them;
     constrained: whether a constraint pass ran this step; acted: whether it changed anything
         (a point, or the world's bodies); the contact's work is collected with :meth:`account`
         after each step and :meth:`collect` when the ledger is read.
@@ -50,10 +58,31 @@ class StepBooks:
         dynamics = self.dynamics
         self.model, shape = dynamics.model, dynamics.model.surface.positions.shape
         own = len(self.model.terms)         # the model's terms, then the control's
-        self._unstored = [(n, term.name, n >= own) for n, term in enumerate(dynamics.terms) if not term.energy_name]
+        unstored = [(n, term.name, n >= own) for n, term in enumerate(dynamics.terms) if not term.energy_name]
+        #: whether the paper's step is taken in one compiled pass, which books the step itself:
+        #: the forces of the terms with code of their own, and the compiled damping's work (its
+        #: force is -c v0, and the pass has v0 and v1 in hand); then no stage is heard
+        self._by_pass = self.integrator.name == "semi-implicit-euler" and dynamics.fusable
+        dynamics.booking = self._by_pass
+        compiled = self.model.compiled
+        #: the terms whose work the pass books, (index, name): the compiled damping, the hand
+        #: (the control's one term)
+        damping = [(n, name) for n, name, of_control in unstored if self._by_pass and not of_control
+                   and n in compiled.indices and dynamics.terms[n].compiled_twin == "damping"]
+        hand = [(n, name) for n, name, of_control in unstored if self._by_pass and of_control]
+        self._pass_damping, self._pass_hand = (damping or [None])[0], (hand or [None])[0]
+        booked = {n for n, _ in damping + hand}
+        self._unstored = [term for term in unstored if term[0] not in booked]
         self.kicks = {name: vector_field(*shape) for _, name, _ in self._unstored}
+        self._names = {n for n, _, _ in self._unstored}
+        #: the work of each term that stores no energy over the step [J], by name (after :meth:`close`)
+        self.work = {name: 0.0 for _, name, _ in unstored}
+        self.kicked = 0.0                   # their sum [J]
+        self._v0 = vector_field(*shape)
         self.v_free, self._x_free = vector_field(*shape), vector_field(*shape)
+        self._carries = getattr(integrator, "carried_velocity", None) is not None
         self._x_start, self._v_start = vector_field(*shape), vector_field(*shape)
+        self._springs_start = self._springs_of = None     # the run's springs at the step's start: a copy, and of what
         self._buffers: list[dict[str, np.ndarray]] = []     # each stage's forces, kept for the next steps
         self._stages: list[dict[str, np.ndarray]] = []      # this step's, in order
         self._last: dict[str, np.ndarray] | None = None     # the step before's last stage
@@ -67,19 +96,34 @@ class StepBooks:
 
     def hears(self) -> bool:
         """Whether the step's stages must be heard: a term that stores no energy may push (a
-        hand that holds nothing cannot)."""
+        hand that holds nothing cannot), and the pass does not book the step."""
+        return not self._by_pass and self._kicked()
+
+    def _kicked(self) -> bool:
+        """Whether a term's kick has work to be summed at the step's end (heard, or booked by
+        the pass): the velocities at both ends of the step are kept for it."""
         controlled = self.dynamics.controlled
         return any(not of_control or controlled for _, _, of_control in self._unstored)
 
     def start(self, state) -> None:
-        """A new step of ``state``: no stage heard, no constraint pass yet; with constraints, a
-        copy of the start, whose energy a run of steps the pass acts in may begin or end with."""
+        """A new step of ``state``: no stage heard, no constraint pass yet; the velocities at its
+        start if a stage is heard; with constraints, a copy of the start, whose energy a run of
+        steps the pass acts in may begin or end with."""
         self._stages = []
         self.constrained, self.acted = False, False
+        if self._by_pass:           # nothing heard; the hand's work is the pass's, the wind's is kicked
+            self._hearing, self._kicks_now = False, bool(self._unstored)
+        else:
+            self._hearing = self._kicks_now = self._kicked()
+        if self._kicks_now and state is not None:
+            np.copyto(self._v0, state.v)
         if state is not None and (state.world is not None or state.contact is not None):
             np.copyto(self._x_start, state.x)
             np.copyto(self._v_start, state.v)
-            self._springs_start = None if state.springs is None else state.springs.copy()
+            springs = state.springs                 # copied again only when they have changed
+            if springs is None or springs is not self._springs_of or springs.version != self._springs_start.version:
+                self._springs_start = None if springs is None else springs.copy()
+                self._springs_of = springs
             self._bodies_start = (self._bodies if self._bodies is not None
                                   else 0.0 if state.world is None else state.world.energy())
 
@@ -88,7 +132,7 @@ class StepBooks:
     def stage(self, x: np.ndarray, v: np.ndarray, t: float) -> None:
         """The step's velocity change uses the forces at (x, v, t): keep those of the terms
         that store no energy (a hand that holds nothing adds none)."""
-        if not self.hears():
+        if not self._hearing:
             return
         if len(self._buffers) == len(self._stages):
             self._buffers.append({name: vector_field(*x.shape) for _, name, _ in self._unstored})
@@ -101,19 +145,21 @@ class StepBooks:
         self._stages.append(forces)
 
     def before_constraints(self, state) -> None:
-        """The constraint pass is about to act on ``state``."""
-        self.v_free[...] = state.v
-        self._x_free[...] = state.x
+        """The constraint pass is about to act on ``state``: the velocities before it, if a
+        kick's work needs them, and the positions too for BDF2's carry (:meth:`_moved_points`)."""
+        if self._kicks_now or self._carries:
+            np.copyto(self.v_free, state.v)
+        if self._carries:
+            np.copyto(self._x_free, state.x)
         self._bodies_before = (self._bodies if self._bodies is not None       # the world has not moved since
                                else 0.0 if state.world is None else state.world.energy())
 
-    def after_constraints(self, state) -> None:
-        """The constraint pass has acted on ``state`` (springs have not yet yielded): whether it
-        changed anything."""
+    def after_constraints(self, state, touched: bool) -> None:
+        """The constraint pass has acted on ``state`` (springs have not yet yielded), and
+        ``touched`` a point or not: whether it changed anything (a point, or the bodies)."""
         self.constrained = True
         self._bodies = 0.0 if state.world is None else state.world.energy()
-        self.acted = (not (np.array_equal(state.x, self._x_free) and np.array_equal(state.v, self.v_free))
-                      or self._bodies != self._bodies_before)
+        self.acted = touched or self._bodies != self._bodies_before
 
     def _moved_points(self, state) -> np.ndarray | None:
         """bool (rows, cols): the points the constraint pass moved in the step that left ``state``
@@ -124,8 +170,32 @@ class StepBooks:
 
     # -- the step's sums --------------------------------------------------------------------
 
-    def close(self, state) -> None:
-        """The step is over: sum its stages into :attr:`kicks` with the integrator's weights."""
+    def close(self, state, dt: float) -> None:
+        """The step of ``dt`` [s] is over: each kick (summed from the stages heard with the
+        integrator's weights into :attr:`kicks`, or the force the pass booked) and its work,
+        ``dt kick . (v0 + v1) / 2`` with ``v1`` the velocities before the constraints acted,
+        into :attr:`work`; the compiled damping's work as the pass booked it."""
+        work = self.work
+        for name in self.kicks:
+            work[name] = 0.0
+        if self._kicks_now:
+            if self._by_pass:
+                kicks = {self.dynamics.terms[n].name: force for n, force in self.dynamics.booked.items()
+                         if n in self._names}
+            else:
+                self._sum_stages(state)
+                kicks = self.kicks
+            v1 = self.v_free if self.constrained else state.v
+            for name, kick in kicks.items():
+                work[name] = 0.5 * dt * (field_dot(kick, self._v0) + field_dot(kick, v1))
+        if self._pass_damping is not None:
+            work[self._pass_damping[1]] = self.dynamics.damping_work
+        if self._pass_hand is not None:
+            work[self._pass_hand[1]] = self.dynamics.hand_work
+        self.kicked = sum(work.values())
+
+    def _sum_stages(self, state) -> None:
+        """The step's stages into :attr:`kicks`, with the integrator's weights."""
         integrator, stages = self.integrator, self._stages
         if stages:
             weights = integrator.velocity_weights

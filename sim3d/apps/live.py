@@ -47,6 +47,10 @@ __all__ = ["LiveRun"]
 HAND_OMEGA_DT = 0.25
 #: The hand's spring's damping ratio: a dragged point follows with little ringing.
 HAND_DAMPING_RATIO = 0.5
+#: The window's run is checked by the guard (its energies measured: more than the step itself
+#: costs at 32 x 32) every this many steps, a few times a second of the simulation, and for
+#: points gone out of all bounds at every call (:meth:`LiveRun.step`, once a frame).
+LIVE_CHECK_EVERY = 4 * CHECK_EVERY
 #: Points this many times the surface's size from where they started mean a blow-up, whatever
 #: the guard's last check said.
 MAX_REACH = 1e6
@@ -103,21 +107,14 @@ class LiveRun:
         with np.errstate(over="ignore", invalid="ignore"):
             while taken < count and self.blow_up is None:
                 books.start(state)
-                hears = books.hears()
-                v0 = state.v.copy() if hears else None     # no force to book: no copy
                 self.integrator.step(state, dt)
-                books.close(state)
-                kicked = 0.0
-                if hears:
-                    v1 = books.v_free if books.constrained else state.v
-                    for name, kick in books.kicks.items():
-                        done = 0.5 * dt * (float(np.vdot(kick, v0)) + float(np.vdot(kick, v1)))
-                        work[name] = work.get(name, 0.0) + done
-                        kicked += done
-                books.account(kicked, self._springs_took())   # a pass that acts takes the step's mismatch too
+                books.close(state, dt)
+                for name, done in books.work.items():
+                    work[name] = work.get(name, 0.0) + done
+                books.account(books.kicked, self._springs_took())   # a pass that acts takes the step's mismatch too
                 taken += 1
                 self.steps += 1
-                if self.steps % CHECK_EVERY == 0:
+                if self.steps % LIVE_CHECK_EVERY == 0:
                     self.check()
         if self.blow_up is None and taken:
             self._check_finite()

@@ -52,13 +52,14 @@ class CompiledForces:
         self.uses_angles = "curvature" in by_twin and s.explicit is None
         #: a closed surface's springs and angles, listed one by one (the grid's tables stay zero):
         #: per family (start, end, spring_k, rest) and (before, centre, after, angle_k, rest bend,
-        #: shortest levers); their sums are not fused with a step (see :attr:`fusable`)
+        #: shortest levers); their sums are not fused with a step (see :attr:`one_pass`)
         self.listed = [] if s.explicit is None else [
             ((f.start, f.end, km * present, rest),
              (f.angle_prev, f.angle_center, f.angle_next, kc * angles, bend, *(MIN_LENGTH_FRACTION * arms)))
             for f, present, rest, angles, bend, arms in zip(s.families, s.spring_present, s.spring_rest_length,
                                                            s.angle_present, s.angle_rest_bend, s.angle_arm_rest)]
-        self.fusable = s.explicit is None
+        #: whether the forces and the paper's step are one pass over the grid (a grid's surface)
+        self.one_pass = s.explicit is None
         self.spring_k, self.angle_k = np.zeros((4, n)), np.zeros((4, n))
         self.rest, self.min_length = np.ones((4, n)), np.ones((4, n))
         for family, rest, minimum, springs, angles in zip(s.families if s.explicit is None else (),
@@ -130,24 +131,44 @@ class CompiledForces:
         return F
 
     def forces_then_step(self, F: np.ndarray, x: np.ndarray, v: np.ndarray, buffers: "RunBuffers",
-                         springs: SpringState | None, inverse_mass: np.ndarray, dt: float) -> None:
-        """:meth:`resultant`, then the paper's step ``v += F / m dt; x += v dt`` over ``dt`` [s]
-        in the same pass (``inverse_mass`` [1/kg], a vector field); a grid's surface only
-        (:attr:`fusable`: a closed surface's listed springs are summed apart)."""
+                         springs: SpringState | None, inverse_mass: np.ndarray, dt: float,
+                         added: np.ndarray | None = None, book: bool = False,
+                         hand: np.ndarray | None = None) -> tuple[float, float]:
+        """:meth:`resultant` plus ``added`` [N] (the other terms' sum, a vector field; None:
+        none) and the pull of the live window's ``hand`` (``(flat point, stiffness, damping,
+        target...)``, see :func:`~sim3d.core.kernels.forces_then_step`; None: none), then the
+        paper's step ``v += F / m dt; x += v dt`` over ``dt`` [s] in the same pass
+        (``inverse_mass`` [1/kg], a vector field); a closed surface's forces are summed whole
+        first (:attr:`one_pass`: its listed springs are not summed row by row), and the step
+        taken from them in a second pass. Returns the work over the step [J] of
+        the damping if ``book`` (``dt F . (v0 + v1) / 2`` with ``F = -c v0``, the force the
+        step used; else 0) and of the hand."""
         s, b = self.surface, buffers
+        added, hand = b.no_force if added is None else planes(added), b.no_hand if hand is None else hand
         X = planes(x)
-        kernels.forces_then_step(planes(F), X, X[2] if s.dim == 3 else b.zeros, planes(v), s.rows, s.cols, b.pad,
-                                 self.tables(springs, buffers), b.scratch, planes(inverse_mass), dt)
+        if self.one_pass:
+            power, hand_work = kernels.forces_then_step(
+                planes(F), X, X[2] if s.dim == 3 else b.zeros, planes(v), s.rows, s.cols, b.pad,
+                self.tables(springs, buffers), b.scratch, planes(inverse_mass), dt, added, book, hand)
+        else:                   # a closed surface's forces first, whole; then the step from them
+            self.resultant(F, x, v, buffers, springs)
+            power, hand_work = kernels.step_from_forces(planes(F), X, planes(v), planes(inverse_mass), dt, added,
+                                                        book, hand)
+        return -0.5 * self.damping * dt * power, hand_work
 
 
 class RunBuffers(kernels.SpringBuffers):
     """A run's scratch for the compiled forces, and its own spring tables where its springs
     yield or break (``tables``: (spring_k, rest, angle_k), filled for ``tables_of``: (springs,
-    version)), so that the model's tables stay as built."""
+    version)), so that the model's tables stay as built; ``no_force`` and ``no_hand``: the fused
+    pass's ``added`` where no other term adds any (an empty field), and its ``hand`` where none
+    holds a point."""
 
     def __init__(self, rows: int, cols: int):
         super().__init__(rows, cols)
         self.tables, self.tables_of = None, None
+        self.no_force = np.zeros((3, 0))
+        self.no_hand = np.array([-1.0, 0.0, 0.0, 0.0, 0.0, 0.0])
 
 
 def _flat(field: np.ndarray) -> np.ndarray:

@@ -149,8 +149,9 @@ class Contacts:
             contact.self_contact = self.self_collision.start()
         return contact
 
-    def apply(self, x: np.ndarray, v: np.ndarray, dt: float, t: float, contact: ContactState) -> None:
-        """Bring points inside an obstacle to its surface and stop their motion into it.
+    def apply(self, x: np.ndarray, v: np.ndarray, dt: float, t: float, contact: ContactState) -> bool:
+        """Bring points inside an obstacle to its surface and stop their motion into it; returns
+        whether the pass touched a point (an obstacle placed it, or self-collision moved it).
 
         x, v: positions and velocities (vector fields, (rows, cols, dim)), changed in place;
         dt: the step [s]; t: the time at its end [s], which tells whether the positions
@@ -175,9 +176,11 @@ class Contacts:
                 moved = self._settle(points, velocities, start, dt, placed_by, contact, moved)
         if any(contact.coupled):
             self._hold_up(points, velocities, placed_by, contact)
+        touched = bool(placed_by.max(initial=-1) >= 0)
         if self.self_collision is not None:
-            self._apart(points, velocities, start, dt, placed_by, contact)
+            touched |= self._apart(points, velocities, start, dt, placed_by, contact)
         contact.remember(x, t)
+        return touched
 
     def _settle(self, points, velocities, start, dt, placed_by, contact, moved) -> np.ndarray:
         """One more pass over the points ``moved``, each obstacle in the settling order looking
@@ -192,19 +195,23 @@ class Contacts:
                 touched.append(index)
         return np.unique(np.concatenate(touched)) if touched else np.empty(0, int)
 
-    def _apart(self, points, velocities, start, dt, placed_by, contact) -> None:
+    def _apart(self, points, velocities, start, dt, placed_by, contact) -> bool:
         """Self-collision, after the obstacles. What a solid that never moves put in place stays
         there, and the layer on it yields; where self-collision pushed a point into a solid,
-        the solid puts it back and self-collision runs again, that point now held."""
+        the solid puts it back and self-collision runs again, that point now held. Returns
+        whether it changed a point's position or velocity."""
         # placed_by is -1 where no obstacle placed a point: the last entry, False
         still = np.array([not m for m in contact.moving] + [False])
+        touched = False
         for _ in range(SELF_PASSES):
-            before = points.copy()
+            before, speeds = points.copy(), velocities.copy()
             self.self_collision.apply(start, points, velocities, dt, contact.self_contact, immovable=still[placed_by])
             moved = np.flatnonzero(np.any(points != before, axis=1))
+            touched = touched or moved.size > 0 or not np.array_equal(velocities, speeds)
             if moved.size == 0 or not contact.obstacles or self._settle(
                     points, velocities, start, dt, placed_by, contact, moved).size == 0:
                 break
+        return touched
 
     def _hold_up(self, points, velocities, placed_by, contact) -> None:
         """Free bodies are held up by the points a solid that never moves put in place: a

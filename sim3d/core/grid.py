@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["SPRING_OFFSETS", "ExplicitFamily", "SpringFamily", "as_vector_field", "field_of", "is_vector_field",
-           "planes", "scatter_add", "spring_families", "vector_field"]
+__all__ = ["SPRING_OFFSETS", "ExplicitFamily", "SpringFamily", "as_vector_field", "field_dot", "field_of",
+           "is_vector_field", "planes", "scatter_add", "spring_families", "vector_field"]
 
 #: (di, dj) of the four spring families: along a row, along a column, the two diagonals.
 SPRING_OFFSETS = ((0, 1), (1, 0), (1, 1), (1, -1))
@@ -178,6 +178,12 @@ def as_vector_field(a) -> np.ndarray:
     field = vector_field(*a.shape)
     field[...] = a
     return field
+
+
+def field_dot(a: np.ndarray, b: np.ndarray) -> float:
+    """The sum over a field's points of ``a . b`` (two (rows, cols, dim) arrays), read plane by
+    plane as :func:`vector_field` stores them (a dot of the (rows, cols, dim) views copies both)."""
+    return float(np.vdot(a.transpose(2, 0, 1), b.transpose(2, 0, 1)))
 
 
 def planes(field: np.ndarray) -> np.ndarray:

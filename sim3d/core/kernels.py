@@ -254,15 +254,31 @@ def gather_forces(F, v, rows, cols, pad, weight, damping, scratch):
 
 
 @njit(cache=True, parallel=True)
-def gather_forces_then_step(F, x, v, rows, cols, pad, weight, damping, scratch, inverse_mass, dt):
-    """:func:`gather_forces`, then the paper's step from them (:func:`advance`, ``a = F / m``
+def gather_forces_then_step(F, x, v, rows, cols, pad, weight, damping, scratch, inverse_mass, dt, added, book,
+                            hand_point, hand_force):
+    """:func:`gather_forces`, plus ``added`` [N] (the sum of the terms with code of their own,
+    shaped as F; or (dim, 0): none), plus the hand's ``hand_force`` [N] (dim,) at the flat point
+    ``hand_point`` (-1: none), then the paper's step from them (:func:`advance`, ``a = F / m``
     with ``inverse_mass`` [1/kg] shaped as F): the positions ``x`` are no longer read once the
-    springs are measured, so each row is stepped as soon as its forces are summed."""
+    springs are measured, so each row is stepped as soon as its forces are summed. With ``book``,
+    returns the damping's power summed over the step's two ends, ``sum v0 . (v0 + v1)``
+    [m^2/s^2] (its work is ``-damping dt / 2`` times it); else 0."""
+    power = 0.0
     for i in prange(rows):
+        a, b = i * cols, (i + 1) * cols
         for d in range(F.shape[0]):
             _gather_row(F, v, i, d, cols, pad, weight, damping, scratch)
-            for k in range(i * cols, (i + 1) * cols):
-                x[d, k], v[d, k] = advance(x[d, k], v[d, k], F[d, k] * inverse_mass[d, k], dt)
+            if added.shape[1]:
+                for k in range(a, b):
+                    F[d, k] += added[d, k]
+            if a <= hand_point < b:
+                F[d, hand_point] += hand_force[d]
+            for k in range(a, b):
+                v0 = v[d, k]
+                x[d, k], v[d, k] = advance(x[d, k], v0, F[d, k] * inverse_mass[d, k], dt)
+                if book:
+                    power += v0 * (v0 + v[d, k])
+    return power
 
 
 @njit(cache=True)
@@ -286,11 +302,67 @@ def surface_forces(F, x, z, v, rows, cols, pad, tables, scratch):
 
 
 @njit(cache=True)
-def forces_then_step(F, x, z, v, rows, cols, pad, tables, scratch, inverse_mass, dt):
-    """:func:`surface_forces`, then the paper's step from them in the same pass
-    (:func:`gather_forces_then_step`): the whole of :func:`sim3d.core.step.step` up to the clock."""
+def forces_then_step(F, x, z, v, rows, cols, pad, tables, scratch, inverse_mass, dt, added, book, hand):
+    """:func:`surface_forces` plus ``added``, then the paper's step from them in the same pass
+    (:func:`gather_forces_then_step`): the whole of :func:`sim3d.core.step.step` up to the clock.
+    ``hand``: the live window's hand, ``(point, stiffness [N/m], damping [kg/s], target [m]...)``
+    with the flat point -1 if it holds none, whose spring ``k (target - x) - c v`` pulls the
+    point (:class:`~sim3d.core.control.Pull`). Returns the damping's power (see
+    :func:`gather_forces_then_step`) and the hand's work over the step, ``dt F . (v0 + v1) / 2`` [J]."""
+    point, force, v0 = _hand_pull(x, v, hand)
     _measure(x, z, rows, cols, pad, tables, scratch)
-    gather_forces_then_step(F, x, v, rows, cols, pad, tables[0], tables[1], scratch, inverse_mass, dt)
+    power = gather_forces_then_step(F, x, v, rows, cols, pad, tables[0], tables[1], scratch, inverse_mass, dt,
+                                    added, book, point, force)
+    return power, _hand_work(v, point, force, v0, dt)
+
+
+@njit(cache=True, parallel=True)
+def _step_from(F, x, v, inverse_mass, dt, added, book, point, force):
+    """:func:`gather_forces_then_step`'s step, from forces ``F`` summed already."""
+    power = 0.0
+    for k in prange(F.shape[1]):
+        for d in range(F.shape[0]):
+            if added.shape[1]:
+                F[d, k] += added[d, k]
+            if k == point:
+                F[d, k] += force[d]
+            v0 = v[d, k]
+            x[d, k], v[d, k] = advance(x[d, k], v0, F[d, k] * inverse_mass[d, k], dt)
+            if book:
+                power += v0 * (v0 + v[d, k])
+    return power
+
+
+@njit(cache=True)
+def step_from_forces(F, x, v, inverse_mass, dt, added, book, hand):
+    """The paper's step from the compiled forces ``F`` summed already (a closed surface's, whose
+    listed springs are not summed row by row), as :func:`forces_then_step` takes it from the
+    grid's: plus ``added`` and the ``hand``'s pull; returns the same two numbers."""
+    point, force, v0 = _hand_pull(x, v, hand)
+    power = _step_from(F, x, v, inverse_mass, dt, added, book, point, force)
+    return power, _hand_work(v, point, force, v0, dt)
+
+
+@njit(cache=True)
+def _hand_pull(x, v, hand):
+    """The hand's flat point (-1: none), its pull [N] and its velocity at the step's start."""
+    dim, point = x.shape[0], int(hand[0])
+    force, v0 = np.zeros(dim), np.zeros(dim)
+    if point >= 0:
+        for d in range(dim):
+            force[d] = hand[1] * (hand[3 + d] - x[d, point]) - hand[2] * v[d, point]
+            v0[d] = v[d, point]
+    return point, force, v0
+
+
+@njit(cache=True)
+def _hand_work(v, point, force, v0, dt):
+    """The hand's work over the step [J], ``dt F . (v0 + v1) / 2`` (0 if it holds none)."""
+    work = 0.0
+    if point >= 0:
+        for d in range(force.size):
+            work += 0.5 * dt * force[d] * (v0[d] + v[d, point])
+    return work
 
 
 @njit(cache=True)

@@ -266,10 +266,24 @@ class Dynamics:
         self._shared = {n for n in self._uncompiled if n < len(model.terms) and not self.terms[n].energy_name
                         and not self.terms[n].uses_springs}
         self._kept: dict[int, tuple] = {}
-        #: whether the paper's step can be taken inside the compiled pass (while no control acts)
         own = len(model.terms)
-        self._fusable = (compiled is not None and not [n for n in self._uncompiled if n < own] and timers is None
-                         and compiled.fusable)
+        #: of those, the model's (the control's one term, the hand's pull, is the fused pass's own)
+        self._own_uncompiled = [n for n in self._uncompiled if n < own]
+        #: whether the paper's step can be taken inside the compiled pass
+        self._fusable = compiled is not None and timers is None
+        #: the fused pass's ``added``: the sum of the model's terms with code of their own
+        self._added = vector_field(*model.surface.positions.shape) if self._fusable and self._own_uncompiled else None
+        #: whether the fused pass books the step for a listener, which then need not evaluate
+        #: any force: the force of each model's term with code of its own (:attr:`booked`),
+        #: and the compiled damping's and the hand's work over the step (:attr:`damping_work`,
+        #: :attr:`hand_work` [J])
+        self.booking = False
+        self.booked: dict[int, np.ndarray] = {}
+        self.damping_work = 0.0
+        #: the hand's work over the last fused step [J] (the pass books it whether asked or not)
+        self.hand_work = 0.0
+        self._pull = np.zeros(6)
+        self._booked_forces = {n: vector_field(*model.surface.positions.shape) for n in self._own_uncompiled}
         #: a (rows, cols, dim) buffer of the run's, for the step's forces and accelerations
         self.scratch = vector_field(*model.surface.positions.shape)
         s = model.surface
@@ -340,16 +354,48 @@ class Dynamics:
     @property
     def fusable(self) -> bool:
         """Whether the paper's step can be taken inside the compiled force pass itself
-        (:meth:`forces_then_step`): on the numba backend, with every term compiled, a grid's
-        surface, no timers, and no control acting (a hand that holds nothing adds no force). A
-        listener hears the step's one stage before the pass."""
-        return self._fusable and not self.controlled
+        (:meth:`forces_then_step`): on the numba backend, with no timers (a closed surface's
+        in two compiled passes, the forces then the step). A listener hears the step's one
+        stage before the pass."""
+        return self._fusable
 
     def forces_then_step(self, state: State, dt: float) -> None:
         """The forces and the paper's step, ``v += a dt; x += v dt``, in one compiled pass (where
-        :attr:`fusable`; the same numbers as the two apart, bit for bit)."""
-        self.model.compiled.forces_then_step(self._force, state.x, state.v, self._compiled_buffers, state.springs,
-                                             self.model.inverse_mass, dt)
+        :attr:`fusable`; the same numbers as the two apart, bit for bit). The model's terms with
+        code of their own (wind) are summed first, at the same (x, v, t), and the pass adds their
+        sum to its own; the hand's pull (the control's one term) is the pass's own."""
+        acting, added, self.booked = self._own_uncompiled, None, {}
+        if acting:
+            added = self._added
+            added.fill(0.0)
+            if self.booking:
+                self._book(acting, state, added)
+            else:
+                self._add(acting, state.x, state.v, added, state.t, self.springs)
+        self.damping_work, self.hand_work = self.model.compiled.forces_then_step(
+            self._force, state.x, state.v, self._compiled_buffers, state.springs, self.model.inverse_mass, dt,
+            added, self.booking, self._hand_pull() if self.controlled else None)
+
+    def _hand_pull(self) -> np.ndarray:
+        """The hand's spring as the fused pass takes it: (flat point, stiffness, damping, target...)."""
+        hand, pull = self.control.hand, self._pull
+        pull[0] = hand.point[0] * self.model.surface.cols + hand.point[1]
+        pull[1], pull[2] = hand.stiffness, hand.damping
+        pull[3:3 + hand.target.size] = hand.target
+        return pull
+
+    def _book(self, acting: list[int], state: State, added: np.ndarray) -> None:
+        """The forces of the terms ``acting`` at ``state``, each kept for the listener in
+        :attr:`booked` and summed into ``added``, in order (the same sum as :meth:`_add`'s)."""
+        needs_springs = any(self.terms[n].uses_springs for n in acting)
+        springs = self.measure(state.x) if needs_springs else None
+        for n in acting:
+            term, work = self._terms[n]
+            force = self._booked_forces[n]
+            force.fill(0.0)
+            term.add_force(force, state.x, state.v, state.t, springs, work)
+            added += force
+            self.booked[n] = force
 
     def _timer(self, name: str):
         """The timer called ``name``, or a context that does nothing when the run is not timed."""
@@ -403,11 +449,12 @@ class Dynamics:
         if state.world is not None:
             with self._timer("rigid bodies"):
                 state.world.advance(dt)
+        touched = False
         if state.contact is not None:
             with self._timer("contact"):
-                self.model.contacts.apply(state.x, state.v, dt, state.t, state.contact)
+                touched = self.model.contacts.apply(state.x, state.v, dt, state.t, state.contact)
         if listener is not None:
-            listener.after_constraints(state)
+            listener.after_constraints(state, touched)
         if state.springs is not None:       # the springs yield and break where the step left them
             with self._timer("yield and fracture"):
                 self.springs_changed = self.model.inelastic.update(state.springs,
