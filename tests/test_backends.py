@@ -24,6 +24,7 @@ from sim3d.core.grid import as_vector_field, vector_field
 from sim3d.core.integrators import INTEGRATORS, make_integrator
 from sim3d.core.model import Model
 from sim3d.core.simulate import build_model
+from sim3d.core.springs import SpringState
 from sim3d.core.stability import STABILITY_CONSTANT, gershgorin
 from sim3d.core.surface import Surface, grid_positions
 from sim3d.core.updates import NUMPY_UPDATES
@@ -68,6 +69,28 @@ def test_compiled_forces_equal_the_numpy_terms(dim, coefficients, bend):
     v = rng.standard_normal(x.shape)
     expected, got = reference.force(x, v), compiled.force(x, v)
     _close(got, expected, scale=max(1.0, np.abs(expected).max()))
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@pytest.mark.parametrize("coefficients", COMBINATIONS, ids=lambda c: "+".join(c))
+@pytest.mark.parametrize("bend", [0.0, 0.02, 2.0])
+def test_compiled_energies_equal_the_numpy_terms(dim, coefficients, bend):
+    """The grid's elastic and curvature energy in one compiled pass (holes in the grid, folds
+    to 2 rad of noise), and with a run's springs that have yielded and broken."""
+    reference, compiled = _models(dim, coefficients)
+    rng = np.random.default_rng(11)
+    x = reference.surface.positions + bend * 0.1 * rng.standard_normal(reference.surface.positions.shape)
+    v = rng.standard_normal(x.shape)
+    springs = SpringState.of(reference.surface)
+    springs.rest[0][::3] *= 1.2                        # yielded
+    springs.intact[1][::2] = False                     # broken, and the angles they were arms of
+    springs.angles[1][...] = springs.intact[1][reference.surface.families[1].arm_prev] \
+        & springs.intact[1][reference.surface.families[1].arm_next]
+    for run_springs in (None, springs):
+        expected, got = reference.energies(x, v, springs=run_springs), compiled.energies(x, v, springs=run_springs)
+        assert expected.keys() == got.keys()
+        for name in expected:
+            _close(got[name], expected[name], scale=max(1e-300, abs(expected[name])), tolerance=1e-13)
 
 
 @pytest.mark.parametrize("dim", [2, 3])

@@ -295,10 +295,10 @@ class ImplicitEuler(_Buffered):
             v, x = field(w), self._trial
             np.multiply(v, h, out=x)
             np.add(x, x0, out=x)
-            springs = self.dynamics.measure(x)      # the run's scratch: each use measures first
             change = (v - v0) * free
             kinetic = 0.5 * float(np.sum(mass * change * change))
-            stored = sum(term.energy(x, v, springs) for term in self._stored)
+            # the run's scratch: each use measures first
+            stored = self.model.stored_energy(x, v, self.dynamics.springs, self.dynamics.run_springs)
             return kinetic + stored + 0.5 * h * sum(self._damping) * float(np.sum(v * v * free))
 
         solves = 0

@@ -366,6 +366,46 @@ def _hand_work(v, point, force, v0, dt):
 
 
 @njit(cache=True)
+def surface_energy(x, z, rows, cols, pad, tables, scratch):
+    """The grid's elastic and curvature energy [J], ``sum spring_k / 2 (l - rest)^2`` over its
+    springs and ``sum angle_k / 2 phi^2`` over its angles (``phi`` the bend between an angle's
+    arms), from the force pass's own measures (:func:`_measure`: the tension ``spring_k (l -
+    rest)``, and ``angle_k phi / sin(phi)``); positions as :func:`surface_forces` takes them. The
+    same sums as :class:`~sim3d.core.forces.Elasticity` and :class:`~sim3d.core.forces.Curvature`."""
+    _measure(x, z, rows, cols, pad, tables, scratch)
+    return _energy_sums(rows, cols, pad, tables.spring_k, tables.angle_k, scratch)
+
+
+@njit(cache=True, parallel=True)
+def _energy_sums(rows, cols, pad, spring_k, angle_k, scratch):
+    """:func:`surface_energy`'s sums, row by row, from the measures in ``scratch``."""
+    unit, tension, lever, scale, cosine = scratch
+    sums = np.zeros((rows, 2))              # each row's (elastic, curvature): summed after
+    for i in prange(rows):
+        elastic, curvature = 0.0, 0.0
+        for f in range(4):
+            di, dj = _OFFSETS[f, 0], _OFFSETS[f, 1]
+            shift = di * cols + dj
+            if i + di < rows:               # the springs from the row: t^2 / (2 k) = k (l - rest)^2 / 2
+                for k in range(i * cols + max(0, -dj), i * cols + min(cols, cols - dj)):
+                    if spring_k[f, k] != 0.0:
+                        t = tension[f, pad + k]
+                        elastic += 0.5 * t * t / spring_k[f, k]
+            if i - di >= 0 and i + di < rows:   # the angles centred on it: phi = scale sin(phi) / k
+                for k in range(i * cols + abs(dj), i * cols + cols - abs(dj)):
+                    if angle_k[f, k] != 0.0:
+                        p = pad + k
+                        sin = math.sqrt(sin2_of(unit[0, f, p - shift], unit[1, f, p - shift], unit[2, f, p - shift],
+                                                unit[0, f, p], unit[1, f, p], unit[2, f, p], cosine[f, p]))
+                        if cosine[f, p] <= 0.0:     # (atan2's branch divided by this: see _angles_along)
+                            sin = max(sin, _TINY_SINE)
+                        phi = scale[f, p] * sin / angle_k[f, k]
+                        curvature += 0.5 * angle_k[f, k] * phi * phi
+        sums[i, 0], sums[i, 1] = elastic, curvature
+    return sums[:, 0].sum(), sums[:, 1].sum()
+
+
+@njit(cache=True)
 def listed_springs(F, x, start, end, spring_k, rest):
     """Add the Hooke forces of springs listed one by one (a closed surface's, whose points
     repeat: one thread) into ``F`` (3, n); positions ``x`` (3, n) [m]."""

@@ -173,13 +173,30 @@ class Model:
         measure the springs into (a run's own; default: new ones); ``springs``: a run's own
         (default: as built)."""
         x, v = as_vector_field(x), as_vector_field(v)
-        springs = (geometry or SpringGeometry(self.surface)).measure(x, springs)
         energies = {"kinetic": 0.5 * float(np.sum(self.surface.mass[..., None] * v * v)),
                     "gravitational": 0.0, "elastic": 0.0, "curvature": 0.0, "gas": 0.0, "bodies": 0.0}
-        for term in self.terms:
-            if term.energy_name:
-                energies[term.energy_name] = energies.get(term.energy_name, 0.0) + term.energy(x, v, springs)
+        for name, energy in self._stored(x, v, geometry, springs):
+            energies[name] = energies.get(name, 0.0) + energy
         return energies
+
+    def stored_energy(self, x: np.ndarray, v: np.ndarray, geometry: SpringGeometry | None = None,
+                      springs: SpringState | None = None) -> float:
+        """The energy the force terms store at (x, v) [J]: :meth:`energies` but the kinetic."""
+        return sum(energy for _, energy in self._stored(x, v, geometry, springs))
+
+    def _stored(self, x, v, geometry, springs):
+        """(energy name, energy [J]) of each term that stores some: on the numba backend, a
+        grid's springs and angles summed in one compiled pass; the others by their own code,
+        the springs measured for them only if one needs them."""
+        compiled = (self.compiled.energies(x, springs) if self.compiled is not None and self.compiled.one_pass
+                    else {})
+        rest = [term for n, term in enumerate(self.terms) if term.energy_name and n not in compiled]
+        measured = ((geometry or SpringGeometry(self.surface)).measure(x, springs)
+                    if any(term.uses_springs for term in rest) else None)
+        for n, energy in compiled.items():
+            yield self.terms[n].energy_name, energy
+        for term in rest:
+            yield term.energy_name, term.energy(x, v, measured)
 
     def energies_of(self, state: State, geometry: SpringGeometry | None = None) -> dict[str, float]:
         """The surface's energies at ``state`` and, if it has a world, its bodies' energy now [J]."""

@@ -71,8 +71,7 @@ def _potential(model: Model, x, geometry=None) -> float:
     """The potential energy at x [J]: every stored energy but the kinetic one (gravity's, the
     springs', the angles', a box's gas's, a term of one's own's; ``geometry``: buffers to
     measure the springs into, as :meth:`~sim3d.core.model.Model.energies` takes them)."""
-    e = model.energies(x, np.zeros_like(x), geometry)
-    return sum(value for kind, value in e.items() if kind not in ("kinetic", "bodies"))
+    return model.stored_energy(x, np.zeros_like(x), geometry)
 
 
 def solve_static(scene: Scene, model: Model | None = None, *, tolerance=None, max_iterations=3000) -> Equilibrium:
