@@ -274,11 +274,19 @@ def gather_forces_then_step(F, x, v, rows, cols, pad, weight, damping, scratch, 
             if a <= hand_point < b:
                 F[d, hand_point] += hand_force[d]
             for k in range(a, b):
-                v0 = v[d, k]
-                x[d, k], v[d, k] = advance(x[d, k], v0, F[d, k] * inverse_mass[d, k], dt)
+                done = _step_point(F, x, v, inverse_mass, dt, d, k)
                 if book:
-                    power += v0 * (v0 + v[d, k])
+                    power += done
     return power
+
+
+@njit(cache=True, inline="always")
+def _step_point(F, x, v, inverse_mass, dt, d, k):
+    """:func:`advance` of coordinate ``d`` of point ``k`` by its force; returns ``v0 (v0 + v1)``
+    there, the damping's power over the step's two ends (in units of ``-damping / 2``)."""
+    v0 = v[d, k]
+    x[d, k], v[d, k] = advance(x[d, k], v0, F[d, k] * inverse_mass[d, k], dt)
+    return v0 * (v0 + v[d, k])
 
 
 @njit(cache=True)
@@ -326,10 +334,9 @@ def _step_from(F, x, v, inverse_mass, dt, added, book, point, force):
                 F[d, k] += added[d, k]
             if k == point:
                 F[d, k] += force[d]
-            v0 = v[d, k]
-            x[d, k], v[d, k] = advance(x[d, k], v0, F[d, k] * inverse_mass[d, k], dt)
+            done = _step_point(F, x, v, inverse_mass, dt, d, k)
             if book:
-                power += v0 * (v0 + v[d, k])
+                power += done
     return power
 
 
