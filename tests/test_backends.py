@@ -106,6 +106,11 @@ def test_compiled_forces_are_finite_and_equal_at_degenerate_shapes(dim):
     expected, got = reference.force(x, v), compiled.force(x, v)
     assert np.isfinite(got).all()
     _close(got, expected, scale=np.abs(expected).max())
+    x[5, 1] = x[5, 2]                          # an arm of no length (its cosine -0.0 against an
+    x[5, 3] = x[5, 2] - 0.05                   # arm pointing down all axes): no bend
+    expected, got = reference.energies(x, v), compiled.energies(x, v)
+    for name in ("elastic", "curvature"):
+        _close(got[name], expected[name], scale=expected[name])
 
 
 def test_the_series_gives_phi_over_sin_phi_to_round_off_below_its_limit():

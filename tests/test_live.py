@@ -262,6 +262,20 @@ def test_the_fused_pass_books_each_force_as_the_stages_heard_would():
         assert abs(fused[name]) > 1e-4 and fused[name] == pytest.approx(heard[name], rel=1e-9), name
 
 
+def test_two_terms_of_one_name_both_go_on_its_line():
+    """A damping of one's own beside the scene's (both called "damping"): the line has the work of
+    both, on the fused pass and heard stage by stage alike."""
+    from sim3d.core.forces import Damping
+    lines = []
+    for backend in ("numba", "numpy"):
+        live = LiveRun(sim2d.load_scene("paper-5x5").replace(damping=0.05, backend=backend),
+                       forces=[lambda surface: Damping(surface, 0.03)])
+        live.step(1000)
+        assert abs(live.residual()) < 0.05 * abs(live.ledger.work["damping"])
+        lines.append(live.ledger.work["damping"])
+    assert lines[0] < -0.01 and lines[0] == pytest.approx(lines[1], rel=1e-9)
+
+
 def test_3d_scenes_run_live_with_their_solids_and_wind():
     live = LiveRun(sim3d.load_scene("flag"))
     live.step(400)

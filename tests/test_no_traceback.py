@@ -170,10 +170,13 @@ def test_an_interrupt_at_any_moment_leaves_all_the_outputs_or_none(tmp_path):
     start = time.perf_counter()
     subprocess.run([sys.executable, "-P", "-c", "import sim2d.__main__"], check=True)
     loaded = 1.5 * (time.perf_counter() - start)
-    for trial in range(6):
-        folder = tmp_path / str(trial)
+    trials = 0
+    for attempt in range(12):
+        if trials == 6:
+            break
+        folder = tmp_path / str(attempt)
         folder.mkdir()
-        number = (signal.SIGINT, signal.SIGTERM)[trial % 2]
+        number = (signal.SIGINT, signal.SIGTERM)[attempt % 2]
         process = subprocess.Popen(
             [sys.executable, "-P", "-m", "sim2d", "run", "hanging-cloth", "--duration", "0.6", "--quiet",
              "--save", str(folder / "r.npz"), "--gif", str(folder / "r.gif"), "--png", str(folder / "r.png")],
@@ -182,11 +185,16 @@ def test_an_interrupt_at_any_moment_leaves_all_the_outputs_or_none(tmp_path):
         process.send_signal(number)
         err = process.communicate(timeout=120)[1]
         names = sorted(p.name for p in folder.iterdir())
+        if process.returncode == -number:       # Python's own end, before the program took the signal
+            assert names == [], names           # (a loaded machine loads it slower than timed): again
+            continue
+        trials += 1
         if process.returncode == 0:
             assert names == ["r.gif", "r.npz", "r.png"], names
         else:
             assert process.returncode == {signal.SIGINT: 130, signal.SIGTERM: 143}[number], err
             assert names == [] and err.count("\n") == 1 and "no output written" in err, (names, err)
+    assert trials == 6, f"only {trials} of 12 interrupts came after the program had loaded"
 
 
 @pytest.mark.parametrize("name", ["paddle", "net-catch"])

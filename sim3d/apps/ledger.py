@@ -44,7 +44,8 @@ class StepBooks:
 
     work: for each force term that stores no energy, by name, its work over the step [J]
         (after :meth:`close`), and kicked, their sum;
-    kicks: for each such term that the stages are heard for (:meth:`hears`), by name, the sum
+    kicks: for each such term that the stages are heard for (:meth:`hears`), by its index in the
+        dynamics' terms, the sum
         over the step's stages of its weight in the velocity change times the force [N];
     v_free: the velocities before the constraints acted (v1 there), kept where a kick's work
         or BDF2's carry needs them;
@@ -73,9 +74,10 @@ class StepBooks:
         self._pass_damping, self._pass_hand = (damping or [None])[0], (hand or [None])[0]
         booked = {n for n, _ in damping + hand}
         self._unstored = [term for term in unstored if term[0] not in booked]
-        self.kicks = {name: vector_field(*shape) for _, name, _ in self._unstored}
-        self._names = {n for n, _, _ in self._unstored}
-        #: the work of each term that stores no energy over the step [J], by name (after :meth:`close`)
+        self.kicks = {n: vector_field(*shape) for n, _, _ in self._unstored}
+        self._names = {n: dynamics.terms[n].name for n, _, _ in unstored}
+        #: the work of the terms that store no energy over the step [J], by name (two terms of
+        #: one name, the model's damping and one of a user's, add up; after :meth:`close`)
         self.work = {name: 0.0 for _, name, _ in unstored}
         self.kicked = 0.0                   # their sum [J]
         self._v0 = vector_field(*shape)
@@ -83,10 +85,12 @@ class StepBooks:
         self._carries = getattr(integrator, "carried_velocity", None) is not None
         self._x_start, self._v_start = vector_field(*shape), vector_field(*shape)
         self._springs_start = self._springs_of = None     # the run's springs at the step's start: a copy, and of what
-        self._buffers: list[dict[str, np.ndarray]] = []     # each stage's forces, kept for the next steps
-        self._stages: list[dict[str, np.ndarray]] = []      # this step's, in order
-        self._last: dict[str, np.ndarray] | None = None     # the step before's last stage
-        self._kicks_before: dict[str, np.ndarray] | None = None
+        # each stage's forces by term, kept for the next steps; this step's, in order; the step
+        # before's last stage; the step before's kicks (BDF2's carry)
+        self._buffers: list[dict[int, np.ndarray]] = []
+        self._stages: list[dict[int, np.ndarray]] = []
+        self._last: dict[int, np.ndarray] | None = None
+        self._kicks_before: dict[int, np.ndarray] | None = None
         #: a run of steps the pass acted in: [the energy at its start, the kicks, what the springs took]
         self._open: list[float] | None = None
         self._contact = 0.0                         # the contact's work not yet collected [J]
@@ -135,13 +139,13 @@ class StepBooks:
         if not self._hearing:
             return
         if len(self._buffers) == len(self._stages):
-            self._buffers.append({name: vector_field(*x.shape) for _, name, _ in self._unstored})
+            self._buffers.append({n: vector_field(*x.shape) for n, _, _ in self._unstored})
         forces, controlled = self._buffers[len(self._stages)], self.dynamics.controlled
-        for n, name, of_control in self._unstored:
+        for n, _, of_control in self._unstored:
             if of_control and not controlled:
-                forces[name].fill(0.0)
+                forces[n].fill(0.0)
             else:
-                self.dynamics.force_of(n, x, v, t, forces[name])
+                self.dynamics.force_of(n, x, v, t, forces[n])
         self._stages.append(forces)
 
     def before_constraints(self, state) -> None:
@@ -175,23 +179,22 @@ class StepBooks:
         integrator's weights into :attr:`kicks`, or the force the pass booked) and its work,
         ``dt kick . (v0 + v1) / 2`` with ``v1`` the velocities before the constraints acted,
         into :attr:`work`; the compiled damping's work as the pass booked it."""
-        work = self.work
-        for name in self.kicks:
+        work, names = self.work, self._names
+        for name in work:
             work[name] = 0.0
         if self._kicks_now:
             if self._by_pass:
-                kicks = {self.dynamics.terms[n].name: force for n, force in self.dynamics.booked.items()
-                         if n in self._names}
+                kicks = {n: force for n, force in self.dynamics.booked.items() if n in self.kicks}
             else:
                 self._sum_stages(state)
                 kicks = self.kicks
             v1 = self.v_free if self.constrained else state.v
-            for name, kick in kicks.items():
-                work[name] = 0.5 * dt * (field_dot(kick, self._v0) + field_dot(kick, v1))
+            for n, kick in kicks.items():
+                work[names[n]] += 0.5 * dt * (field_dot(kick, self._v0) + field_dot(kick, v1))
         if self._pass_damping is not None:
-            work[self._pass_damping[1]] = self.dynamics.damping_work
+            work[self._pass_damping[1]] += self.dynamics.damping_work
         if self._pass_hand is not None:
-            work[self._pass_hand[1]] = self.dynamics.hand_work
+            work[self._pass_hand[1]] += self.dynamics.hand_work
         self.kicked = sum(work.values())
 
     def _sum_stages(self, state) -> None:
@@ -204,18 +207,18 @@ class StepBooks:
                 stages = [self._last, *stages]      # its first stage was the last one's
             assert len(stages) == len(weights), "the books heard every stage of the step"
             carried = getattr(integrator, "carried_velocity", None)
-            for name, kick in self.kicks.items():
-                np.multiply(stages[0][name], weights[0], out=kick)
+            for n, kick in self.kicks.items():
+                np.multiply(stages[0][n], weights[0], out=kick)
                 for weight, forces in zip(weights[1:], stages[1:]):
-                    kick += weight * forces[name]
+                    kick += weight * forces[n]
                 if carried:
-                    kick += self._kicks_before[name] * carried
+                    kick += self._kicks_before[n] * carried
             if reuses:                              # what the next step may take as its first stage
-                self._last = {name: force.copy() for name, force in stages[-1].items()}
+                self._last = {n: force.copy() for n, force in stages[-1].items()}
             if carried is not None:                 # what the next step may carry a share of
                 moved = self._moved_points(state)
-                self._kicks_before = {name: kick.copy() if moved is None else kick * ~moved[..., None]
-                                      for name, kick in self.kicks.items()}
+                self._kicks_before = {n: kick.copy() if moved is None else kick * ~moved[..., None]
+                                      for n, kick in self.kicks.items()}
 
     # -- the contact's work -------------------------------------------------------------------
 

@@ -15,6 +15,8 @@ Only this module and :mod:`sim3d.core.kernels` import numba, and a model imports
 its scene asks for ``backend = "numba"``: the numpy backend never pays numba's import.
 """
 
+import threading
+
 import numpy as np
 
 from . import kernels
@@ -78,7 +80,7 @@ class CompiledForces:
         gas = by_twin.get("gas")
         #: a box's gas: its quadrilaterals, p0 V0 [J] and the least volume it is given [m^3], or None
         self.gas = (gas.cells, gas.p0 * gas.v0, gas.least_volume) if gas is not None else None
-        self._energy_buffers = None      # scratch of :meth:`energies`
+        self._energy_scratch = threading.local()      # each thread's scratch for :meth:`energies`
         #: the kernels' tables of the springs as built (a run whose springs change has its own)
         self.surface_tables = kernels.SurfaceTables(self.weight, self.damping, self.spring_k, self.rest,
                                                     self.min_length, self.angle_k, self.uses_angles)
@@ -134,12 +136,13 @@ class CompiledForces:
     def energies(self, x: np.ndarray, springs: SpringState | None = None) -> dict[int, float]:
         """The energy [J] of its elasticity and curvature terms at positions ``x``, by the
         term's index in the model, in one compiled pass (a grid's surface only: :attr:`one_pass`;
-        ``springs``: a run's own, None: as built). Its scratch is its own, filled afresh each call."""
-        if self._energy_buffers is None:
-            self._energy_buffers = self.buffers()
-        s, tables = self.surface, self.tables(springs, self._energy_buffers)
+        ``springs``: a run's own, None: as built). Its scratch is each thread's own (a model is
+        shared by its runs), filled afresh each call."""
+        b = getattr(self._energy_scratch, "buffers", None)
+        if b is None:
+            b = self._energy_scratch.buffers = self.buffers()
+        s, tables = self.surface, self.tables(springs, b)
         X = planes(x)
-        b = self._energy_buffers
         elastic, curvature = kernels.surface_energy(X, X[2] if s.dim == 3 else b.zeros, s.rows, s.cols, b.pad,
                                                     tables, b.scratch)
         twins = {"elasticity": elastic, "curvature": curvature}

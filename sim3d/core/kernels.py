@@ -262,10 +262,12 @@ def gather_forces_then_step(F, x, v, rows, cols, pad, weight, damping, scratch, 
     with ``inverse_mass`` [1/kg] shaped as F): the positions ``x`` are no longer read once the
     springs are measured, so each row is stepped as soon as its forces are summed. With ``book``,
     returns the damping's power summed over the step's two ends, ``sum v0 . (v0 + v1)``
-    [m^2/s^2] (its work is ``-damping dt / 2`` times it); else 0."""
-    power = 0.0
+    [m^2/s^2] (its work is ``-damping dt / 2`` times it), summed row by row whatever the threads;
+    else 0."""
+    powers = np.zeros(rows)
     for i in prange(rows):
         a, b = i * cols, (i + 1) * cols
+        power = 0.0
         for d in range(F.shape[0]):
             _gather_row(F, v, i, d, cols, pad, weight, damping, scratch)
             if added.shape[1]:
@@ -277,7 +279,8 @@ def gather_forces_then_step(F, x, v, rows, cols, pad, weight, damping, scratch, 
                 done = _step_point(F, x, v, inverse_mass, dt, d, k)
                 if book:
                     power += done
-    return power
+        powers[i] = power
+    return powers.sum()
 
 
 @njit(cache=True, inline="always")
@@ -326,9 +329,11 @@ def forces_then_step(F, x, z, v, rows, cols, pad, tables, scratch, inverse_mass,
 
 @njit(cache=True, parallel=True)
 def _step_from(F, x, v, inverse_mass, dt, added, book, point, force):
-    """:func:`gather_forces_then_step`'s step, from forces ``F`` summed already."""
-    power = 0.0
+    """:func:`gather_forces_then_step`'s step, from forces ``F`` summed already (the power
+    summed point by point, whatever the threads)."""
+    powers = np.zeros(F.shape[1])
     for k in prange(F.shape[1]):
+        power = 0.0
         for d in range(F.shape[0]):
             if added.shape[1]:
                 F[d, k] += added[d, k]
@@ -337,7 +342,8 @@ def _step_from(F, x, v, inverse_mass, dt, added, book, point, force):
             done = _step_point(F, x, v, inverse_mass, dt, d, k)
             if book:
                 power += done
-    return power
+        powers[k] = power
+    return powers.sum()
 
 
 @njit(cache=True)
@@ -404,6 +410,8 @@ def _energy_sums(rows, cols, pad, spring_k, angle_k, scratch):
                         p = pad + k
                         sin = math.sqrt(sin2_of(unit[0, f, p - shift], unit[1, f, p - shift], unit[2, f, p - shift],
                                                 unit[0, f, p], unit[1, f, p], unit[2, f, p], cosine[f, p]))
+                        if sin == 0.0 and cosine[f, p] == 0.0:     # an arm of no length: no bend
+                            continue
                         if cosine[f, p] <= 0.0:     # (atan2's branch divided by this: see _angles_along)
                             sin = max(sin, _TINY_SINE)
                         phi = scale[f, p] * sin / angle_k[f, k]

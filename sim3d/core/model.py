@@ -182,12 +182,13 @@ class Model:
     def stored_energy(self, x: np.ndarray, v: np.ndarray, geometry: SpringGeometry | None = None,
                       springs: SpringState | None = None) -> float:
         """The energy the force terms store at (x, v) [J]: :meth:`energies` but the kinetic."""
+        x, v = as_vector_field(x), as_vector_field(v)
         return sum(energy for _, energy in self._stored(x, v, geometry, springs))
 
     def _stored(self, x, v, geometry, springs):
         """(energy name, energy [J]) of each term that stores some: on the numba backend, a
         grid's springs and angles summed in one compiled pass; the others by their own code,
-        the springs measured for them only if one needs them."""
+        the springs measured for them only if one needs them; ``x`` and ``v`` vector fields."""
         compiled = (self.compiled.energies(x, springs) if self.compiled is not None and self.compiled.one_pass
                     else {})
         rest = [term for n, term in enumerate(self.terms) if term.energy_name and n not in compiled]
@@ -378,9 +379,11 @@ class Dynamics:
 
     def forces_then_step(self, state: State, dt: float) -> None:
         """The forces and the paper's step, ``v += a dt; x += v dt``, in one compiled pass (where
-        :attr:`fusable`; the same numbers as the two apart, bit for bit). The model's terms with
-        code of their own (wind) are summed first, at the same (x, v, t), and the pass adds their
-        sum to its own; the hand's pull (the control's one term) is the pass's own."""
+        :attr:`fusable`). The model's terms with code of their own (wind) are summed first, at
+        the same (x, v, t), and the pass adds their sum to its own; the hand's pull (the
+        control's one term) is the pass's own. The same numbers as the two apart, bit for bit,
+        where at most one such term adds a force once (with more, their sum is added at once:
+        the same to round-off)."""
         acting, added, self.booked = self._own_uncompiled, None, {}
         if acting:
             added = self._added

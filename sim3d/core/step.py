@@ -14,11 +14,12 @@ of ``integrator = "semi-implicit-euler"`` (the default) goes through, on both ba
   :meth:`Dynamics.stage <sim3d.core.model.Dynamics.stage>`;
 - the update is :meth:`sim3d.core.updates.NumpyUpdates.kick_drift` (numpy) or
   :func:`sim3d.core.kernels.advance` (numba), each written once;
-- on the numba backend, on a grid's surface and with no timers running, the whole step up to
-  the constraints is one pass over the grid, :func:`sim3d.core.kernels.forces_then_step`: the
-  terms without a compiled twin (wind, the hand) are summed first and the pass adds their sum
-  to its own; the same numbers, bit for bit, without writing the forces out and reading them
-  back. An energy ledger hears the step's one stage before it.
+- on the numba backend with no timers running, the whole step up to the constraints is one
+  pass over a grid, :func:`sim3d.core.kernels.forces_then_step` (a closed surface's: its forces,
+  then a pass that steps from them): the terms without a compiled twin (wind) are summed first
+  and the pass adds their sum to its own, and the hand's spring is the pass's own; the same
+  numbers (bit for bit where at most one such term acts), without writing the forces out and
+  reading them back. An energy ledger hears the step's one stage before it.
 
 The other integrators (:mod:`sim3d.core.integrators`) are built of the same parts.
 """
