@@ -68,13 +68,13 @@ class StepBooks:
         compiled = self.model.compiled
         #: the terms whose work the pass books, (index, name): the compiled damping, the hand
         #: (the control's one term)
-        damping = [(n, name) for n, name, of_control in unstored if self._by_pass and not of_control
-                   and n in compiled.indices and dynamics.terms[n].compiled_twin == "damping"]
-        hand = [(n, name) for n, name, of_control in unstored if self._by_pass and of_control]
-        self._pass_damping, self._pass_hand = (damping or [None])[0], (hand or [None])[0]
-        booked = {n for n, _ in damping + hand}
+        self._pass_damping = next(((n, name) for n, name, of_control in unstored if self._by_pass and not of_control
+                                   and n in compiled.indices and dynamics.terms[n].compiled_twin == "damping"), None)
+        self._pass_hand = next(((n, name) for n, name, of_control in unstored if self._by_pass and of_control), None)
+        booked = {term[0] for term in (self._pass_damping, self._pass_hand) if term is not None}
         self._unstored = [term for term in unstored if term[0] not in booked]
-        self.kicks = {n: vector_field(*shape) for n, _, _ in self._unstored}
+        # the pass's kicks are the forces it keeps (the paper's step has one stage, of weight 1)
+        self.kicks = {n: dynamics.booked[n] if self._by_pass else vector_field(*shape) for n, _, _ in self._unstored}
         self._names = {n: dynamics.terms[n].name for n, _, _ in unstored}
         #: the work of the terms that store no energy over the step [J], by name (two terms of
         #: one name, the model's damping and one of a user's, add up; after :meth:`close`)
@@ -183,13 +183,10 @@ class StepBooks:
         for name in work:
             work[name] = 0.0
         if self._kicks_now:
-            if self._by_pass:
-                kicks = {n: force for n, force in self.dynamics.booked.items() if n in self.kicks}
-            else:
+            if not self._by_pass:
                 self._sum_stages(state)
-                kicks = self.kicks
             v1 = self.v_free if self.constrained else state.v
-            for n, kick in kicks.items():
+            for n, kick in self.kicks.items():
                 work[names[n]] += 0.5 * dt * (field_dot(kick, self._v0) + field_dot(kick, v1))
         if self._pass_damping is not None:
             work[self._pass_damping[1]] += self.dynamics.damping_work

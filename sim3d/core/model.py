@@ -296,12 +296,12 @@ class Dynamics:
         #: and the compiled damping's and the hand's work over the step (:attr:`damping_work`,
         #: :attr:`hand_work` [J])
         self.booking = False
-        self.booked: dict[int, np.ndarray] = {}
+        #: those terms' forces at the last booked step's start, by index
+        self.booked = {n: vector_field(*model.surface.positions.shape) for n in self._own_uncompiled}
         self.damping_work = 0.0
         #: the hand's work over the last fused step [J] (the pass books it whether asked or not)
         self.hand_work = 0.0
         self._pull = np.zeros(6)
-        self._booked_forces = {n: vector_field(*model.surface.positions.shape) for n in self._own_uncompiled}
         #: a (rows, cols, dim) buffer of the run's, for the step's forces and accelerations
         self.scratch = vector_field(*model.surface.positions.shape)
         s = model.surface
@@ -384,14 +384,14 @@ class Dynamics:
         control's one term) is the pass's own. The same numbers as the two apart, bit for bit,
         where at most one such term adds a force once (with more, their sum is added at once:
         the same to round-off)."""
-        acting, added, self.booked = self._own_uncompiled, None, {}
-        if acting:
+        added = None
+        if self._own_uncompiled:
             added = self._added
             added.fill(0.0)
             if self.booking:
-                self._book(acting, state, added)
+                self._book(state, added)
             else:
-                self._add(acting, state.x, state.v, added, state.t, self.springs)
+                self._add(self._own_uncompiled, state.x, state.v, added, state.t, self.springs)
         self.damping_work, self.hand_work = self.model.compiled.forces_then_step(
             self._force, state.x, state.v, self._compiled_buffers, state.springs, self.model.inverse_mass, dt,
             added, self.booking, self._hand_pull() if self.controlled else None)
@@ -404,18 +404,16 @@ class Dynamics:
         pull[3:3 + hand.target.size] = hand.target
         return pull
 
-    def _book(self, acting: list[int], state: State, added: np.ndarray) -> None:
-        """The forces of the terms ``acting`` at ``state``, each kept for the listener in
-        :attr:`booked` and summed into ``added``, in order (the same sum as :meth:`_add`'s)."""
-        needs_springs = any(self.terms[n].uses_springs for n in acting)
+    def _book(self, state: State, added: np.ndarray) -> None:
+        """The forces of the model's terms with code of their own at ``state``, each kept for
+        the listener in :attr:`booked` and summed into ``added``, in order (:meth:`_add`'s sum)."""
+        needs_springs = any(self.terms[n].uses_springs for n in self.booked)
         springs = self.measure(state.x) if needs_springs else None
-        for n in acting:
+        for n, force in self.booked.items():
             term, work = self._terms[n]
-            force = self._booked_forces[n]
             force.fill(0.0)
             term.add_force(force, state.x, state.v, state.t, springs, work)
             added += force
-            self.booked[n] = force
 
     def _timer(self, name: str):
         """The timer called ``name``, or a context that does nothing when the run is not timed."""
